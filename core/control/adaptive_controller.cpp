@@ -1,0 +1,101 @@
+#include "control/adaptive_controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rrf {
+namespace {
+
+bool finiteNonNeg(double v) { return std::isfinite(v) && v >= 0.0; }
+
+std::optional<std::string> checkBounds(const char* name, double lo, double init, double hi) {
+  if (!(std::isfinite(lo) && std::isfinite(hi) && std::isfinite(init)))
+    return std::string("adaptive ") + name + ": bounds and initial value must be finite";
+  if (!(lo <= init && init <= hi))
+    return std::string("adaptive ") + name + ": initial value must lie within [min, max]";
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<std::string> validate(const AdaptiveGains& g, double control_rate_hz) {
+  if (!(std::isfinite(g.k_per_s) && g.k_per_s > 0.0)) return "adaptive k must be > 0 1/s";
+  if (!(std::isfinite(g.lambda_per_s) && g.lambda_per_s > 0.0)) return "adaptive lambda must be > 0 1/s";
+  for (double v : {g.delta, g.mu, g.rho, g.gamma[0], g.gamma[1], g.gamma[2]})
+    if (!finiteNonNeg(v)) return "adaptive estimating gains (delta, mu, rho, gamma_i) must be finite and >= 0";
+  for (double v : {g.sigma_psi_per_s, g.sigma_b_per_s, g.sigma_H_per_s, g.sigma_theta_per_s[0],
+                   g.sigma_theta_per_s[1], g.sigma_theta_per_s[2]})
+    if (!finiteNonNeg(v)) return "adaptive leakage sigma must be finite and >= 0 1/s";
+  if (auto e = checkBounds("psi", g.lower.psi, g.initial.psi, g.upper.psi)) return e;
+  if (!(g.lower.psi > 0.0)) return "adaptive psi lower bound must be > 0 (psi^ = 0 would cut the control)";
+  if (auto e = checkBounds("b", g.lower.b, g.initial.b, g.upper.b)) return e;
+  if (auto e = checkBounds("H", g.lower.H, g.initial.H, g.upper.H)) return e;
+  for (std::size_t i = 0; i < 3; ++i)
+    if (auto e = checkBounds("theta", g.lower.theta[i], g.initial.theta[i], g.upper.theta[i])) return e;
+  if (!finiteNonNeg(g.boundary_layer_rad_s)) return "adaptive boundary layer must be finite and >= 0 rad/s";
+  const double max_cutoff_hz = control_rate_hz / 2.0;
+  for (double f : {g.joint_velocity_cutoff_hz, g.proximal_cutoff_hz})
+    if (!(std::isfinite(f) && f > 0.0 && f <= max_cutoff_hz))
+      return "adaptive derivative filter cutoffs must be in (0, " + std::to_string(max_cutoff_hz) + "] Hz";
+  if (!(std::isfinite(g.output_limit_Nm) && g.output_limit_Nm > 0.0)) return "adaptive output limit must be > 0 N m";
+  if (auto s = validate(g.speed)) return s;
+  return std::nullopt;
+}
+
+AdaptiveController::AdaptiveController(const AdaptiveGains& g)
+    : g_(g), est_(g.initial), joint_(g.joint_velocity_cutoff_hz), proximal_(g.proximal_cutoff_hz), speed_(g.speed) {}
+
+void AdaptiveController::reset() noexcept {
+  est_ = g_.initial;
+  joint_ = DerivativeEstimator(g_.joint_velocity_cutoff_hz);
+  proximal_ = DerivativeEstimator(g_.proximal_cutoff_hz);
+  speed_.reset();
+  z1_ = z2_ = 0.0;
+}
+
+void AdaptiveController::setGains(const AdaptiveGains& g) noexcept {
+  g_ = g;
+  joint_.setCutoffHz(g.joint_velocity_cutoff_hz);
+  proximal_.setCutoffHz(g.proximal_cutoff_hz);
+  speed_.setGains(g.speed);
+}
+
+ControlOutput AdaptiveController::step(const ControlInput& in) noexcept {
+  const double dt = in.dt_s;
+  joint_.update(in.joint_angle_rad, dt);
+  proximal_.update(in.proximal_angle_rad, dt);
+
+  const double x1 = in.joint_angle_rad;
+  const double x2 = joint_.velocity();
+  const std::array<double, 3> xi{in.proximal_angle_rad, proximal_.velocity(), proximal_.acceleration()};
+  const double lam = g_.lambda_per_s;
+
+  z1_ = x1 - in.ref.angle_rad;
+  z2_ = (x2 - in.ref.velocity_rad_s) + lam * z1_;
+
+  const double sgn = g_.boundary_layer_rad_s > 0.0 ? std::clamp(z2_ / g_.boundary_layer_rad_s, -1.0, 1.0)
+                                                   : static_cast<double>((z2_ > 0.0) - (z2_ < 0.0));
+  double theta_xi = 0.0;
+  for (std::size_t i = 0; i < 3; ++i) theta_xi += est_.theta[i] * xi[i];
+  const double u_bar = -(g_.k_per_s + lam) * z2_ + (lam * lam - 1.0) * z1_ + in.ref.accel_rad_s2 + est_.b * x2 +
+                       theta_xi - est_.H * sgn;
+
+  ControlOutput out;
+  out.torque_cmd_Nm = std::clamp(est_.psi * u_bar, -g_.output_limit_Nm, g_.output_limit_Nm);
+  out.speed_limit_motor_rad_s = speed_.step(z1_, dt);
+
+  // Update laws (16), forward Euler, then projection onto the bounds.
+  est_.psi += dt * (-g_.delta * z2_ * u_bar - g_.sigma_psi_per_s * est_.psi);
+  est_.b += dt * (-g_.rho * z2_ * x2 - g_.sigma_b_per_s * est_.b);
+  est_.H += dt * (g_.mu * std::abs(z2_) - g_.sigma_H_per_s * est_.H);
+  for (std::size_t i = 0; i < 3; ++i)
+    est_.theta[i] += dt * (-g_.gamma[i] * z2_ * xi[i] - g_.sigma_theta_per_s[i] * est_.theta[i]);
+
+  est_.psi = std::clamp(est_.psi, g_.lower.psi, g_.upper.psi);
+  est_.b = std::clamp(est_.b, g_.lower.b, g_.upper.b);
+  est_.H = std::clamp(est_.H, g_.lower.H, g_.upper.H);
+  for (std::size_t i = 0; i < 3; ++i) est_.theta[i] = std::clamp(est_.theta[i], g_.lower.theta[i], g_.upper.theta[i]);
+  return out;
+}
+
+}  // namespace rrf

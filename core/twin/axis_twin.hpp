@@ -1,0 +1,54 @@
+#pragma once
+// One axis of the digital twin as the controller's I/O sees it: a command goes in (torque, speed
+// limit, and the load the ground/shoe puts on the joint), encoder readings come out. Owns the plant,
+// the encoders, the CCM drift and its own seeded random stream, so a seed fixes the trial bit for bit.
+#include <array>
+#include <cstdint>
+
+#include "twin/ccm_axis_plant.hpp"
+#include "twin/encoder.hpp"
+#include "twin/rng.hpp"
+
+namespace rrf {
+
+struct AxisCommand {
+  double torque_cmd_Nm = 0.0;
+  double speed_limit_motor_rad_s = 0.0;
+  double load_torque_Nm = 0.0;
+};
+
+struct AxisMeasurement {
+  double joint_angle_rad = 0.0;          // joint encoder
+  double proximal_angle_rad = 0.0;       // proximal encoder, in proximal pulley rad
+  double motor_velocity_rad_s = 0.0;     // the drive's velocity actual value
+  double actuator_torque_Nm = 0.0;       // the torque sensor between gearbox and pulley
+};
+
+class AxisTwin {
+ public:
+  AxisTwin(const AxisTwinParams& p, std::uint64_t seed) noexcept;
+
+  // Samples the sensors (consumes noise). Real-time safe.
+  AxisMeasurement read() noexcept;
+  // Advances the plant by one control period dt_s with the command held. Real-time safe.
+  void advance(const AxisCommand& cmd, double dt_s) noexcept;
+
+  const PlantState& truth() const noexcept { return x_; }
+  const CcmAxisPlant& plant() const noexcept { return plant_; }
+  double frictionScale() const noexcept { return 1.0 + scale_dev_; }
+  double offsetT0Nm() const noexcept { return offset_T0_Nm_; }
+
+ private:
+  CcmAxisPlant plant_;
+  PlantState x_;
+  TwinRng rng_;
+  IncrementalEncoder joint_enc_;
+  IncrementalEncoder proximal_enc_;
+  double scale_dev_ = 0.0;
+  // Commands in flight (transport delay); fixed size, so advance() never allocates.
+  std::array<AxisCommand, DriveParams::kMaxDelayCycles + 1> pending_{};
+  std::size_t pending_head_ = 0;
+  double offset_T0_Nm_;
+};
+
+}  // namespace rrf

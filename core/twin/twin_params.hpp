@@ -1,0 +1,101 @@
+#pragma once
+// Parameters of the digital twin, one set per axis, every field in SI with its unit in its name.
+// The calibrated defaults live in resources/twin/default-twin.json (loaded by twin_params_file.hpp);
+// docs/digital-twin.md explains each value and how it was calibrated.
+#include <cstdint>
+
+#include "common/joint.hpp"
+
+namespace rrf {
+
+// Servo drive in torque mode: the torque loop is a first-order lag with saturation; in torque mode the
+// drive enforces the speed limit u_V by cutting the torque when the motor exceeds it.
+struct DriveParams {
+  double torque_lag_s = 0.5e-3;
+  double peak_torque_Nm = 40.0;  // at the proximal pulley (motor peak x gear ratio)
+  double gear_ratio = 8.0;       // motor turns per proximal pulley turn
+  double speed_limiter_gain_Nm_s_per_rad = 6.0;  // torque cut per proximal rad/s above the limit
+  // Whole control periods between the controller's output and the drive acting on it (DAC update at
+  // the next sample, the drive's analogue input sampling): a transport delay, at most kMaxDelayCycles.
+  int command_delay_cycles = 1;
+  static constexpr int kMaxDelayCycles = 8;
+};
+
+// Motor rotor (reflected through the gearbox), gearbox, torque sensor, couplings and proximal pulley.
+struct ActuatorParams {
+  double inertia_kgm2 = 0.0158;               // J_p
+  double viscous_Nm_s_per_rad = 0.06;         // nu_p
+};
+
+// The pair of cable-conduit mechanisms between proximal and distal pulley.
+struct CcmParams {
+  double proximal_radius_m = 0.03;
+  double distal_radius_m = 0.03;
+  double cable_stiffness_N_per_m = 6.0e5;     // each cable, proximal to distal pulley
+  double cable_damping_N_s_per_m = 20.0;
+  double pretension_N = 150.0;                // a cable goes slack when its tension would fall below 0
+  // Friction of the pair at the proximal pulley, Eq. 4: T = kappa_phi phi_p + kappa_eta eta + nu_c phi_p' + T_0
+  double kappa_phi_Nm_per_rad = 0.05;
+  double kappa_eta_Nm = 0.7;
+  double nu_c_Nm_s_per_rad = 0.02;
+  double offset_T0_Nm = 0.02;
+  // Bouc-Wen, Eq. 5: eta' = rho (phi_p' - sigma |phi_p'| |eta|^(n-1) eta + (sigma - 1) phi_p' |eta|^n)
+  double bw_rho_per_rad = 50.0;
+  double bw_sigma = 0.75;
+  double bw_n = 1.0;
+};
+
+// Distal side: distal pulley, timing belt (ankle only) and the foot-shoe block, referred to the joint.
+struct JointSideParams {
+  double belt_ratio = 3.0;               // distal pulley turns per joint turn (1 = no belt, the MTP)
+  double inertia_kgm2 = 0.03;            // J
+  double viscous_Nm_s_per_rad = 0.3;     // nu
+};
+
+struct EncoderParams {
+  double joint_counts_per_rev = 30000.0;    // 7500 pulses/rev x4 quadrature (ankle); MTP 5000 x4
+  double proximal_counts_per_rev = 10000.0; // 2500 pulses/rev x4 quadrature
+  double joint_noise_rad = 3.4907e-4;       // 0.02 deg vibration: white noise before quantisation
+  double proximal_noise_rad = 1.0472e-3;    // 0.06 deg
+};
+
+// Slow random change of the CCM configuration while the foot moves (Section 3.4): an Ornstein-
+// Uhlenbeck process scales the friction (kappa_eta, nu_c), another shifts T_0. Each trial also starts
+// from its own configuration (initial scale drawn with initial_scale_sd).
+struct DriftParams {
+  double friction_scale_sd = 0.05;
+  double friction_tau_s = 2.0;
+  double offset_sd_Nm = 0.005;
+  double offset_tau_s = 2.0;
+  double initial_scale_sd = 0.05;
+};
+
+struct AxisTwinParams {
+  DriveParams drive;
+  ActuatorParams actuator;
+  CcmParams ccm;
+  JointSideParams joint;
+  EncoderParams encoder;
+  DriftParams drift;
+  int substeps_per_cycle = 4;  // RK4 substeps per control period
+  double initial_angle_rad = 0.0;
+};
+
+// The calibrated twin of the rig (docs/digital-twin.md): the ankle is the struct defaults above; the
+// MTP has no timing belt, a 1.5:1 pulley pair, a lighter toe and a 12:1 gearbox.
+AxisTwinParams defaultAnkleTwin() noexcept;
+AxisTwinParams defaultMtpTwin() noexcept;
+
+struct RigTwinParams {
+  AxisTwinParams ankle = defaultAnkleTwin();
+  AxisTwinParams mtp = defaultMtpTwin();
+  AxisTwinParams& axis(Joint j) noexcept { return j == Joint::Ankle ? ankle : mtp; }
+  const AxisTwinParams& axis(Joint j) const noexcept { return j == Joint::Ankle ? ankle : mtp; }
+};
+
+// Proximal pulley turns per joint turn when the cables are rigid: n = belt_ratio * r_d / r_p.
+inline double transmissionRatio(const AxisTwinParams& p) noexcept {
+  return p.joint.belt_ratio * p.ccm.distal_radius_m / p.ccm.proximal_radius_m;
+}
+
+}  // namespace rrf

@@ -1,0 +1,13 @@
+# One test executable per layer; gtest_discover_tests makes every TEST its own ctest case.
+file(GLOB_RECURSE RRF_CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
+add_executable(rrf_core_tests ${RRF_CORE_TEST_SOURCES})
+target_link_libraries(rrf_core_tests PRIVATE rrf::core GTest::gtest GTest::gtest_main GTest::gmock)
+target_compile_definitions(rrf_core_tests PRIVATE
+  RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
+  RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+rrf_set_warnings(rrf_core_tests)
+gtest_discover_tests(rrf_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+
+if(TARGET rrf-trial)
+  add_subdirectory(app)
+endif()
