@@ -1,0 +1,12 @@
+# Executables. The headless trial runner needs only core; the GUI (rrf-workbench) comes with widgets.
+add_library(rrf_trial_cli STATIC
+  rrf-trial/trial_cli.cpp
+  rrf-trial/trial_report.cpp)
+target_include_directories(rrf_trial_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rrf-trial)
+target_link_libraries(rrf_trial_cli PUBLIC rrf::core PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(rrf_trial_cli PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
+rrf_set_warnings(rrf_trial_cli)
+
+add_executable(rrf-trial rrf-trial/main.cpp)
+target_link_libraries(rrf-trial PRIVATE rrf_trial_cli)
+rrf_set_warnings(rrf-trial)

@@ -5,6 +5,7 @@ target_link_libraries(rrf_core_tests PRIVATE rrf::core GTest::gtest GTest::gtest
 target_compile_definitions(rrf_core_tests PRIVATE
   RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
   RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_include_directories(rrf_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/core)
 rrf_set_warnings(rrf_core_tests)
 gtest_discover_tests(rrf_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 

@@ -53,7 +53,7 @@ ControlOutput PidController::step(const ControlInput& in) noexcept {
   const double u_unclamped = pd - candidate_I;
   const bool saturated = std::abs(u_unclamped) > g_.output_limit_Nm;
   // Conditional integration: integrate unless saturated and the integration would deepen saturation.
-  const bool deepens = (u_unclamped > 0.0) == (-candidate_I < -integral_Nm_);
+  const bool deepens = (u_unclamped > 0.0) == (-candidate_I > -integral_Nm_);
   if (!(saturated && deepens)) integral_Nm_ = candidate_I;
 
   ControlOutput out;

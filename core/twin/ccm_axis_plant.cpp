@@ -34,11 +34,13 @@ double CcmAxisPlant::frictionTorqueNm(const PlantState& x, const PlantInput& u) 
 double CcmAxisPlant::torqueTargetNm(const PlantState& x, const PlantInput& u) const noexcept {
   const auto& d = p_.drive;
   double tau = u.torque_cmd_Nm;
-  // Speed limit in torque mode: above the limit the drive's speed regulator takes the torque down.
+  // Speed limit in torque mode: a proportional speed regulator with the limit as its set-point caps the
+  // torque from above (and below, for negative speed). It only bites near the limit, and the speed
+  // settles just under it, where the torque left over balances the friction.
   const double limit_rad_s = std::max(0.0, u.speed_limit_motor_rad_s) / d.gear_ratio;
   const double w = x.proximal_velocity_rad_s;
-  if (w > limit_rad_s) tau = std::min(tau, d.speed_limiter_gain_Nm_s_per_rad * (limit_rad_s - w));
-  if (w < -limit_rad_s) tau = std::max(tau, d.speed_limiter_gain_Nm_s_per_rad * (-limit_rad_s - w));
+  tau = std::min(tau, d.speed_limiter_gain_Nm_s_per_rad * (limit_rad_s - w));
+  tau = std::max(tau, d.speed_limiter_gain_Nm_s_per_rad * (-limit_rad_s - w));
   return std::clamp(tau, -d.peak_torque_Nm, d.peak_torque_Nm);
 }
 

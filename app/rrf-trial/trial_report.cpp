@@ -1,0 +1,138 @@
+#include "trial_report.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "common/units.hpp"
+
+namespace rrf::cli {
+namespace {
+
+std::string controllerTitle(ControllerKind k) { return k == ControllerKind::Pid ? "PID Control" : "Robust Adaptive Control"; }
+
+std::string fmt(double v, int decimals, const char* suffix) {
+  if (std::isnan(v)) return "-";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(decimals) << v << suffix;
+  return s.str();
+}
+
+// The paper's Table 3, for comparison when the reference is the paper's sine.
+struct PaperRow {
+  double mean_deg, sd_deg, pct;
+};
+PaperRow paperRow(ControllerKind k) { return k == ControllerKind::Pid ? PaperRow{0.8001, 0.0051, 1.6002} : PaperRow{0.8109, 0.0305, 1.6219}; }
+
+}  // namespace
+
+TrialStatistics ReportRow::stats() const {
+  std::vector<double> v;
+  for (const auto& m : trials) v.push_back(m.steady_rmse_rad);
+  return summarize(v.data(), v.size());
+}
+
+double ReportRow::pctOfRange() const {
+  return reference_range_rad > 0.0 ? 100.0 * stats().mean / reference_range_rad : std::nan("");
+}
+
+void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows) {
+  out << h.software << " - digital twin (" << h.twin << ")\n";
+  out << "Reference: " << h.reference << "\n";
+  out << h.seeds.size() << " trial(s) of " << fmt(h.duration_s, 1, " s") << " at " << fmt(h.control_rate_hz, 0, " Hz")
+      << ", seeds " << h.seeds.front() << "-" << h.seeds.back() << "; RMSE over the steady state "
+      << fmt(h.steady_start_s, 1, "") << "-" << fmt(h.duration_s, 1, " s") << "\n";
+
+  for (Joint j : kAllJoints) {
+    std::vector<const ReportRow*> cols;
+    for (const auto& r : rows)
+      if (r.joint == j) cols.push_back(&r);
+    if (cols.empty()) continue;
+    const bool phases = !std::isnan(cols.front()->trials.front().contact_rmse_rad);
+    const int w0 = 18, w = 26;
+    out << "\nTable 3 (" << jointName(j) << "): RMSE of " << cols.front()->trials.size() << " control trials\n";
+    out << std::left << std::setw(w0) << "Control Trials";
+    for (auto* c : cols) out << std::setw(w) << controllerTitle(c->controller);
+    out << "\n";
+    for (std::size_t i = 0; i < cols.front()->trials.size(); ++i) {
+      out << std::setw(w0) << std::to_string(i + 1);
+      for (auto* c : cols) {
+        std::string cell = fmt(radToDeg(c->trials[i].steady_rmse_rad), 4, "°");
+        if (c->unstable[i]) cell += " (unstable)";
+        out << std::setw(w + 1) << cell;  // +1: the degree sign is two bytes
+      }
+      out << "\n";
+    }
+    auto row = [&](const char* title, auto cell, int extra_bytes) {
+      out << std::setw(w0) << title;
+      for (auto* c : cols) out << std::setw(w + extra_bytes) << cell(*c);
+      out << "\n";
+    };
+    row("Average", [](const ReportRow& r) { return fmt(radToDeg(r.stats().mean), 4, "°"); }, 1);
+    row("% to Max Range", [](const ReportRow& r) { return fmt(r.pctOfRange(), 4, "%"); }, 0);
+    row("SD", [](const ReportRow& r) { return fmt(radToDeg(r.stats().sd), 4, "°"); }, 1);
+    if (phases) {
+      auto phaseMean = [](const ReportRow& r, bool contact) {
+        std::vector<double> v;
+        for (const auto& m : r.trials) v.push_back(contact ? m.contact_rmse_rad : m.swing_rmse_rad);
+        return fmt(radToDeg(summarize(v.data(), v.size()).mean), 4, "°");
+      };
+      row("Contact RMSE", [&](const ReportRow& r) { return phaseMean(r, true); }, 1);
+      row("Swing RMSE", [&](const ReportRow& r) { return phaseMean(r, false); }, 1);
+    }
+    if (h.is_paper_sine && j == Joint::Ankle) {
+      row("Paper (Table 3)", [](const ReportRow& r) {
+        const PaperRow p = paperRow(r.controller);
+        return fmt(p.mean_deg, 4, "") + " ± " + fmt(p.sd_deg, 4, "°");
+      }, 3);
+    }
+  }
+}
+
+void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows) {
+  using nlohmann::json;
+  auto deg = [](double rad) { return std::isnan(rad) ? json(nullptr) : json(radToDeg(rad)); };
+  json j;
+  j["software"] = h.software;
+  j["reference"] = h.reference;
+  j["twin"] = h.twin;
+  j["duration_s"] = h.duration_s;
+  j["steady_start_s"] = h.steady_start_s;
+  j["control_rate_hz"] = h.control_rate_hz;
+  j["seeds"] = h.seeds;
+  j["rows"] = json::array();
+  for (const auto& r : rows) {
+    json row;
+    row["controller"] = std::string(controllerName(r.controller));
+    row["joint"] = std::string(jointName(r.joint));
+    json rmse = json::array(), whole = json::array(), maxe = json::array(), contact = json::array(), swing = json::array();
+    for (const auto& m : r.trials) {
+      rmse.push_back(deg(m.steady_rmse_rad));
+      whole.push_back(deg(m.rmse_rad));
+      maxe.push_back(deg(m.max_abs_error_rad));
+      contact.push_back(deg(m.contact_rmse_rad));
+      swing.push_back(deg(m.swing_rmse_rad));
+    }
+    const TrialStatistics s = r.stats();
+    row["rmse_deg"] = rmse;
+    row["mean_deg"] = deg(s.mean);
+    row["sd_deg"] = deg(s.sd);
+    row["pct_of_range"] = std::isnan(r.pctOfRange()) ? json(nullptr) : json(r.pctOfRange());
+    row["whole_trial_rmse_deg"] = whole;
+    row["max_abs_error_deg"] = maxe;
+    row["contact_rmse_deg"] = contact;
+    row["swing_rmse_deg"] = swing;
+    int unstable = 0;
+    for (bool u : r.unstable) unstable += u ? 1 : 0;
+    row["unstable_trials"] = unstable;
+    if (h.is_paper_sine && r.joint == Joint::Ankle) {
+      const PaperRow p = paperRow(r.controller);
+      row["paper"] = {{"mean_deg", p.mean_deg}, {"sd_deg", p.sd_deg}, {"pct_of_range", p.pct}};
+    }
+    j["rows"].push_back(row);
+  }
+  out << j.dump(2) << "\n";
+}
+
+}  // namespace rrf::cli

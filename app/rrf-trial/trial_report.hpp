@@ -1,0 +1,40 @@
+#pragma once
+// Formats trial results the way the paper reports them (Table 3: one row per trial, then Average,
+// % to Max Range and SD, one column per controller), as text for people and JSON for machines.
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "common/joint.hpp"
+#include "trial/sim_trial.hpp"
+
+namespace rrf::cli {
+
+// All trials of one controller on one joint.
+struct ReportRow {
+  ControllerKind controller = ControllerKind::Pid;
+  Joint joint = Joint::Ankle;
+  std::vector<TrackingMetrics> trials;  // in seed order
+  std::vector<bool> unstable;
+  double reference_range_rad = 0.0;
+  // The statistics over the trials' steady-state RMSE.
+  TrialStatistics stats() const;
+  double pctOfRange() const;  // mean RMSE / reference range x 100, as Table 3
+};
+
+struct ReportHeader {
+  std::string software;
+  std::string reference;        // human description of the reference
+  std::string twin;             // which twin parameters
+  double duration_s = 0.0;
+  double steady_start_s = 0.0;
+  double control_rate_hz = 0.0;
+  std::vector<std::uint64_t> seeds;
+  bool is_paper_sine = false;   // print the paper's published row beside ours
+};
+
+void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
+void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
+
+}  // namespace rrf::cli

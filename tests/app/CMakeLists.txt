@@ -1,0 +1,13 @@
+add_executable(rrf_app_tests test_trial_cli.cpp)
+target_link_libraries(rrf_app_tests PRIVATE rrf_trial_cli GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(rrf_app_tests PRIVATE
+  RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
+  RRF_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+rrf_set_warnings(rrf_app_tests)
+gtest_discover_tests(rrf_app_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS app)
+
+# The installed-style smoke run: the binary itself, as a newcomer runs it.
+add_test(NAME rrf_trial_paper_smoke COMMAND rrf-trial paper --trials 2 --duration 10 --format json)
+set_tests_properties(rrf_trial_paper_smoke PROPERTIES LABELS app PASS_REGULAR_EXPRESSION "\"rows\"")
+add_test(NAME rrf_trial_bad_argument_fails COMMAND rrf-trial run --controller fuzzy)
+set_tests_properties(rrf_trial_bad_argument_fails PROPERTIES LABELS app WILL_FAIL TRUE)
