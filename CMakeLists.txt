@@ -10,6 +10,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(RRF_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(RRF_BUILD_GUI "Build the Qt widgets and the workbench GUI (off in sanitizer presets)" ON)
 option(RRF_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
 option(RRF_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" ON)
 # Sanitizer builds cover core and hw (plain C++); see CMakePresets.json (asan, tsan).

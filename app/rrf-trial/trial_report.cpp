@@ -85,7 +85,7 @@ void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector
       row("Paper (Table 3)", [](const ReportRow& r) {
         const PaperRow p = paperRow(r.controller);
         return fmt(p.mean_deg, 4, "") + " ± " + fmt(p.sd_deg, 4, "°");
-      }, 3);
+      }, 2);  // the plus-minus and degree signs are two bytes each
     }
   }
 }

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Sets up, builds and passes every test: the full suite in the optimised build, then the core tests
+# again under AddressSanitizer + UndefinedBehaviorSanitizer.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+bash scripts/setup-deps.sh
+
+echo "== build (dev preset)"
+cmake --preset dev >/dev/null
+cmake --build --preset dev
+
+echo "== tests (dev preset)"
+ctest --preset dev
+
+echo "== core tests under ASan + UBSan (asan preset)"
+cmake --preset asan >/dev/null
+cmake --build --preset asan --target rrf_core_tests
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --preset asan -L core
