@@ -1,0 +1,702 @@
+#include "reference/profile_csv.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "common/units.hpp"
+
+namespace rrf {
+
+// ---------------------------------------------------------------------------------------------------
+// Small text helpers (locale-independent throughout: std::from_chars / std::to_chars)
+// ---------------------------------------------------------------------------------------------------
+namespace {
+
+std::string_view trim(std::string_view s) noexcept {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+// A cell without surrounding blanks or one pair of double quotes (spreadsheets quote header names).
+std::string_view cellText(std::string_view s) noexcept {
+  s = trim(s);
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = trim(s.substr(1, s.size() - 2));
+  return s;
+}
+
+// Short, fixed-point, no trailing zeros: "35", "-7.988", "1145.9".
+std::string fmt(double v, int max_decimals) {
+  std::array<char, 64> buf{};
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::fixed, max_decimals);
+  std::string s(buf.data(), res.ptr);
+  if (s.find('.') != std::string::npos) {
+    while (s.back() == '0') s.pop_back();
+    if (s.back() == '.') s.pop_back();
+  }
+  if (s == "-0") s = "0";
+  return s;
+}
+
+// A cell echoed in a message, cut short so a stray binary file cannot flood the terminal.
+std::string quoted(std::string_view cell) {
+  constexpr std::size_t kMax = 40;
+  if (cell.size() <= kMax) return "'" + std::string(cell) + "'";
+  return "'" + std::string(cell.substr(0, kMax)) + "...'";
+}
+
+enum class NumberStatus { Ok, Empty, NotANumber, NotFinite, OutOfRange };
+
+NumberStatus parseNumber(std::string_view s, double& out) noexcept {
+  if (s.empty()) return NumberStatus::Empty;
+  if (s.front() == '+' && s.size() > 1 && s[1] != '-') s.remove_prefix(1);  // from_chars takes no '+'
+  const auto res = std::from_chars(s.data(), s.data() + s.size(), out);
+  if (res.ec == std::errc::result_out_of_range) return NumberStatus::OutOfRange;
+  if (res.ec != std::errc{} || res.ptr != s.data() + s.size()) return NumberStatus::NotANumber;
+  return std::isfinite(out) ? NumberStatus::Ok : NumberStatus::NotFinite;
+}
+
+bool equalsIgnoreCase(std::string_view a, std::string_view b) noexcept {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
+           const auto lower = [](char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; };
+           return lower(x) == lower(y);
+         });
+}
+
+std::optional<bool> parseContact(std::string_view s) noexcept {
+  if (equalsIgnoreCase(s, "true")) return true;
+  if (equalsIgnoreCase(s, "false")) return false;
+  double v = 0.0;
+  if (parseNumber(s, v) == NumberStatus::Ok && (v == 0.0 || v == 1.0)) return v == 1.0;  // "1", "1.0"
+  return std::nullopt;
+}
+
+std::string secondsText(double s) { return fmt(s, 4) + " s"; }
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------
+// ProfileError
+// ---------------------------------------------------------------------------------------------------
+namespace {
+
+std::string locatedMessage(const std::string& file, std::size_t line, std::size_t column,
+                           const std::string& column_name, const std::string& detail) {
+  std::string s = file;
+  if (line > 0) s += ":" + std::to_string(line);
+  s += ": ";
+  if (column > 0) s += "column " + std::to_string(column) + " '" + column_name + "': ";
+  return s + detail;
+}
+
+}  // namespace
+
+ProfileError::ProfileError(std::string file, std::size_t line, std::size_t column, std::string column_name,
+                           std::string detail)
+    : std::runtime_error(locatedMessage(file, line, column, column_name, detail)),
+      file_(std::move(file)),
+      line_(line),
+      column_(column),
+      column_name_(std::move(column_name)),
+      detail_(std::move(detail)) {}
+
+// ---------------------------------------------------------------------------------------------------
+// ColumnMapping
+// ---------------------------------------------------------------------------------------------------
+namespace {
+
+// Problems of a mapping as a whole, shared by the spec parser (std::invalid_argument) and the loader
+// (ProfileError, for a mapping built in code). Empty when the mapping is usable.
+std::string mappingProblem(const ColumnMapping& m) {
+  const bool has_time = !m.time_column.empty();
+  const bool has_pct = !m.pct_cycle_column.empty();
+  const bool has_joint = !m.ankle_column.empty() || !m.mtp_column.empty();
+  if (!(std::isfinite(m.stride_period_s) && m.stride_period_s >= 0.0))
+    return "mapping key 'stride': must be a positive number of seconds";
+  if (!(std::isfinite(m.period_s) && m.period_s >= 0.0))
+    return "mapping key 'period': must be a positive number of seconds";
+  if (has_time && has_pct) return "mapping keys 'time' and 'pct': a file has one time axis, give one of them";
+  if (m.namesColumns() && !has_time && !has_pct)
+    return "mapping names columns but no time axis: add time=<column> or pct=<column>";
+  if (m.namesColumns() && !has_joint) return "mapping names no joint column: add ankle=<column> and/or mtp=<column>";
+  if (m.stride_period_s > 0.0 && m.period_s > 0.0)
+    return "mapping keys 'stride' and 'period': stride is for a % file, period for a time file; give one";
+  if (has_time && m.stride_period_s > 0.0)
+    return "mapping key 'stride': is for a % file (pct=); a time file takes period= (optional)";
+  if (has_pct && m.period_s > 0.0) return "mapping key 'period': is for a time file (time=); a % file takes stride=";
+  return {};
+}
+
+constexpr std::string_view kKnownKeys = "time, pct, stride, period, ankle, mtp, contact, unit";
+
+double parseSeconds(std::string_view key, std::string_view value) {
+  double v = 0.0;
+  if (parseNumber(value, v) != NumberStatus::Ok)
+    throw std::invalid_argument("mapping key '" + std::string(key) + "': '" + std::string(value) +
+                                "' is not a number of seconds");
+  if (!(v > 0.0))
+    throw std::invalid_argument("mapping key '" + std::string(key) + "': must be > 0 s, got " + std::string(value));
+  return v;
+}
+
+}  // namespace
+
+bool ColumnMapping::namesColumns() const noexcept {
+  return !time_column.empty() || !pct_cycle_column.empty() || !ankle_column.empty() || !mtp_column.empty() ||
+         !contact_column.empty();
+}
+
+ColumnMapping parseColumnMapping(std::string_view spec) {
+  ColumnMapping m;
+  std::vector<std::string> seen;
+  bool unit_given = false;
+  while (!spec.empty()) {
+    const std::size_t comma = spec.find(',');
+    const std::string_view item = trim(spec.substr(0, comma));
+    spec = comma == std::string_view::npos ? std::string_view{} : spec.substr(comma + 1);
+    if (item.empty()) continue;  // tolerate "a=b,,c=d" and a trailing comma
+    const std::size_t eq = item.find('=');
+    if (eq == std::string_view::npos)
+      throw std::invalid_argument("mapping entry '" + std::string(item) + "' has no '=': expected key=value");
+    const std::string key(trim(item.substr(0, eq)));
+    const std::string_view value = trim(item.substr(eq + 1));
+    if (std::find(seen.begin(), seen.end(), key) != seen.end())
+      throw std::invalid_argument("mapping key '" + key + "' is given twice");
+    seen.push_back(key);
+    const bool is_known = key == "time" || key == "pct" || key == "stride" || key == "period" || key == "ankle" ||
+                          key == "mtp" || key == "contact" || key == "unit";
+    if (!is_known)
+      throw std::invalid_argument("unknown mapping key '" + key + "' (keys: " + std::string(kKnownKeys) + ")");
+    if (value.empty()) throw std::invalid_argument("mapping key '" + key + "' has no value");
+
+    if (key == "time") m.time_column = value;
+    else if (key == "pct") m.pct_cycle_column = value;
+    else if (key == "stride") m.stride_period_s = parseSeconds(key, value);
+    else if (key == "period") m.period_s = parseSeconds(key, value);
+    else if (key == "ankle") m.ankle_column = value;
+    else if (key == "mtp") m.mtp_column = value;
+    else if (key == "contact") m.contact_column = value;
+    else {  // unit
+      if (value == "deg" || value == "degrees") m.unit = AngleUnit::Degrees;
+      else if (value == "rad" || value == "radians") m.unit = AngleUnit::Radians;
+      else throw std::invalid_argument("mapping key 'unit': '" + std::string(value) + "' is not deg or rad");
+      unit_given = true;
+    }
+  }
+  if (const std::string problem = mappingProblem(m); !problem.empty()) throw std::invalid_argument(problem);
+  if (unit_given && m.ankle_column.empty() && m.mtp_column.empty())
+    throw std::invalid_argument(
+        "mapping key 'unit': applies to mapped joint columns; native columns (ankle_deg, mtp_rad, ...) carry their "
+        "unit in the name");
+  return m;
+}
+
+std::string formatColumnMapping(const ColumnMapping& m) {
+  std::string s;
+  const auto add = [&s](std::string_view key, const std::string& value) {
+    if (value.empty()) return;
+    if (!s.empty()) s += ',';
+    s += std::string(key) + "=" + value;
+  };
+  const auto seconds = [](double v) {
+    if (v <= 0.0) return std::string{};
+    std::array<char, 32> buf{};
+    const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);  // shortest round-trip form
+    return std::string(buf.data(), res.ptr);
+  };
+  add("time", m.time_column);
+  add("pct", m.pct_cycle_column);
+  add("stride", seconds(m.stride_period_s));
+  add("period", seconds(m.period_s));
+  add("ankle", m.ankle_column);
+  add("mtp", m.mtp_column);
+  add("contact", m.contact_column);
+  if (!m.ankle_column.empty() || !m.mtp_column.empty()) add("unit", m.unit == AngleUnit::Degrees ? "deg" : "rad");
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// The CSV table
+// ---------------------------------------------------------------------------------------------------
+namespace {
+
+struct Line {
+  std::size_t number = 0;  // 1-based
+  std::string_view text;
+};
+
+// Yields the lines that carry content: comments ('#' first) and blank lines are skipped, CR of CRLF and a
+// UTF-8 byte-order mark are dropped.
+class LineReader {
+ public:
+  explicit LineReader(std::string_view text) : text_(text) {
+    if (text_.substr(0, 3) == "\xEF\xBB\xBF") text_.remove_prefix(3);
+  }
+  bool next(Line& out) {
+    while (pos_ < text_.size()) {
+      const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
+      std::string_view l = text_.substr(pos_, end - pos_);
+      pos_ = end + 1;
+      ++number_;
+      if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
+      if (trim(l).empty() || l.front() == '#') continue;
+      out = Line{number_, l};
+      return true;
+    }
+    return false;
+  }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  std::size_t number_ = 0;
+};
+
+// The separator is whichever of ',', ';', tab the header uses most (',' on a tie or when none appears).
+char detectSeparator(std::string_view header) noexcept {
+  char best = ',';
+  std::ptrdiff_t best_count = std::count(header.begin(), header.end(), ',');
+  for (const char c : {';', '\t'}) {
+    const std::ptrdiff_t n = std::count(header.begin(), header.end(), c);
+    if (n > best_count) {
+      best = c;
+      best_count = n;
+    }
+  }
+  return best;
+}
+
+void splitCells(std::string_view line, char sep, std::vector<std::string_view>& out) {
+  out.clear();
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t p = line.find(sep, start);
+    out.push_back(cellText(line.substr(start, p == std::string_view::npos ? std::string_view::npos : p - start)));
+    if (p == std::string_view::npos) return;
+    start = p + 1;
+  }
+}
+
+std::string separatorName(char sep) {
+  if (sep == '\t') return "tab";
+  return std::string("'") + sep + "'";
+}
+
+// A header column the loader reads.
+struct Column {
+  std::size_t index = 0;  // 0-based position in the row
+  std::string name;
+  AngleUnit unit = AngleUnit::Degrees;  // joint columns only
+  std::size_t number() const noexcept { return index + 1; }
+};
+
+struct ResolvedColumns {
+  Column time;
+  bool is_pct = false;
+  std::array<std::optional<Column>, kJointCount> joint;
+  std::optional<Column> contact;
+};
+
+class HeaderResolver {
+ public:
+  HeaderResolver(const std::string& file, const Line& header, const std::vector<std::string_view>& cells)
+      : file_(file), line_(header.number), cells_(cells) {}
+
+  // The column called name, or nothing; two columns of that name are an error (which one is meant?).
+  std::optional<Column> find(std::string_view name, std::string_view what) const {
+    std::optional<Column> found;
+    for (std::size_t i = 0; i < cells_.size(); ++i) {
+      if (cells_[i] != name) continue;
+      if (found)
+        fail("column '" + std::string(name) + "' (" + std::string(what) + ") appears twice in the header, as column " +
+             std::to_string(found->number()) + " and column " + std::to_string(i + 1));
+      found = Column{i, std::string(name), AngleUnit::Degrees};
+    }
+    return found;
+  }
+
+  Column require(std::string_view name, std::string_view key) const {
+    std::optional<Column> c = find(name, "mapped by " + std::string(key) + "=");
+    if (!c) fail("no column '" + std::string(name) + "' (mapped by " + std::string(key) + "=); columns are: " + list());
+    return *c;
+  }
+
+  // One of two alternative native names (e.g. ankle_deg / ankle_rad); both present is ambiguous.
+  std::optional<Column> eitherOf(std::string_view a, std::string_view b, std::string_view what) const {
+    std::optional<Column> ca = find(a, what), cb = find(b, what);
+    if (ca && cb)
+      fail("both '" + std::string(a) + "' and '" + std::string(b) + "' are in the header; map the one to use (" +
+           std::string(what) + ")");
+    return ca ? ca : cb;
+  }
+
+  [[noreturn]] void fail(const std::string& detail) const { throw ProfileError(file_, line_, detail); }
+
+  std::string list() const {
+    std::string s;
+    for (const std::string_view c : cells_) s += (s.empty() ? "" : ", ") + std::string(c.empty() ? "(unnamed)" : c);
+    return s;
+  }
+
+ private:
+  const std::string& file_;
+  std::size_t line_;
+  const std::vector<std::string_view>& cells_;
+};
+
+ResolvedColumns resolveNative(const HeaderResolver& h) {
+  ResolvedColumns r;
+  const std::optional<Column> time = h.eitherOf("time_s", "pct_gait_cycle", "time= or pct=");
+  if (!time)
+    h.fail("no time column: the native format needs 'time_s' or 'pct_gait_cycle' (or give a mapping with time= or "
+           "pct=); columns are: " +
+           h.list());
+  r.time = *time;
+  r.is_pct = time->name == "pct_gait_cycle";
+  const std::array<std::array<std::string_view, 3>, kJointCount> names{{{"ankle_deg", "ankle_rad", "ankle="},
+                                                                         {"mtp_deg", "mtp_rad", "mtp="}}};
+  for (const Joint j : kAllJoints) {
+    const auto& n = names[jointIndex(j)];
+    std::optional<Column> c = h.eitherOf(n[0], n[1], n[2]);
+    if (c) c->unit = c->name == n[1] ? AngleUnit::Radians : AngleUnit::Degrees;
+    r.joint[jointIndex(j)] = c;
+  }
+  if (!r.joint[0] && !r.joint[1])
+    h.fail("no joint column: the native format needs ankle_deg, ankle_rad, mtp_deg or mtp_rad (or give a mapping "
+           "with ankle= / mtp=); columns are: " +
+           h.list());
+  r.contact = h.find("contact", "contact=");
+  return r;
+}
+
+ResolvedColumns resolveMapped(const HeaderResolver& h, const ColumnMapping& m) {
+  ResolvedColumns r;
+  r.is_pct = !m.pct_cycle_column.empty();
+  r.time = r.is_pct ? h.require(m.pct_cycle_column, "pct") : h.require(m.time_column, "time");
+  const std::array<const std::string*, kJointCount> names{&m.ankle_column, &m.mtp_column};
+  for (const Joint j : kAllJoints) {
+    const std::string& name = *names[jointIndex(j)];
+    if (name.empty()) continue;
+    Column c = h.require(name, jointName(j));
+    c.unit = m.unit;
+    r.joint[jointIndex(j)] = c;
+  }
+  if (!m.contact_column.empty()) r.contact = h.require(m.contact_column, "contact");
+  return r;
+}
+
+// The data rows as read, in file order (angles already in rad).
+struct Table {
+  std::vector<double> axis;  // time in s, or % of cycle
+  std::array<std::vector<double>, kJointCount> angle_rad;
+  std::vector<bool> contact;
+  std::vector<std::size_t> line;
+};
+
+class RowParser {
+ public:
+  RowParser(const std::string& file, const ResolvedColumns& cols, const ProfileLimits& limits, std::size_t n_cells,
+            char sep)
+      : file_(file), cols_(cols), limits_(limits), n_cells_(n_cells), sep_(sep) {}
+
+  void parse(const Line& l, Table& t) {
+    line_ = l.number;
+    if (t.line.size() >= kMaxProfileDataRows)
+      throw ProfileError(file_, line_, "more than " + std::to_string(kMaxProfileDataRows) + " data rows (the limit)");
+    splitCells(l.text, sep_, cells_);
+    if (cells_.size() != n_cells_)
+      throw ProfileError(file_, line_,
+                         "row has " + std::to_string(cells_.size()) + " cells but the header has " +
+                             std::to_string(n_cells_) + " (separator " + separatorName(sep_) + ")");
+
+    const double axis = number(cols_.time);
+    if (cols_.is_pct && !(axis >= 0.0 && axis <= 100.0))
+      fail(cols_.time, fmt(axis, 6) + " % is outside 0..100 % of the gait cycle");
+    if (!t.axis.empty() && !(axis > t.axis.back())) {
+      const std::string unit = cols_.is_pct ? " %" : " s";
+      fail(cols_.time, fmt(axis, 6) + unit + " is not after the previous row's " + fmt(t.axis.back(), 6) + unit +
+                           " (line " + std::to_string(t.line.back()) + "): the " +
+                           (cols_.is_pct ? "% of cycle" : "time") + " must strictly increase");
+    }
+    t.axis.push_back(axis);
+
+    for (const Joint j : kAllJoints) {
+      const std::optional<Column>& c = cols_.joint[jointIndex(j)];
+      if (!c) continue;
+      const double v = number(*c);
+      const double rad = c->unit == AngleUnit::Degrees ? degToRad(v) : v;
+      checkAngle(j, *c, rad);
+      t.angle_rad[jointIndex(j)].push_back(rad);
+    }
+    if (cols_.contact) {
+      const std::string_view cell = cells_[cols_.contact->index];
+      const std::optional<bool> flag = parseContact(cell);
+      if (!flag) fail(*cols_.contact, quoted(cell) + " is not a contact flag (0, 1, true or false)");
+      t.contact.push_back(*flag);
+    }
+    t.line.push_back(line_);
+  }
+
+ private:
+  [[noreturn]] void fail(const Column& c, const std::string& detail) const {
+    throw ProfileError(file_, line_, c.number(), c.name, detail);
+  }
+
+  double number(const Column& c) const {
+    const std::string_view cell = cells_[c.index];
+    double v = 0.0;
+    switch (parseNumber(cell, v)) {
+      case NumberStatus::Ok: return v;
+      case NumberStatus::Empty: fail(c, "empty cell, expected a number");
+      case NumberStatus::NotFinite: fail(c, quoted(cell) + " is not a finite number");
+      case NumberStatus::OutOfRange: fail(c, quoted(cell) + " is out of the range of a double");
+      case NumberStatus::NotANumber: break;
+    }
+    // A ';' or tab file from a locale with decimal commas is the likely cause.
+    const bool decimal_comma = sep_ != ',' && cell.find(',') != std::string_view::npos;
+    fail(c, quoted(cell) + " is not a number" + (decimal_comma ? " (decimals are written with '.')" : ""));
+  }
+
+  void checkAngle(Joint j, const Column& c, double rad) const {
+    const JointLimits& lim = limits_.of(j);
+    const std::string what = std::string(jointName(j)) + " angle " + fmt(radToDeg(rad), 3) + " deg is ";
+    if (rad < lim.min_angle_rad) fail(c, what + "below the limit " + fmt(radToDeg(lim.min_angle_rad), 3) + " deg");
+    if (rad > lim.max_angle_rad) fail(c, what + "above the limit " + fmt(radToDeg(lim.max_angle_rad), 3) + " deg");
+  }
+
+  const std::string& file_;
+  const ResolvedColumns& cols_;
+  const ProfileLimits& limits_;
+  std::size_t n_cells_;
+  char sep_;
+  std::size_t line_ = 0;
+  std::vector<std::string_view> cells_;  // reused across rows
+};
+
+// ---------------------------------------------------------------------------------------------------
+// One cycle from the table: the closing row, the time base, the period
+// ---------------------------------------------------------------------------------------------------
+
+// The last row repeats the first one's phase: every joint must agree within the tolerance, then the row
+// goes (the spline closes the loop itself; keeping it would give two knots at the same phase).
+void dropClosingRow(const std::string& file, const ResolvedColumns& cols, Table& t, const std::string& where) {
+  const std::size_t last = t.line.size() - 1;
+  for (const Joint j : kAllJoints) {
+    const std::optional<Column>& c = cols.joint[jointIndex(j)];
+    if (!c) continue;
+    const std::vector<double>& a = t.angle_rad[jointIndex(j)];
+    const double gap = std::abs(a[last] - a[0]);
+    if (gap > kProfileClosingToleranceRad)
+      throw ProfileError(file, t.line[last], c->number(), c->name,
+                         "profile does not close: " + where + " " + std::string(jointName(j)) + " is " +
+                             fmt(radToDeg(a[last]), 3) + " deg but the first row (line " + std::to_string(t.line[0]) +
+                             ") is " + fmt(radToDeg(a[0]), 3) + " deg, " + fmt(radToDeg(gap), 3) +
+                             " deg apart (at most " + fmt(radToDeg(kProfileClosingToleranceRad), 3) + " deg)");
+  }
+  t.axis.pop_back();
+  for (std::vector<double>& a : t.angle_rad)
+    if (!a.empty()) a.pop_back();
+  if (!t.contact.empty()) t.contact.pop_back();
+  t.line.pop_back();
+}
+
+struct Cycle {
+  std::vector<double> time_s;
+  double period_s = 0.0;
+};
+
+// Which of stride= / period= the file's time axis takes; known once the header is read (a native file
+// decides between time and % only there), so checked before any row is.
+void checkCycleKeys(const std::string& file, const ResolvedColumns& cols, const ColumnMapping& m,
+                    std::size_t header_line) {
+  const auto fail = [&](const std::string& detail) {
+    throw ProfileError(file, header_line, cols.time.number(), cols.time.name, detail);
+  };
+  if (cols.is_pct && m.period_s > 0.0) fail("a % file takes stride=<seconds>, not period=");
+  if (cols.is_pct && !(m.stride_period_s > 0.0))
+    fail("gives % of the gait cycle, so the stride period is needed: add stride=<seconds> to the mapping");
+  if (!cols.is_pct && m.stride_period_s > 0.0) fail("a time file takes period=<seconds> (optional), not stride=");
+}
+
+Cycle pctCycle(const std::string& file, const ResolvedColumns& cols, const ColumnMapping& m, Table& t) {
+  if (t.axis.back() == 100.0) {
+    if (t.axis.front() != 0.0)
+      throw ProfileError(file, t.line.back(), cols.time.number(), cols.time.name,
+                         "the 100 % row closes the cycle onto 0 %, but the first row is at " + fmt(t.axis.front(), 6) +
+                             " %");
+    dropClosingRow(file, cols, t, "at 100 %");
+  }
+  Cycle c;
+  c.period_s = m.stride_period_s;
+  c.time_s.reserve(t.axis.size());
+  for (const double pct : t.axis) c.time_s.push_back(pct / 100.0 * m.stride_period_s);
+  return c;
+}
+
+Cycle timeCycle(const std::string& file, const ResolvedColumns& cols, const ColumnMapping& m, Table& t) {
+  const double t0 = t.axis.front();
+  Cycle c;
+  if (m.period_s > 0.0) {
+    const double span = t.axis.back() - t0;
+    // A last row one period after the first is the closing point, as the 100 % row of a % file.
+    if (t.axis.size() > 1 && std::abs(span - m.period_s) <= 1e-9 * m.period_s) {
+      dropClosingRow(file, cols, t, "one period after the first row,");
+    } else if (span > m.period_s) {
+      throw ProfileError(file, t.line.back(), cols.time.number(), cols.time.name,
+                         "time " + secondsText(t.axis.back()) + " is " + secondsText(span) +
+                             " after the first row, beyond the period " + secondsText(m.period_s) +
+                             " given by period=");
+    }
+    c.period_s = m.period_s;
+  } else if (t.axis.size() >= 2) {
+    // The file is one cycle; its last sample is followed by the first one after one more typical step.
+    const std::size_t n = t.axis.size();
+    c.period_s = (t.axis[n - 1] - t0) + (t.axis[n - 1] - t.axis[n - 2]);
+  }
+  c.time_s.reserve(t.axis.size());
+  for (const double ts : t.axis) c.time_s.push_back(ts - t0);
+  return c;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Limits of the interpolated motion (the samples' angles were checked row by row)
+// ---------------------------------------------------------------------------------------------------
+
+class MotionChecker {
+ public:
+  MotionChecker(const std::string& file, const Table& t, double period_s, bool is_pct)
+      : file_(file), t_(t), period_s_(period_s), is_pct_(is_pct) {}
+
+  // Exact extrema of the spline (PeriodicSpline finds them analytically, which is both tighter and
+  // cheaper than sampling each interval densely).
+  void check(Joint j, const Column& c, const PeriodicSpline& s, const JointLimits& lim) const {
+    const std::string name(jointName(j));
+    const PeriodicSpline::Extremum lo = s.minValue(), hi = s.maxValue();
+    if (lo.value < lim.min_angle_rad)
+      fail(c, s, lo, "between samples the interpolated " + name + " angle reaches " + fmt(radToDeg(lo.value), 3) +
+                         " deg, below the limit " + fmt(radToDeg(lim.min_angle_rad), 3) + " deg");
+    if (hi.value > lim.max_angle_rad)
+      fail(c, s, hi, "between samples the interpolated " + name + " angle reaches " + fmt(radToDeg(hi.value), 3) +
+                         " deg, above the limit " + fmt(radToDeg(lim.max_angle_rad), 3) + " deg");
+    const std::string hint = is_pct_ ? "; a longer stride= lowers it" : "";
+    const PeriodicSpline::Extremum v = s.maxAbsD1();
+    if (std::abs(v.value) > lim.max_velocity_rad_s)
+      fail(c, s, v, name + " velocity reaches " + fmt(radToDeg(v.value), 1) + " deg/s (" + fmt(v.value, 3) +
+                        " rad/s), beyond the limit " + fmt(radToDeg(lim.max_velocity_rad_s), 1) + " deg/s (" +
+                        fmt(lim.max_velocity_rad_s, 3) + " rad/s)" + hint);
+    const PeriodicSpline::Extremum a = s.maxAbsD2();
+    if (std::abs(a.value) > lim.max_accel_rad_s2)
+      fail(c, s, a, name + " acceleration reaches " + fmt(radToDeg(a.value), 0) + " deg/s^2 (" + fmt(a.value, 1) +
+                        " rad/s^2), beyond the limit " + fmt(radToDeg(lim.max_accel_rad_s2), 0) + " deg/s^2 (" +
+                        fmt(lim.max_accel_rad_s2, 1) + " rad/s^2)" + hint);
+  }
+
+ private:
+  // Reported at the data line nearest the violation, with where in the cycle it happens.
+  [[noreturn]] void fail(const Column& c, const PeriodicSpline& s, const PeriodicSpline::Extremum& e,
+                         const std::string& what) const {
+    const std::size_t k = s.nearestKnot(e.interval, e.dx);
+    // Knots are times in the cycle (a % file that starts after 0 % keeps its phase), e.x in [x_0, x_0 + period).
+    const double t_in_cycle = e.x >= period_s_ ? e.x - period_s_ : e.x;
+    const double pct = 100.0 * t_in_cycle / period_s_;
+    throw ProfileError(file_, t_.line[k], c.number(), c.name,
+                       what + " (at " + fmt(pct, 1) + " % of the cycle, t = " + secondsText(t_in_cycle) +
+                           "; nearest data line " + std::to_string(t_.line[k]) + ")");
+  }
+
+  const std::string& file_;
+  const Table& t_;
+  double period_s_;
+  bool is_pct_;
+};
+
+// Exact bytes: a file just over the limit must not read "64 MiB, over the 64 MiB limit".
+[[noreturn]] void failTooLarge(const std::string& file, std::uintmax_t bytes) {
+  throw ProfileError(file, 0,
+                     "file too large: " + std::to_string(bytes) + " bytes, the limit is 64 MiB (" +
+                         std::to_string(kMaxProfileFileBytes) + " bytes)");
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------------
+// Entry points
+// ---------------------------------------------------------------------------------------------------
+
+GaitProfile parseGaitProfileCsv(std::string_view text, std::string source_name, const ColumnMapping& mapping,
+                                const ProfileLimits& limits) {
+  const std::string& file = source_name;
+  if (text.size() > kMaxProfileFileBytes) failTooLarge(file, text.size());
+  if (const std::string problem = mappingProblem(mapping); !problem.empty()) throw ProfileError(file, 0, problem);
+
+  LineReader lines(text);
+  Line header;
+  if (!lines.next(header))
+    throw ProfileError(file, 0, text.empty() ? "no header line: the file is empty"
+                                             : "no header line: the file holds only comments or blank lines");
+  const char sep = detectSeparator(header.text);
+  std::vector<std::string_view> header_cells;
+  splitCells(header.text, sep, header_cells);
+  const HeaderResolver resolver(file, header, header_cells);
+  const ResolvedColumns cols = mapping.namesColumns() ? resolveMapped(resolver, mapping) : resolveNative(resolver);
+  checkCycleKeys(file, cols, mapping, header.number);
+
+  Table table;
+  RowParser rows(file, cols, limits, header_cells.size(), sep);
+  for (Line l; lines.next(l);) rows.parse(l, table);
+  if (table.line.empty()) throw ProfileError(file, header.number, "no data rows after the header");
+
+  Cycle cycle = cols.is_pct ? pctCycle(file, cols, mapping, table) : timeCycle(file, cols, mapping, table);
+  if (table.line.size() < kMinProfilePoints)
+    throw ProfileError(file, 0,
+                       "too few points: " + std::to_string(table.line.size()) + " in the cycle, at least " +
+                           std::to_string(kMinProfilePoints) + " are needed");
+
+  GaitSamples samples;
+  samples.time_s = std::move(cycle.time_s);
+  samples.angle_rad = std::move(table.angle_rad);
+  samples.contact = std::move(table.contact);
+  std::optional<GaitProfile> profile;
+  try {
+    profile.emplace(std::move(samples), cycle.period_s, source_name, fnv1a64(text));
+  } catch (const std::invalid_argument& e) {
+    // The checks above should leave nothing for the profile to reject; if they did not, still say which file.
+    throw ProfileError(file, 0, e.what());
+  }
+
+  const MotionChecker motion(file, table, cycle.period_s, cols.is_pct);
+  for (const Joint j : kAllJoints)
+    if (const std::optional<Column>& c = cols.joint[jointIndex(j)])
+      motion.check(j, *c, profile->joint(j)->spline(), limits.of(j));
+  return std::move(*profile);
+}
+
+GaitProfile loadGaitProfileCsv(const std::filesystem::path& path, const ColumnMapping& mapping,
+                               const ProfileLimits& limits) {
+  const std::string name = path.filename().string();
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) throw ProfileError(path.string(), 0, "cannot open: no such file");
+  if (!std::filesystem::is_regular_file(st)) throw ProfileError(path.string(), 0, "cannot open: not a regular file");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw ProfileError(path.string(), 0, "cannot open: " + ec.message());
+  // Refused before reading, so a wrong path to a huge file costs nothing.
+  if (size > kMaxProfileFileBytes) failTooLarge(name, size);
+
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ProfileError(path.string(), 0, "cannot open for reading (permissions?)");
+  std::string bytes(static_cast<std::size_t>(size), '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(size));
+  if (in.bad()) throw ProfileError(path.string(), 0, "read error");
+  bytes.resize(static_cast<std::size_t>(in.gcount()));
+  return parseGaitProfileCsv(bytes, name, mapping, limits);
+}
+
+}  // namespace rrf
