@@ -69,9 +69,11 @@ double parseNumber(const std::string& opt, const std::string& v, double lo, doub
 std::uint64_t parseWhole(const std::string& opt, const std::string& v, std::uint64_t lo, std::uint64_t hi) {
   std::uint64_t x = 0;
   const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-  if (ec != std::errc() || p != v.data() + v.size()) throw UsageError(opt + ": expected a whole number, got '" + v + "'");
+  if (ec != std::errc() || p != v.data() + v.size())
+    throw UsageError(opt + ": expected a whole number, got '" + v + "'");
   if (x < lo || x > hi)
-    throw UsageError(opt + ": " + v + " is outside the accepted range " + std::to_string(lo) + " to " + std::to_string(hi));
+    throw UsageError(opt + ": " + v + " is outside the accepted range " + std::to_string(lo) + " to " +
+                     std::to_string(hi));
   return x;
 }
 
@@ -85,8 +87,9 @@ struct Options {
 Options parseOptions(const std::vector<std::string>& args) {
   static const std::map<std::string, std::vector<std::string>> allowed = {
       {"paper", {"--trials", "--duration", "--twin", "--format", "--seed", "--steady-start"}},
-      {"run", {"--controller", "--trials", "--seed", "--duration", "--steady-start", "--rate", "--profile", "--map",
-               "--stride", "--joint", "--ramp", "--boundary-layer", "--twin", "--format"}},
+      {"run",
+       {"--controller", "--trials", "--seed", "--duration", "--steady-start", "--rate", "--profile", "--map",
+        "--stride", "--joint", "--ramp", "--boundary-layer", "--twin", "--format"}},
       {"twin-params", {"--twin"}},
   };
   Options o;
@@ -104,7 +107,6 @@ Options parseOptions(const std::vector<std::string>& args) {
   }
   return o;
 }
-
 
 struct Plan {
   ReportHeader header;
@@ -137,7 +139,8 @@ Plan makePlan(const Options& o) {
                                 ? parseNumber("--steady-start", o.get("--steady-start"), 0.0, p.header.duration_s)
                                 : std::min(5.0, p.header.duration_s / 2.0);
   if (p.header.steady_start_s >= p.header.duration_s)
-    throw UsageError("--steady-start must be before the end of the trial (" + std::to_string(p.header.duration_s) + " s)");
+    throw UsageError("--steady-start must be before the end of the trial (" + std::to_string(p.header.duration_s) +
+                     " s)");
   p.header.control_rate_hz = o.has("--rate") ? parseNumber("--rate", o.get("--rate"), 100.0, 5000.0) : 1000.0;
   for (std::uint64_t i = 0; i < p.trials; ++i) p.header.seeds.push_back(p.first_seed + i);
 
@@ -155,9 +158,12 @@ Plan makePlan(const Options& o) {
   std::array<bool, kJointCount> wanted{true, true};
   if (o.has("--joint")) {
     const auto& j = o.get("--joint");
-    if (j == "ankle") wanted = {true, false};
-    else if (j == "mtp") wanted = {false, true};
-    else if (j != "both") throw UsageError("--joint: expected ankle, mtp or both, got '" + j + "'");
+    if (j == "ankle")
+      wanted = {true, false};
+    else if (j == "mtp")
+      wanted = {false, true};
+    else if (j != "both")
+      throw UsageError("--joint: expected ankle, mtp or both, got '" + j + "'");
   }
 
   if (!o.has("--profile")) {
@@ -187,7 +193,8 @@ Plan makePlan(const Options& o) {
     throw UsageError("--joint " + o.get("--joint") + ": the profile has no such joint column");
   std::ostringstream d;
   d << o.get("--profile") << " (" << profile.pointCount() << " points, cycle " << profile.periodS() << " s"
-    << (profile.hasContact() ? ", with contact phases" : "") << (o.has("--map") ? ", map " + o.get("--map") : "") << ")";
+    << (profile.hasContact() ? ", with contact phases" : "") << (o.has("--map") ? ", map " + o.get("--map") : "")
+    << ")";
   p.header.reference = d.str();
   return p;
 }
@@ -230,8 +237,10 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
       }
     }
   }
-  if (p.json) writeJson(out, p.header, rows);
-  else writeTable3Text(out, p.header, rows);
+  if (p.json)
+    writeJson(out, p.header, rows);
+  else
+    writeTable3Text(out, p.header, rows);
   for (const auto& row : rows)
     for (bool u : row.unstable)
       if (u) return 1;

@@ -10,7 +10,9 @@
 namespace rrf::cli {
 namespace {
 
-std::string controllerTitle(ControllerKind k) { return k == ControllerKind::Pid ? "PID Control" : "Robust Adaptive Control"; }
+std::string controllerTitle(ControllerKind k) {
+  return k == ControllerKind::Pid ? "PID Control" : "Robust Adaptive Control";
+}
 
 std::string fmt(double v, int decimals, const char* suffix) {
   if (std::isnan(v)) return "-";
@@ -23,7 +25,9 @@ std::string fmt(double v, int decimals, const char* suffix) {
 struct PaperRow {
   double mean_deg, sd_deg, pct;
 };
-PaperRow paperRow(ControllerKind k) { return k == ControllerKind::Pid ? PaperRow{0.8001, 0.0051, 1.6002} : PaperRow{0.8109, 0.0305, 1.6219}; }
+PaperRow paperRow(ControllerKind k) {
+  return k == ControllerKind::Pid ? PaperRow{0.8001, 0.0051, 1.6002} : PaperRow{0.8109, 0.0305, 1.6219};
+}
 
 }  // namespace
 
@@ -69,23 +73,31 @@ void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector
       for (auto* c : cols) out << std::setw(w + extra_bytes) << cell(*c);
       out << "\n";
     };
-    row("Average", [](const ReportRow& r) { return fmt(radToDeg(r.stats().mean), 4, "°"); }, 1);
-    row("% to Max Range", [](const ReportRow& r) { return fmt(r.pctOfRange(), 4, "%"); }, 0);
-    row("SD", [](const ReportRow& r) { return fmt(radToDeg(r.stats().sd), 4, "°"); }, 1);
+    row(
+        "Average", [](const ReportRow& r) { return fmt(radToDeg(r.stats().mean), 4, "°"); }, 1);
+    row(
+        "% to Max Range", [](const ReportRow& r) { return fmt(r.pctOfRange(), 4, "%"); }, 0);
+    row(
+        "SD", [](const ReportRow& r) { return fmt(radToDeg(r.stats().sd), 4, "°"); }, 1);
     if (phases) {
       auto phaseMean = [](const ReportRow& r, bool contact) {
         std::vector<double> v;
         for (const auto& m : r.trials) v.push_back(contact ? m.contact_rmse_rad : m.swing_rmse_rad);
         return fmt(radToDeg(summarize(v.data(), v.size()).mean), 4, "°");
       };
-      row("Contact RMSE", [&](const ReportRow& r) { return phaseMean(r, true); }, 1);
-      row("Swing RMSE", [&](const ReportRow& r) { return phaseMean(r, false); }, 1);
+      row(
+          "Contact RMSE", [&](const ReportRow& r) { return phaseMean(r, true); }, 1);
+      row(
+          "Swing RMSE", [&](const ReportRow& r) { return phaseMean(r, false); }, 1);
     }
     if (h.is_paper_sine && j == Joint::Ankle) {
-      row("Paper (Table 3)", [](const ReportRow& r) {
-        const PaperRow p = paperRow(r.controller);
-        return fmt(p.mean_deg, 4, "") + " ± " + fmt(p.sd_deg, 4, "°");
-      }, 2);  // the plus-minus and degree signs are two bytes each
+      row(
+          "Paper (Table 3)",
+          [](const ReportRow& r) {
+            const PaperRow p = paperRow(r.controller);
+            return fmt(p.mean_deg, 4, "") + " ± " + fmt(p.sd_deg, 4, "°");
+          },
+          2);  // the plus-minus and degree signs are two bytes each
     }
   }
 }
@@ -106,7 +118,8 @@ void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<Repor
     json row;
     row["controller"] = std::string(controllerName(r.controller));
     row["joint"] = std::string(jointName(r.joint));
-    json rmse = json::array(), whole = json::array(), maxe = json::array(), contact = json::array(), swing = json::array();
+    json rmse = json::array(), whole = json::array(), maxe = json::array(), contact = json::array(),
+         swing = json::array();
     for (const auto& m : r.trials) {
       rmse.push_back(deg(m.steady_rmse_rad));
       whole.push_back(deg(m.rmse_rad));

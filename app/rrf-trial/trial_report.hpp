@@ -25,13 +25,13 @@ struct ReportRow {
 
 struct ReportHeader {
   std::string software;
-  std::string reference;        // human description of the reference
-  std::string twin;             // which twin parameters
+  std::string reference;  // human description of the reference
+  std::string twin;       // which twin parameters
   double duration_s = 0.0;
   double steady_start_s = 0.0;
   double control_rate_hz = 0.0;
   std::vector<std::uint64_t> seeds;
-  bool is_paper_sine = false;   // print the paper's published row beside ours
+  bool is_paper_sine = false;  // print the paper's published row beside ours
 };
 
 void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);

@@ -23,8 +23,8 @@ std::optional<std::string> validate(const AdaptiveGains& g, double control_rate_
   if (!(std::isfinite(g.lambda_per_s) && g.lambda_per_s > 0.0)) return "adaptive lambda must be > 0 1/s";
   for (double v : {g.delta, g.mu, g.rho, g.gamma[0], g.gamma[1], g.gamma[2]})
     if (!finiteNonNeg(v)) return "adaptive estimating gains (delta, mu, rho, gamma_i) must be finite and >= 0";
-  for (double v : {g.sigma_psi_per_s, g.sigma_b_per_s, g.sigma_H_per_s, g.sigma_theta_per_s[0],
-                   g.sigma_theta_per_s[1], g.sigma_theta_per_s[2]})
+  for (double v : {g.sigma_psi_per_s, g.sigma_b_per_s, g.sigma_H_per_s, g.sigma_theta_per_s[0], g.sigma_theta_per_s[1],
+                   g.sigma_theta_per_s[2]})
     if (!finiteNonNeg(v)) return "adaptive leakage sigma must be finite and >= 0 1/s";
   if (auto e = checkBounds("psi", g.lower.psi, g.initial.psi, g.upper.psi)) return e;
   if (!(g.lower.psi > 0.0)) return "adaptive psi lower bound must be > 0 (psi^ = 0 would cut the control)";
@@ -77,8 +77,8 @@ ControlOutput AdaptiveController::step(const ControlInput& in) noexcept {
                                                    : static_cast<double>((z2_ > 0.0) - (z2_ < 0.0));
   double theta_xi = 0.0;
   for (std::size_t i = 0; i < 3; ++i) theta_xi += est_.theta[i] * xi[i];
-  const double u_bar = -(g_.k_per_s + lam) * z2_ + (lam * lam - 1.0) * z1_ + in.ref.accel_rad_s2 + est_.b * x2 +
-                       theta_xi - est_.H * sgn;
+  const double u_bar =
+      -(g_.k_per_s + lam) * z2_ + (lam * lam - 1.0) * z1_ + in.ref.accel_rad_s2 + est_.b * x2 + theta_xi - est_.H * sgn;
 
   ControlOutput out;
   out.torque_cmd_Nm = std::clamp(est_.psi * u_bar, -g_.output_limit_Nm, g_.output_limit_Nm);

@@ -26,25 +26,25 @@
 namespace rrf {
 
 struct AdaptiveEstimates {
-  double psi = 0.0;                // N m per rad/s^2: estimate of 1/alpha
-  double b = 0.0;                  // 1/s: viscous term nu/J
-  double H = 0.0;                  // rad/s^2: bound of hysteresis + offset friction
-  std::array<double, 3> theta{};   // 1/s^2, 1/s, 1: proximal stiffness, damping, inertia over J
+  double psi = 0.0;               // N m per rad/s^2: estimate of 1/alpha
+  double b = 0.0;                 // 1/s: viscous term nu/J
+  double H = 0.0;                 // rad/s^2: bound of hysteresis + offset friction
+  std::array<double, 3> theta{};  // 1/s^2, 1/s, 1: proximal stiffness, damping, inertia over J
 };
 
 struct AdaptiveGains {
   double k_per_s = 300.0;
   double lambda_per_s = 3.5;
-  double delta = 0.0;                 // psi adaptation
-  double mu = 0.0;                    // H adaptation
-  double rho = 0.0;                   // b adaptation
-  std::array<double, 3> gamma{};      // theta adaptation
-  double sigma_psi_per_s = 0.01;      // leakage
+  double delta = 0.0;             // psi adaptation
+  double mu = 0.0;                // H adaptation
+  double rho = 0.0;               // b adaptation
+  std::array<double, 3> gamma{};  // theta adaptation
+  double sigma_psi_per_s = 0.01;  // leakage
   double sigma_b_per_s = 0.01;
   double sigma_H_per_s = 0.01;
   std::array<double, 3> sigma_theta_per_s{0.01, 0.01, 0.01};
   AdaptiveEstimates initial;
-  AdaptiveEstimates lower;            // projection bounds
+  AdaptiveEstimates lower;  // projection bounds
   AdaptiveEstimates upper;
   double boundary_layer_rad_s = 0.0;  // 0: sign(z2) as in the paper
   double joint_velocity_cutoff_hz = 100.0;

@@ -10,8 +10,8 @@
 //   v+ = Phi21 (p - y) + Phi22 v,
 // which is stable for every cutoff and step (explicit Euler is not: it diverges above w h = 0.83) and
 // needs no allocation; Phi is recomputed only when dt changes. Its outputs are the filtered angle p,
-// velocity v and acceleration a = w^2 (y - p) - 2 w v at the new state. Transfer from y to v is s w^2 / (s + w)^2: the phase lag at frequency f is about
-// 2 f / f_c rad, i.e. 1.3 deg at the paper's 1.157 Hz for f_c = 100 Hz.
+// velocity v and acceleration a = w^2 (y - p) - 2 w v at the new state. Transfer from y to v is s w^2 / (s + w)^2: the
+// phase lag at frequency f is about 2 f / f_c rad, i.e. 1.3 deg at the paper's 1.157 Hz for f_c = 100 Hz.
 namespace rrf {
 
 class DerivativeEstimator {

@@ -15,10 +15,10 @@ struct TrackingMetrics {
   std::size_t steady_samples = 0;
   double rmse_rad = kNaN;
   double steady_rmse_rad = kNaN;
-  double max_abs_error_rad = kNaN;         // over the steady-state window
-  double range_rad = kNaN;                 // max - min of the reference over the steady-state window
-  double steady_pct_of_range = kNaN;       // steady RMSE / range x 100
-  double contact_rmse_rad = kNaN;          // steady window, contact phase; NaN without contact flags
+  double max_abs_error_rad = kNaN;    // over the steady-state window
+  double range_rad = kNaN;            // max - min of the reference over the steady-state window
+  double steady_pct_of_range = kNaN;  // steady RMSE / range x 100
+  double contact_rmse_rad = kNaN;     // steady window, contact phase; NaN without contact flags
   double swing_rmse_rad = kNaN;
 };
 

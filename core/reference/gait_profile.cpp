@@ -12,8 +12,8 @@ ProfileJointReference::ProfileJointReference(PeriodicSpline angle_rad, std::vect
       min_angle_rad_(spline_.minValue().value),
       max_angle_rad_(spline_.maxValue().value) {
   if (!contact_.empty() && contact_.size() != spline_.size())
-    throw std::invalid_argument("profile joint reference: " + std::to_string(contact_.size()) +
-                                " contact flags for " + std::to_string(spline_.size()) + " samples");
+    throw std::invalid_argument("profile joint reference: " + std::to_string(contact_.size()) + " contact flags for " +
+                                std::to_string(spline_.size()) + " samples");
 }
 
 ReferenceSample ProfileJointReference::at(double t_s) const noexcept {

@@ -176,17 +176,27 @@ ColumnMapping parseColumnMapping(std::string_view spec) {
       throw std::invalid_argument("unknown mapping key '" + key + "' (keys: " + std::string(kKnownKeys) + ")");
     if (value.empty()) throw std::invalid_argument("mapping key '" + key + "' has no value");
 
-    if (key == "time") m.time_column = value;
-    else if (key == "pct") m.pct_cycle_column = value;
-    else if (key == "stride") m.stride_period_s = parseSeconds(key, value);
-    else if (key == "period") m.period_s = parseSeconds(key, value);
-    else if (key == "ankle") m.ankle_column = value;
-    else if (key == "mtp") m.mtp_column = value;
-    else if (key == "contact") m.contact_column = value;
+    if (key == "time")
+      m.time_column = value;
+    else if (key == "pct")
+      m.pct_cycle_column = value;
+    else if (key == "stride")
+      m.stride_period_s = parseSeconds(key, value);
+    else if (key == "period")
+      m.period_s = parseSeconds(key, value);
+    else if (key == "ankle")
+      m.ankle_column = value;
+    else if (key == "mtp")
+      m.mtp_column = value;
+    else if (key == "contact")
+      m.contact_column = value;
     else {  // unit
-      if (value == "deg" || value == "degrees") m.unit = AngleUnit::Degrees;
-      else if (value == "rad" || value == "radians") m.unit = AngleUnit::Radians;
-      else throw std::invalid_argument("mapping key 'unit': '" + std::string(value) + "' is not deg or rad");
+      if (value == "deg" || value == "degrees")
+        m.unit = AngleUnit::Degrees;
+      else if (value == "rad" || value == "radians")
+        m.unit = AngleUnit::Radians;
+      else
+        throw std::invalid_argument("mapping key 'unit': '" + std::string(value) + "' is not deg or rad");
       unit_given = true;
     }
   }
@@ -355,13 +365,14 @@ ResolvedColumns resolveNative(const HeaderResolver& h) {
   ResolvedColumns r;
   const std::optional<Column> time = h.eitherOf("time_s", "pct_gait_cycle", "time= or pct=");
   if (!time)
-    h.fail("no time column: the native format needs 'time_s' or 'pct_gait_cycle' (or give a mapping with time= or "
-           "pct=); columns are: " +
-           h.list());
+    h.fail(
+        "no time column: the native format needs 'time_s' or 'pct_gait_cycle' (or give a mapping with time= or "
+        "pct=); columns are: " +
+        h.list());
   r.time = *time;
   r.is_pct = time->name == "pct_gait_cycle";
-  const std::array<std::array<std::string_view, 3>, kJointCount> names{{{"ankle_deg", "ankle_rad", "ankle="},
-                                                                         {"mtp_deg", "mtp_rad", "mtp="}}};
+  const std::array<std::array<std::string_view, 3>, kJointCount> names{
+      {{"ankle_deg", "ankle_rad", "ankle="}, {"mtp_deg", "mtp_rad", "mtp="}}};
   for (const Joint j : kAllJoints) {
     const auto& n = names[jointIndex(j)];
     std::optional<Column> c = h.eitherOf(n[0], n[1], n[2]);
@@ -369,9 +380,10 @@ ResolvedColumns resolveNative(const HeaderResolver& h) {
     r.joint[jointIndex(j)] = c;
   }
   if (!r.joint[0] && !r.joint[1])
-    h.fail("no joint column: the native format needs ankle_deg, ankle_rad, mtp_deg or mtp_rad (or give a mapping "
-           "with ankle= / mtp=); columns are: " +
-           h.list());
+    h.fail(
+        "no joint column: the native format needs ankle_deg, ankle_rad, mtp_deg or mtp_rad (or give a mapping "
+        "with ankle= / mtp=); columns are: " +
+        h.list());
   r.contact = h.find("contact", "contact=");
   return r;
 }
@@ -453,11 +465,16 @@ class RowParser {
     const std::string_view cell = cells_[c.index];
     double v = 0.0;
     switch (parseNumber(cell, v)) {
-      case NumberStatus::Ok: return v;
-      case NumberStatus::Empty: fail(c, "empty cell, expected a number");
-      case NumberStatus::NotFinite: fail(c, quoted(cell) + " is not a finite number");
-      case NumberStatus::OutOfRange: fail(c, quoted(cell) + " is out of the range of a double");
-      case NumberStatus::NotANumber: break;
+      case NumberStatus::Ok:
+        return v;
+      case NumberStatus::Empty:
+        fail(c, "empty cell, expected a number");
+      case NumberStatus::NotFinite:
+        fail(c, quoted(cell) + " is not a finite number");
+      case NumberStatus::OutOfRange:
+        fail(c, quoted(cell) + " is out of the range of a double");
+      case NumberStatus::NotANumber:
+        break;
     }
     // A ';' or tab file from a locale with decimal commas is the likely cause.
     const bool decimal_comma = sep_ != ',' && cell.find(',') != std::string_view::npos;
@@ -528,9 +545,9 @@ void checkCycleKeys(const std::string& file, const ResolvedColumns& cols, const 
 Cycle pctCycle(const std::string& file, const ResolvedColumns& cols, const ColumnMapping& m, Table& t) {
   if (t.axis.back() == 100.0) {
     if (t.axis.front() != 0.0)
-      throw ProfileError(file, t.line.back(), cols.time.number(), cols.time.name,
-                         "the 100 % row closes the cycle onto 0 %, but the first row is at " + fmt(t.axis.front(), 6) +
-                             " %");
+      throw ProfileError(
+          file, t.line.back(), cols.time.number(), cols.time.name,
+          "the 100 % row closes the cycle onto 0 %, but the first row is at " + fmt(t.axis.front(), 6) + " %");
     dropClosingRow(file, cols, t, "at 100 %");
   }
   Cycle c;
@@ -580,22 +597,26 @@ class MotionChecker {
     const std::string name(jointName(j));
     const PeriodicSpline::Extremum lo = s.minValue(), hi = s.maxValue();
     if (lo.value < lim.min_angle_rad)
-      fail(c, s, lo, "between samples the interpolated " + name + " angle reaches " + fmt(radToDeg(lo.value), 3) +
-                         " deg, below the limit " + fmt(radToDeg(lim.min_angle_rad), 3) + " deg");
+      fail(c, s, lo,
+           "between samples the interpolated " + name + " angle reaches " + fmt(radToDeg(lo.value), 3) +
+               " deg, below the limit " + fmt(radToDeg(lim.min_angle_rad), 3) + " deg");
     if (hi.value > lim.max_angle_rad)
-      fail(c, s, hi, "between samples the interpolated " + name + " angle reaches " + fmt(radToDeg(hi.value), 3) +
-                         " deg, above the limit " + fmt(radToDeg(lim.max_angle_rad), 3) + " deg");
+      fail(c, s, hi,
+           "between samples the interpolated " + name + " angle reaches " + fmt(radToDeg(hi.value), 3) +
+               " deg, above the limit " + fmt(radToDeg(lim.max_angle_rad), 3) + " deg");
     const std::string hint = is_pct_ ? "; a longer stride= lowers it" : "";
     const PeriodicSpline::Extremum v = s.maxAbsD1();
     if (std::abs(v.value) > lim.max_velocity_rad_s)
-      fail(c, s, v, name + " velocity reaches " + fmt(radToDeg(v.value), 1) + " deg/s (" + fmt(v.value, 3) +
-                        " rad/s), beyond the limit " + fmt(radToDeg(lim.max_velocity_rad_s), 1) + " deg/s (" +
-                        fmt(lim.max_velocity_rad_s, 3) + " rad/s)" + hint);
+      fail(c, s, v,
+           name + " velocity reaches " + fmt(radToDeg(v.value), 1) + " deg/s (" + fmt(v.value, 3) +
+               " rad/s), beyond the limit " + fmt(radToDeg(lim.max_velocity_rad_s), 1) + " deg/s (" +
+               fmt(lim.max_velocity_rad_s, 3) + " rad/s)" + hint);
     const PeriodicSpline::Extremum a = s.maxAbsD2();
     if (std::abs(a.value) > lim.max_accel_rad_s2)
-      fail(c, s, a, name + " acceleration reaches " + fmt(radToDeg(a.value), 0) + " deg/s^2 (" + fmt(a.value, 1) +
-                        " rad/s^2), beyond the limit " + fmt(radToDeg(lim.max_accel_rad_s2), 0) + " deg/s^2 (" +
-                        fmt(lim.max_accel_rad_s2, 1) + " rad/s^2)" + hint);
+      fail(c, s, a,
+           name + " acceleration reaches " + fmt(radToDeg(a.value), 0) + " deg/s^2 (" + fmt(a.value, 1) +
+               " rad/s^2), beyond the limit " + fmt(radToDeg(lim.max_accel_rad_s2), 0) + " deg/s^2 (" +
+               fmt(lim.max_accel_rad_s2, 1) + " rad/s^2)" + hint);
   }
 
  private:
@@ -639,8 +660,9 @@ GaitProfile parseGaitProfileCsv(std::string_view text, std::string source_name, 
   LineReader lines(text);
   Line header;
   if (!lines.next(header))
-    throw ProfileError(file, 0, text.empty() ? "no header line: the file is empty"
-                                             : "no header line: the file holds only comments or blank lines");
+    throw ProfileError(file, 0,
+                       text.empty() ? "no header line: the file is empty"
+                                    : "no header line: the file holds only comments or blank lines");
   const char sep = detectSeparator(header.text);
   std::vector<std::string_view> header_cells;
   splitCells(header.text, sep, header_cells);

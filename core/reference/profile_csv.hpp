@@ -21,10 +21,10 @@ enum class AngleUnit { Degrees, Radians };
 // Which columns of a file to use. With no column named, the native format is detected from the header
 // (time_s or pct_gait_cycle; ankle_deg/ankle_rad, mtp_deg/mtp_rad; contact); stride and period still apply.
 struct ColumnMapping {
-  std::string time_column;              // time in s; or
-  std::string pct_cycle_column;         // % of the gait cycle, 0..100 (then stride_period_s is required)
-  double stride_period_s = 0.0;         // % files: duration of one cycle
-  std::string ankle_column;             // at least one joint column
+  std::string time_column;       // time in s; or
+  std::string pct_cycle_column;  // % of the gait cycle, 0..100 (then stride_period_s is required)
+  double stride_period_s = 0.0;  // % files: duration of one cycle
+  std::string ankle_column;      // at least one joint column
   std::string mtp_column;
   std::string contact_column;           // optional: 0/1 or true/false
   AngleUnit unit = AngleUnit::Degrees;  // of mapped joint columns (native ones carry it in their name)
@@ -70,7 +70,7 @@ class ProfileError : public std::runtime_error {
 
 inline constexpr std::uintmax_t kMaxProfileFileBytes = 64u * 1024u * 1024u;
 inline constexpr std::size_t kMaxProfileDataRows = 1'000'000;
-inline constexpr std::size_t kMinProfilePoints = 8;             // per cycle, after dropping a closing row
+inline constexpr std::size_t kMinProfilePoints = 8;                   // per cycle, after dropping a closing row
 inline constexpr double kProfileClosingToleranceRad = degToRad(1.0);  // a closing row vs the first row
 
 // Reads and validates a profile file. Errors name the file by its file name. Throws ProfileError.

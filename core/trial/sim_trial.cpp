@@ -34,7 +34,8 @@ struct AxisRun {
 }  // namespace
 
 SimTrialResult runSimTrial(const SimTrialConfig& cfg) {
-  if (!(cfg.duration_s > 0.0 && std::isfinite(cfg.duration_s))) throw std::invalid_argument("trial duration must be > 0 s");
+  if (!(cfg.duration_s > 0.0 && std::isfinite(cfg.duration_s)))
+    throw std::invalid_argument("trial duration must be > 0 s");
   if (!(cfg.control_rate_hz >= 100.0 && cfg.control_rate_hz <= 5000.0))
     throw std::invalid_argument("control rate must be within 100-5000 Hz");
   const double dt = 1.0 / cfg.control_rate_hz;
@@ -48,10 +49,12 @@ SimTrialResult runSimTrial(const SimTrialConfig& cfg) {
     if (!setup->reference) throw std::invalid_argument(std::string(jointName(j)) + ": no reference");
     AxisTwinParams tp = cfg.twin.axis(j);
     tp.initial_angle_rad = setup->reference->at(0.0).angle_rad;
-    AxisRun run{j, &*setup, AxisTwin(tp, axisSeed(cfg.seed, j)), nullptr, nullptr,
-                TrackingMetricsAccumulator(cfg.steady_start_s, setup->reference->hasContactPhases()), {}};
+    AxisRun run{j,       &*setup, AxisTwin(tp, axisSeed(cfg.seed, j)),
+                nullptr, nullptr, TrackingMetricsAccumulator(cfg.steady_start_s, setup->reference->hasContactPhases()),
+                {}};
     if (cfg.controller == ControllerKind::Pid) {
-      if (auto why = validate(setup->pid, cfg.control_rate_hz)) throw std::invalid_argument(std::string(jointName(j)) + ": " + *why);
+      if (auto why = validate(setup->pid, cfg.control_rate_hz))
+        throw std::invalid_argument(std::string(jointName(j)) + ": " + *why);
       run.controller = std::make_unique<PidController>(setup->pid);
     } else {
       if (auto why = validate(setup->adaptive, cfg.control_rate_hz))

@@ -40,7 +40,8 @@ void AxisTwin::advance(const AxisCommand& cmd, double dt_s) noexcept {
 
   // The drive acts on the command given command_delay_cycles periods ago (zero before the first one).
   // The load torque acts at once: it is physics, not a command.
-  const auto delay = static_cast<std::size_t>(std::clamp(p.drive.command_delay_cycles, 0, DriveParams::kMaxDelayCycles));
+  const auto delay =
+      static_cast<std::size_t>(std::clamp(p.drive.command_delay_cycles, 0, DriveParams::kMaxDelayCycles));
   pending_[pending_head_] = cmd;
   const AxisCommand acting = pending_[(pending_head_ + pending_.size() - delay) % pending_.size()];
   pending_head_ = (pending_head_ + 1) % pending_.size();

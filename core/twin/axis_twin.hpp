@@ -18,10 +18,10 @@ struct AxisCommand {
 };
 
 struct AxisMeasurement {
-  double joint_angle_rad = 0.0;          // joint encoder
-  double proximal_angle_rad = 0.0;       // proximal encoder, in proximal pulley rad
-  double motor_velocity_rad_s = 0.0;     // the drive's velocity actual value
-  double actuator_torque_Nm = 0.0;       // the torque sensor between gearbox and pulley
+  double joint_angle_rad = 0.0;       // joint encoder
+  double proximal_angle_rad = 0.0;    // proximal encoder, in proximal pulley rad
+  double motor_velocity_rad_s = 0.0;  // the drive's velocity actual value
+  double actuator_torque_Nm = 0.0;    // the torque sensor between gearbox and pulley
 };
 
 class AxisTwin {

@@ -73,8 +73,8 @@ CcmAxisPlant::Vec CcmAxisPlant::derivative(const Vec& s, const PlantInput& u) co
 }
 
 void CcmAxisPlant::step(PlantState& x, const PlantInput& u, double h) const noexcept {
-  const Vec s0{x.proximal_angle_rad, x.proximal_velocity_rad_s, x.joint_angle_rad,
-               x.joint_velocity_rad_s, x.bw_eta, x.actuator_torque_Nm};
+  const Vec s0{x.proximal_angle_rad, x.proximal_velocity_rad_s, x.joint_angle_rad, x.joint_velocity_rad_s, x.bw_eta,
+               x.actuator_torque_Nm};
   auto axpy = [](const Vec& a, const Vec& b, double k) {
     Vec r{};
     for (std::size_t i = 0; i < r.size(); ++i) r[i] = a[i] + k * b[i];

@@ -12,8 +12,8 @@ namespace rrf {
 // drive enforces the speed limit u_V by cutting the torque when the motor exceeds it.
 struct DriveParams {
   double torque_lag_s = 0.5e-3;
-  double peak_torque_Nm = 40.0;  // at the proximal pulley (motor peak x gear ratio)
-  double gear_ratio = 8.0;       // motor turns per proximal pulley turn
+  double peak_torque_Nm = 40.0;                  // at the proximal pulley (motor peak x gear ratio)
+  double gear_ratio = 8.0;                       // motor turns per proximal pulley turn
   double speed_limiter_gain_Nm_s_per_rad = 6.0;  // torque cut per proximal rad/s above the limit
   // Whole control periods between the controller's output and the drive acting on it (DAC update at
   // the next sample, the drive's analogue input sampling): a transport delay, at most kMaxDelayCycles.
@@ -23,17 +23,17 @@ struct DriveParams {
 
 // Motor rotor (reflected through the gearbox), gearbox, torque sensor, couplings and proximal pulley.
 struct ActuatorParams {
-  double inertia_kgm2 = 0.0158;               // J_p
-  double viscous_Nm_s_per_rad = 0.06;         // nu_p
+  double inertia_kgm2 = 0.0158;        // J_p
+  double viscous_Nm_s_per_rad = 0.06;  // nu_p
 };
 
 // The pair of cable-conduit mechanisms between proximal and distal pulley.
 struct CcmParams {
   double proximal_radius_m = 0.03;
   double distal_radius_m = 0.03;
-  double cable_stiffness_N_per_m = 6.0e5;     // each cable, proximal to distal pulley
+  double cable_stiffness_N_per_m = 6.0e5;  // each cable, proximal to distal pulley
   double cable_damping_N_s_per_m = 20.0;
-  double pretension_N = 150.0;                // a cable goes slack when its tension would fall below 0
+  double pretension_N = 150.0;  // a cable goes slack when its tension would fall below 0
   // Friction of the pair at the proximal pulley, Eq. 4: T = kappa_phi phi_p + kappa_eta eta + nu_c phi_p' + T_0
   double kappa_phi_Nm_per_rad = 0.05;
   double kappa_eta_Nm = 0.7;
@@ -47,16 +47,16 @@ struct CcmParams {
 
 // Distal side: distal pulley, timing belt (ankle only) and the foot-shoe block, referred to the joint.
 struct JointSideParams {
-  double belt_ratio = 3.0;               // distal pulley turns per joint turn (1 = no belt, the MTP)
-  double inertia_kgm2 = 0.03;            // J
-  double viscous_Nm_s_per_rad = 0.3;     // nu
+  double belt_ratio = 3.0;            // distal pulley turns per joint turn (1 = no belt, the MTP)
+  double inertia_kgm2 = 0.03;         // J
+  double viscous_Nm_s_per_rad = 0.3;  // nu
 };
 
 struct EncoderParams {
-  double joint_counts_per_rev = 30000.0;    // 7500 pulses/rev x4 quadrature (ankle); MTP 5000 x4
-  double proximal_counts_per_rev = 10000.0; // 2500 pulses/rev x4 quadrature
-  double joint_noise_rad = 3.4907e-4;       // 0.02 deg vibration: white noise before quantisation
-  double proximal_noise_rad = 1.0472e-3;    // 0.06 deg
+  double joint_counts_per_rev = 30000.0;     // 7500 pulses/rev x4 quadrature (ankle); MTP 5000 x4
+  double proximal_counts_per_rev = 10000.0;  // 2500 pulses/rev x4 quadrature
+  double joint_noise_rad = 3.4907e-4;        // 0.02 deg vibration: white noise before quantisation
+  double proximal_noise_rad = 1.0472e-3;     // 0.06 deg
 };
 
 // Slow random change of the CCM configuration while the foot moves (Section 3.4): an Ornstein-

@@ -24,9 +24,11 @@ const std::vector<Field>& fields() {
       {"drive", "torque_lag_s", [](AxisTwinParams& p) -> double& { return p.drive.torque_lag_s; }},
       {"drive", "peak_torque_Nm", [](AxisTwinParams& p) -> double& { return p.drive.peak_torque_Nm; }},
       {"drive", "gear_ratio", [](AxisTwinParams& p) -> double& { return p.drive.gear_ratio; }},
-      {"drive", "speed_limiter_gain_Nm_s_per_rad", [](AxisTwinParams& p) -> double& { return p.drive.speed_limiter_gain_Nm_s_per_rad; }},
+      {"drive", "speed_limiter_gain_Nm_s_per_rad",
+       [](AxisTwinParams& p) -> double& { return p.drive.speed_limiter_gain_Nm_s_per_rad; }},
       {"actuator", "inertia_kgm2", [](AxisTwinParams& p) -> double& { return p.actuator.inertia_kgm2; }},
-      {"actuator", "viscous_Nm_s_per_rad", [](AxisTwinParams& p) -> double& { return p.actuator.viscous_Nm_s_per_rad; }},
+      {"actuator", "viscous_Nm_s_per_rad",
+       [](AxisTwinParams& p) -> double& { return p.actuator.viscous_Nm_s_per_rad; }},
       {"ccm", "proximal_radius_m", [](AxisTwinParams& p) -> double& { return p.ccm.proximal_radius_m; }},
       {"ccm", "distal_radius_m", [](AxisTwinParams& p) -> double& { return p.ccm.distal_radius_m; }},
       {"ccm", "cable_stiffness_N_per_m", [](AxisTwinParams& p) -> double& { return p.ccm.cable_stiffness_N_per_m; }},
@@ -43,7 +45,8 @@ const std::vector<Field>& fields() {
       {"joint", "inertia_kgm2", [](AxisTwinParams& p) -> double& { return p.joint.inertia_kgm2; }},
       {"joint", "viscous_Nm_s_per_rad", [](AxisTwinParams& p) -> double& { return p.joint.viscous_Nm_s_per_rad; }},
       {"encoder", "joint_counts_per_rev", [](AxisTwinParams& p) -> double& { return p.encoder.joint_counts_per_rev; }},
-      {"encoder", "proximal_counts_per_rev", [](AxisTwinParams& p) -> double& { return p.encoder.proximal_counts_per_rev; }},
+      {"encoder", "proximal_counts_per_rev",
+       [](AxisTwinParams& p) -> double& { return p.encoder.proximal_counts_per_rev; }},
       {"encoder", "joint_noise_rad", [](AxisTwinParams& p) -> double& { return p.encoder.joint_noise_rad; }},
       {"encoder", "proximal_noise_rad", [](AxisTwinParams& p) -> double& { return p.encoder.proximal_noise_rad; }},
       {"drift", "friction_scale_sd", [](AxisTwinParams& p) -> double& { return p.drift.friction_scale_sd; }},
@@ -111,18 +114,21 @@ std::optional<std::string> validate(const AxisTwinParams& p) {
     return "viscous coefficients must be >= 0";
   if (!pos(p.ccm.proximal_radius_m) || !pos(p.ccm.distal_radius_m)) return "pulley radii must be > 0";
   if (!pos(p.ccm.cable_stiffness_N_per_m)) return "ccm.cable_stiffness_N_per_m must be > 0";
-  if (!nonneg(p.ccm.cable_damping_N_s_per_m) || !nonneg(p.ccm.pretension_N)) return "cable damping and pretension must be >= 0";
+  if (!nonneg(p.ccm.cable_damping_N_s_per_m) || !nonneg(p.ccm.pretension_N))
+    return "cable damping and pretension must be >= 0";
   if (!nonneg(p.ccm.kappa_eta_Nm) || !nonneg(p.ccm.bw_rho_per_rad)) return "Bouc-Wen kappa_eta and rho must be >= 0";
   if (!(std::isfinite(p.ccm.bw_sigma) && p.ccm.bw_sigma >= 0.5 && p.ccm.bw_sigma <= 1.0))
     return "ccm.bw_sigma must be within [0.5, 1] (beta + gamma = 1, beta >= gamma keeps the loop dissipative)";
   if (!(std::isfinite(p.ccm.bw_n) && p.ccm.bw_n >= 1.0)) return "ccm.bw_n must be >= 1";
   if (!pos(p.joint.belt_ratio)) return "joint.belt_ratio must be > 0";
-  if (!pos(p.encoder.joint_counts_per_rev) || !pos(p.encoder.proximal_counts_per_rev)) return "encoder counts per rev must be > 0";
+  if (!pos(p.encoder.joint_counts_per_rev) || !pos(p.encoder.proximal_counts_per_rev))
+    return "encoder counts per rev must be > 0";
   if (!nonneg(p.encoder.joint_noise_rad) || !nonneg(p.encoder.proximal_noise_rad)) return "encoder noise must be >= 0";
   if (!nonneg(p.drift.friction_scale_sd) || !nonneg(p.drift.offset_sd_Nm) || !nonneg(p.drift.initial_scale_sd) ||
       !pos(p.drift.friction_tau_s) || !pos(p.drift.offset_tau_s))
     return "drift SDs must be >= 0 and time constants > 0";
-  if (p.substeps_per_cycle < 1 || p.substeps_per_cycle > 100) return "integration.substeps_per_cycle must be within 1..100";
+  if (p.substeps_per_cycle < 1 || p.substeps_per_cycle > 100)
+    return "integration.substeps_per_cycle must be within 1..100";
   return std::nullopt;
 }
 
@@ -148,9 +154,12 @@ RigTwinParams parseTwinParams(std::string_view text, const std::string& source) 
   RigTwinParams p;
   for (auto it = j.begin(); it != j.end(); ++it) {
     if (it.key() == "format" || it.key() == "version" || it.key() == "comment") continue;
-    if (it.key() == "ankle") axisFromJson(*it, p.ankle, source + ": ankle");
-    else if (it.key() == "mtp") axisFromJson(*it, p.mtp, source + ": mtp");
-    else throw TwinParamsError(source + ": unknown section '" + it.key() + "' (expected ankle, mtp)");
+    if (it.key() == "ankle")
+      axisFromJson(*it, p.ankle, source + ": ankle");
+    else if (it.key() == "mtp")
+      axisFromJson(*it, p.mtp, source + ": mtp");
+    else
+      throw TwinParamsError(source + ": unknown section '" + it.key() + "' (expected ankle, mtp)");
   }
   return p;
 }

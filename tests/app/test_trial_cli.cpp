@@ -48,8 +48,8 @@ TEST(TrialCli, PaperTextIsLaidOutLikeTable3) {
 
 TEST(TrialCli, ForeignCsvRunsThroughAColumnMappingWithoutEditing) {
   const CliRun r = run({"run", "--profile", RRF_TEST_DATA_DIR "/cli/foreign_time_s.csv", "--map",
-                     "time=time_s,ankle=ankle_angle_r_deg,contact=contact_r,unit=deg", "--trials", "2", "--duration", "6",
-                     "--format", "json"});
+                        "time=time_s,ankle=ankle_angle_r_deg,contact=contact_r,unit=deg", "--trials", "2", "--duration",
+                        "6", "--format", "json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["rows"].size(), 1u);
@@ -60,9 +60,10 @@ TEST(TrialCli, ForeignCsvRunsThroughAColumnMappingWithoutEditing) {
 
 TEST(TrialCli, ShippedRealProfileRunsBothControllersEachInTurn) {
   for (const char* c : {"pid", "adaptive"}) {
-    const CliRun r = run({"run", "--controller", c, "--profile", RRF_RESOURCES_DIR "/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv",
-                       "--map", "pct=pct_gait_cycle,stride=0.7,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms", "--trials",
-                       "1", "--duration", "6"});
+    const CliRun r = run({"run", "--controller", c, "--profile",
+                          RRF_RESOURCES_DIR "/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv", "--map",
+                          "pct=pct_gait_cycle,stride=0.7,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms", "--trials",
+                          "1", "--duration", "6"});
     EXPECT_EQ(r.code, 0) << c << ": " << r.err;
     EXPECT_NE(r.out.find("Contact RMSE"), std::string::npos);
   }
@@ -98,7 +99,8 @@ TEST(TrialCli, BadFilesNameTheFileAndExit1) {
   CliRun r = run({"run", "--profile", "/nonexistent/walk.csv"});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("/nonexistent/walk.csv"), std::string::npos) << r.err;
-  r = run({"run", "--profile", RRF_TEST_DATA_DIR "/cli/foreign_time_s.csv", "--map", "time=time_s,ankle=no_such_column"});
+  r = run(
+      {"run", "--profile", RRF_TEST_DATA_DIR "/cli/foreign_time_s.csv", "--map", "time=time_s,ankle=no_such_column"});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("no_such_column"), std::string::npos) << r.err;
   r = run({"run", "--twin", "/nonexistent/twin.json"});

@@ -65,7 +65,8 @@ void BM_Trial30s(benchmark::State& state) {
   for (auto _ : state) {
     benchmark::DoNotOptimize(runSimTrial(cfg));
   }
-  state.counters["x_real_time"] = benchmark::Counter(30.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["x_real_time"] =
+      benchmark::Counter(30.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.SetLabel(cfg.controller == ControllerKind::Pid ? "pid, ankle" : "adaptive, ankle");
 }
 BENCHMARK(BM_Trial30s)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
@@ -75,12 +76,14 @@ void BM_Trial30sTwoAxes(benchmark::State& state) {
   SimTrialConfig cfg;
   cfg.controller = ControllerKind::Adaptive;
   for (Joint j : kAllJoints)
-    cfg.joints[jointIndex(j)] = JointTrialSetup{std::make_shared<SineReference>(paperSine()), pidFromPaper(), adaptiveFromPaper()};
+    cfg.joints[jointIndex(j)] =
+        JointTrialSetup{std::make_shared<SineReference>(paperSine()), pidFromPaper(), adaptiveFromPaper()};
   cfg.duration_s = 30.0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(runSimTrial(cfg));
   }
-  state.counters["x_real_time"] = benchmark::Counter(30.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["x_real_time"] =
+      benchmark::Counter(30.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_Trial30sTwoAxes)->Unit(benchmark::kMillisecond);
 

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "control/adaptive_controller.hpp"
 #include "common/units.hpp"
+#include "control/adaptive_controller.hpp"
 #include "control/paper_presets.hpp"
 #include "support/allocation_counter.hpp"
 #include "twin/rng.hpp"
@@ -87,7 +87,8 @@ TEST(AdaptiveController, LeakageKeepsEstimatesWithinTheirTheoreticalBound) {
     in.dt_s = dt;
     in.joint_angle_rad = 0.3 * std::sin(7.0 * t) + 0.01 * (rng.uniform() - 0.5);
     in.proximal_angle_rad = 3.0 * in.joint_angle_rad + 0.01 * (rng.uniform() - 0.5);
-    in.ref = ReferenceSample{0.3 * std::sin(7.0 * t + 0.1), 2.1 * std::cos(7.0 * t + 0.1), -14.7 * std::sin(7.0 * t + 0.1), false};
+    in.ref = ReferenceSample{0.3 * std::sin(7.0 * t + 0.1), 2.1 * std::cos(7.0 * t + 0.1),
+                             -14.7 * std::sin(7.0 * t + 0.1), false};
     const auto before = c.estimates();
     c.step(in);
     const auto& e = c.estimates();

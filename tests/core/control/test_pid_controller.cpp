@@ -83,9 +83,9 @@ TEST(PidController, SpeedLimitFollowsEq10WithinFloorAndCeiling) {
   g.speed.min_motor_rad_s = 150.0;
   g.speed.max_motor_rad_s = 314.0;
   PidController pid(g);
-  EXPECT_DOUBLE_EQ(pid.step(input(0.1, 0.0)).speed_limit_motor_rad_s, 200.0);  // |2000 * 0.1|
-  EXPECT_DOUBLE_EQ(pid.step(input(0.0, 0.0)).speed_limit_motor_rad_s, 150.0);  // floor
-  EXPECT_DOUBLE_EQ(pid.step(input(-0.5, 0.0)).speed_limit_motor_rad_s, 314.0); // |-1000| -> ceiling
+  EXPECT_DOUBLE_EQ(pid.step(input(0.1, 0.0)).speed_limit_motor_rad_s, 200.0);   // |2000 * 0.1|
+  EXPECT_DOUBLE_EQ(pid.step(input(0.0, 0.0)).speed_limit_motor_rad_s, 150.0);   // floor
+  EXPECT_DOUBLE_EQ(pid.step(input(-0.5, 0.0)).speed_limit_motor_rad_s, 314.0);  // |-1000| -> ceiling
 }
 
 TEST(PidController, ValidationRejectsBadGainsWithAReason) {

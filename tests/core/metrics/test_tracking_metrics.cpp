@@ -11,7 +11,8 @@ TEST(TrackingMetrics, RmseOverWholeTrialAndSteadyWindow) {
   TrackingMetricsAccumulator acc(1.0, false);
   // 0 <= t < 1: error 0.3; t >= 1: error alternating +-0.1, reference spanning [-0.5, 0.5].
   for (int i = 0; i < 100; ++i) acc.add(0.01 * i, 0.0, 0.3, false);
-  for (int i = 0; i < 100; ++i) acc.add(1.0 + 0.01 * i, i % 2 ? 0.5 : -0.5, (i % 2 ? 0.5 : -0.5) + (i % 2 ? 0.1 : -0.1), false);
+  for (int i = 0; i < 100; ++i)
+    acc.add(1.0 + 0.01 * i, i % 2 ? 0.5 : -0.5, (i % 2 ? 0.5 : -0.5) + (i % 2 ? 0.1 : -0.1), false);
   const TrackingMetrics m = acc.result();
   EXPECT_EQ(m.samples, 200u);
   EXPECT_EQ(m.steady_samples, 100u);

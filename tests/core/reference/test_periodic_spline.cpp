@@ -183,13 +183,13 @@ TEST(PeriodicSpline, HundredThousandKnotsBuildAndStayAccurate) {
 
 TEST(PeriodicSpline, RejectsBadInput) {
   const std::vector<double> y3{0.0, 1.0, 0.0};
-  EXPECT_THROW(PeriodicSpline({0.0, 1.0}, {0.0, 1.0}, 2.0), std::invalid_argument);          // too few
-  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, {0.0, 1.0}, 3.0), std::invalid_argument);     // sizes
-  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 1.0}, y3, 3.0), std::invalid_argument);             // not increasing
-  EXPECT_THROW(PeriodicSpline({0.0, 2.0, 1.0}, y3, 3.0), std::invalid_argument);             // decreasing
-  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, y3, 2.0), std::invalid_argument);             // period too short
+  EXPECT_THROW(PeriodicSpline({0.0, 1.0}, {0.0, 1.0}, 2.0), std::invalid_argument);            // too few
+  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, {0.0, 1.0}, 3.0), std::invalid_argument);       // sizes
+  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 1.0}, y3, 3.0), std::invalid_argument);               // not increasing
+  EXPECT_THROW(PeriodicSpline({0.0, 2.0, 1.0}, y3, 3.0), std::invalid_argument);               // decreasing
+  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, y3, 2.0), std::invalid_argument);               // period too short
   EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, {0.0, NAN, 0.0}, 3.0), std::invalid_argument);  // NaN value
-  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, y3, INFINITY), std::invalid_argument);        // period
+  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, y3, INFINITY), std::invalid_argument);          // period
   EXPECT_NO_THROW(PeriodicSpline({0.0, 1.0, 2.0}, y3, 2.5));
 }
 

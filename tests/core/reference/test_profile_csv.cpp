@@ -79,10 +79,10 @@ std::optional<ProfileError> parseError(const Csv& csv, const ColumnMapping& m, c
   return profileError([&] { (void)parseGaitProfileCsv(csv.text(), "walk.csv", m, lim); });
 }
 
-#define EXPECT_MESSAGE_HAS(err, text)                                      \
-  do {                                                                     \
-    ASSERT_TRUE((err).has_value());                                        \
-    EXPECT_NE(std::string((err)->what()).find(text), std::string::npos)    \
+#define EXPECT_MESSAGE_HAS(err, text)                                           \
+  do {                                                                          \
+    ASSERT_TRUE((err).has_value());                                             \
+    EXPECT_NE(std::string((err)->what()).find(text), std::string::npos)         \
         << "message: " << (err)->what() << "\nexpected to contain: " << (text); \
   } while (0)
 
@@ -121,8 +121,7 @@ TEST(ProfileCsv, NativePctFileLoadsWithTheStrideGiven) {
   EXPECT_TRUE(p.hasContact());
   EXPECT_NEAR(p.samples().time_s[3], 0.3 * 0.8, 1e-15);
   // At a sample the spline is the sample, in rad.
-  EXPECT_NEAR(p.joint(Joint::Ankle)->at(0.3 * 0.8).angle_rad, degToRad(10.0 * std::sin(0.6 * std::numbers::pi)),
-              1e-12);
+  EXPECT_NEAR(p.joint(Joint::Ankle)->at(0.3 * 0.8).angle_rad, degToRad(10.0 * std::sin(0.6 * std::numbers::pi)), 1e-12);
 }
 
 TEST(ProfileCsv, NativeTimeFileInRadiansShiftsTimeToZeroAndDerivesThePeriod) {
@@ -176,7 +175,8 @@ TEST(ProfileCsv, RadiansMappingGivesTheSameProfileAsDegrees) {
     deg.lines.push_back(std::to_string(i * 10) + "," + num(v));
     rad.lines.push_back(std::to_string(i * 10) + "," + num(degToRad(v)));
   }
-  const GaitProfile pd = parseGaitProfileCsv(deg.text(), "d.csv", parseColumnMapping("pct=pct,stride=1,ankle=a_deg"), {});
+  const GaitProfile pd =
+      parseGaitProfileCsv(deg.text(), "d.csv", parseColumnMapping("pct=pct,stride=1,ankle=a_deg"), {});
   const GaitProfile pr =
       parseGaitProfileCsv(rad.text(), "r.csv", parseColumnMapping("pct=pct,stride=1,ankle=a_rad,unit=rad"), {});
   for (const double t : {0.0, 0.13, 0.5, 0.77}) {
@@ -231,7 +231,8 @@ TEST(ProfileCsv, ClosingRowAt100PercentIsCheckedAndDropped) {
 TEST(ProfileCsv, TimeFileWithPeriodGivenMayCarryAClosingRow) {
   Csv c;
   c.lines.push_back("time_s,ankle_deg");
-  for (int i = 0; i <= 10; ++i) c.lines.push_back(num(0.1 * i) + "," + num(i == 10 ? 0.5 : 10.0 * std::sin(i * 0.6283)));
+  for (int i = 0; i <= 10; ++i)
+    c.lines.push_back(num(0.1 * i) + "," + num(i == 10 ? 0.5 : 10.0 * std::sin(i * 0.6283)));
   ColumnMapping m;
   m.period_s = 1.0;
   const GaitProfile p = parseGaitProfileCsv(c.text(), "t.csv", m, {});
@@ -317,8 +318,8 @@ TEST(ProfileCsvResources, BothLoadAtThePapersStrideToo) {
   const GaitProfile ankle = loadGaitProfileCsv(
       kResources / "profiles" / "fukuchi2017_RBDS001_mean_cycle_ankle.csv",
       parseColumnMapping("pct=pct_gait_cycle,stride=0.864,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms"));
-  const GaitProfile mtp =
-      loadGaitProfileCsv(kResources / "profiles" / "synthetic_mtp_running_3p5ms.csv", parseColumnMapping("stride=0.864"));
+  const GaitProfile mtp = loadGaitProfileCsv(kResources / "profiles" / "synthetic_mtp_running_3p5ms.csv",
+                                             parseColumnMapping("stride=0.864"));
   EXPECT_DOUBLE_EQ(ankle.periodS(), 0.864);
   EXPECT_DOUBLE_EQ(mtp.periodS(), 0.864);
 }
@@ -334,7 +335,8 @@ TEST(ColumnMappingSpec, ParsesTheDocumentedExamples) {
   EXPECT_EQ(a.contact_column, "contact_r");
   EXPECT_EQ(a.unit, AngleUnit::Degrees);
   EXPECT_TRUE(a.namesColumns());
-  const ColumnMapping b = parseColumnMapping(" pct = pct_gait_cycle, stride=0.864,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms ");
+  const ColumnMapping b =
+      parseColumnMapping(" pct = pct_gait_cycle, stride=0.864,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms ");
   EXPECT_EQ(b.pct_cycle_column, "pct_gait_cycle");
   EXPECT_DOUBLE_EQ(b.stride_period_s, 0.864);
   EXPECT_EQ(b.ankle_column, "R_ankle_deg_3p5ms");
@@ -425,16 +427,19 @@ TEST(ProfileCsvErrors, TooManyRows) {
 
 TEST(ProfileCsvErrors, MissingMappedColumnListsTheColumns) {
   const auto e = parseError(pctSine(), parseColumnMapping("pct=pct_gait_cycle,stride=1,ankle=R_ankle_deg"));
-  EXPECT_MESSAGE_HAS(e, "walk.csv:2: no column 'R_ankle_deg' (mapped by ankle=); columns are: pct_gait_cycle, ankle_deg, contact");
+  EXPECT_MESSAGE_HAS(
+      e, "walk.csv:2: no column 'R_ankle_deg' (mapped by ankle=); columns are: pct_gait_cycle, ankle_deg, contact");
 }
 
 TEST(ProfileCsvErrors, DuplicateOrAmbiguousColumns) {
   Csv dup = pctSine();
   dup.lines[1] = "pct_gait_cycle,ankle_deg,ankle_deg";
-  EXPECT_MESSAGE_HAS(parseError(dup, strideOnly(1.0)), "walk.csv:2: column 'ankle_deg' (ankle=) appears twice in the header, as column 2 and column 3");
+  EXPECT_MESSAGE_HAS(parseError(dup, strideOnly(1.0)),
+                     "walk.csv:2: column 'ankle_deg' (ankle=) appears twice in the header, as column 2 and column 3");
   Csv both = pctSine();
   both.lines[1] = "pct_gait_cycle,ankle_deg,ankle_rad";
-  EXPECT_MESSAGE_HAS(parseError(both, strideOnly(1.0)), "walk.csv:2: both 'ankle_deg' and 'ankle_rad' are in the header");
+  EXPECT_MESSAGE_HAS(parseError(both, strideOnly(1.0)),
+                     "walk.csv:2: both 'ankle_deg' and 'ankle_rad' are in the header");
 }
 
 TEST(ProfileCsvErrors, NonNumericCell) {
@@ -455,7 +460,8 @@ TEST(ProfileCsvErrors, DecimalCommaGetsAHint) {
     for (char& ch : l)
       if (ch == ',') ch = ';';
   c.lines[2 + 2] = "20;5,5;1";  // line 5
-  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)), "walk.csv:5: column 2 'ankle_deg': '5,5' is not a number (decimals are written with '.')");
+  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)),
+                     "walk.csv:5: column 2 'ankle_deg': '5,5' is not a number (decimals are written with '.')");
 }
 
 TEST(ProfileCsvErrors, NanAndInfinity) {
@@ -465,13 +471,15 @@ TEST(ProfileCsvErrors, NanAndInfinity) {
   c.lines[2 + 4] = "40,-inf,0";
   EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)), "walk.csv:7: column 2 'ankle_deg': '-inf' is not a finite number");
   c.lines[2 + 4] = "40,1e999,0";
-  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)), "walk.csv:7: column 2 'ankle_deg': '1e999' is out of the range of a double");
+  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)),
+                     "walk.csv:7: column 2 'ankle_deg': '1e999' is out of the range of a double");
 }
 
 TEST(ProfileCsvErrors, WrongNumberOfCells) {
   Csv c = pctSine();
   c.lines[2 + 1] = "10,5";  // line 4
-  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)), "walk.csv:4: row has 2 cells but the header has 3 (separator ',')");
+  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)),
+                     "walk.csv:4: row has 2 cells but the header has 3 (separator ',')");
   c.lines[2 + 1] = "10,5,1,";
   EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)), "walk.csv:4: row has 4 cells but the header has 3");
 }
@@ -479,7 +487,8 @@ TEST(ProfileCsvErrors, WrongNumberOfCells) {
 TEST(ProfileCsvErrors, BadContactCell) {
   Csv c = pctSine();
   c.lines[2 + 2] = "20,5,yes";  // line 5
-  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)), "walk.csv:5: column 3 'contact': 'yes' is not a contact flag (0, 1, true or false)");
+  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)),
+                     "walk.csv:5: column 3 'contact': 'yes' is not a contact flag (0, 1, true or false)");
 }
 
 TEST(ProfileCsvErrors, TimeNotStrictlyIncreasing) {
@@ -487,16 +496,19 @@ TEST(ProfileCsvErrors, TimeNotStrictlyIncreasing) {
   c.lines.push_back("time_s,ankle_deg");
   for (int i = 0; i < 10; ++i) c.lines.push_back(num(0.1 * i) + ",0");
   c.lines[1 + 6] = "0.5,0";  // line 8 repeats line 7's time
-  EXPECT_MESSAGE_HAS(parseError(c, {}), "walk.csv:8: column 1 'time_s': 0.5 s is not after the previous row's 0.5 s (line 7)");
+  EXPECT_MESSAGE_HAS(parseError(c, {}),
+                     "walk.csv:8: column 1 'time_s': 0.5 s is not after the previous row's 0.5 s (line 7)");
   Csv p = pctSine();
   p.lines[2 + 5] = "35,0,0";  // line 8: 35 after 40
-  EXPECT_MESSAGE_HAS(parseError(p, strideOnly(1.0)), "walk.csv:8: column 1 'pct_gait_cycle': 35 % is not after the previous row's 40 % (line 7)");
+  EXPECT_MESSAGE_HAS(parseError(p, strideOnly(1.0)),
+                     "walk.csv:8: column 1 'pct_gait_cycle': 35 % is not after the previous row's 40 % (line 7)");
 }
 
 TEST(ProfileCsvErrors, PctOutsideTheCycle) {
   Csv c = pctSine();
   c.lines.push_back("100.5,0,0");  // line 13
-  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)), "walk.csv:13: column 1 'pct_gait_cycle': 100.5 % is outside 0..100 %");
+  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)),
+                     "walk.csv:13: column 1 'pct_gait_cycle': 100.5 % is outside 0..100 %");
   Csv n = pctSine();
   n.lines[2] = "-1,0,1";
   EXPECT_MESSAGE_HAS(parseError(n, strideOnly(1.0)), "walk.csv:3: column 1 'pct_gait_cycle': -1 % is outside 0..100 %");
@@ -514,7 +526,9 @@ TEST(ProfileCsvErrors, TooFewPoints) {
 }
 
 TEST(ProfileCsvErrors, MissingStrideForAPctFile) {
-  EXPECT_MESSAGE_HAS(parseError(pctSine(), {}), "walk.csv:2: column 1 'pct_gait_cycle': gives % of the gait cycle, so the stride period is needed: add stride=");
+  EXPECT_MESSAGE_HAS(
+      parseError(pctSine(), {}),
+      "walk.csv:2: column 1 'pct_gait_cycle': gives % of the gait cycle, so the stride period is needed: add stride=");
   // Reported from the header, before a bad row further down could hide it.
   Csv c = pctSine();
   c.lines[2 + 3] = "30,abc,1";
@@ -531,7 +545,9 @@ TEST(ProfileCsvErrors, PeriodAndStrideOnTheWrongKindOfFile) {
   EXPECT_MESSAGE_HAS(parseError(t, strideOnly(1.0)), "walk.csv:1: column 1 'time_s': a time file takes period=");
   ColumnMapping short_period;
   short_period.period_s = 0.5;
-  EXPECT_MESSAGE_HAS(parseError(t, short_period), "walk.csv:11: column 1 'time_s': time 0.9 s is 0.9 s after the first row, beyond the period 0.5 s");
+  EXPECT_MESSAGE_HAS(
+      parseError(t, short_period),
+      "walk.csv:11: column 1 'time_s': time 0.9 s is 0.9 s after the first row, beyond the period 0.5 s");
   ColumnMapping both;  // built in code, so only the loader can catch it
   both.time_column = "time_s";
   both.pct_cycle_column = "pct";
@@ -542,13 +558,16 @@ TEST(ProfileCsvErrors, PeriodAndStrideOnTheWrongKindOfFile) {
 TEST(ProfileCsvErrors, AngleOutsideTheJointLimits) {
   Csv c = pctSine();
   c.lines[2 + 2] = "20,41,1";  // line 5; ankle limit +35 deg
-  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)), "walk.csv:5: column 2 'ankle_deg': ankle angle 41 deg is above the limit 35 deg");
+  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)),
+                     "walk.csv:5: column 2 'ankle_deg': ankle angle 41 deg is above the limit 35 deg");
   c.lines[2 + 2] = "20,-40.5,1";
-  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)), "walk.csv:5: column 2 'ankle_deg': ankle angle -40.5 deg is below the limit -40 deg");
+  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)),
+                     "walk.csv:5: column 2 'ankle_deg': ankle angle -40.5 deg is below the limit -40 deg");
   Csv r;  // radians are reported in degrees too
   r.lines.push_back("time_s,mtp_rad");
   for (int i = 0; i < 10; ++i) r.lines.push_back(num(0.1 * i) + "," + (i == 3 ? "1.0" : "0"));
-  EXPECT_MESSAGE_HAS(parseError(r, {}), "walk.csv:5: column 2 'mtp_rad': mtp angle 57.296 deg is above the limit 50 deg");
+  EXPECT_MESSAGE_HAS(parseError(r, {}),
+                     "walk.csv:5: column 2 'mtp_rad': mtp angle 57.296 deg is above the limit 50 deg");
 }
 
 TEST(ProfileCsvErrors, InterpolatedAngleOvershootingTheLimitBetweenSamples) {
@@ -561,7 +580,8 @@ TEST(ProfileCsvErrors, InterpolatedAngleOvershootingTheLimitBetweenSamples) {
   lim.ankle.max_angle_rad = degToRad(10.0);
   const auto e = parseError(c, strideOnly(1.0), lim);
   // The bulge peaks at 33.3 %, nearer the 30 % row (line 5) than the 40 % row (line 6).
-  EXPECT_MESSAGE_HAS(e, "walk.csv:5: column 2 'ankle_deg': between samples the interpolated ankle angle reaches 11.03 deg");
+  EXPECT_MESSAGE_HAS(
+      e, "walk.csv:5: column 2 'ankle_deg': between samples the interpolated ankle angle reaches 11.03 deg");
   EXPECT_MESSAGE_HAS(e, "above the limit 10 deg (at 33.3 % of the cycle");
 }
 
@@ -600,11 +620,15 @@ TEST(ProfileCsvErrors, AccelerationBeyondTheLimit) {
 TEST(ProfileCsvErrors, ProfileDoesNotClose) {
   Csv c = pctSine();
   c.lines.push_back("100,3,0");  // line 13; 0 % is 0 deg
-  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)), "walk.csv:13: column 2 'ankle_deg': profile does not close: at 100 % ankle is 3 deg but the first row (line 3) is 0 deg, 3 deg apart (at most 1 deg)");
+  EXPECT_MESSAGE_HAS(parseError(c, strideOnly(1.0)),
+                     "walk.csv:13: column 2 'ankle_deg': profile does not close: at 100 % ankle is 3 deg but the first "
+                     "row (line 3) is 0 deg, 3 deg apart (at most 1 deg)");
   Csv late = pctSine();
   late.lines.erase(late.lines.begin() + 2);  // now starts at 10 %
   late.lines.push_back("100,0,0");           // line 12
-  EXPECT_MESSAGE_HAS(parseError(late, strideOnly(1.0)), "walk.csv:12: column 1 'pct_gait_cycle': the 100 % row closes the cycle onto 0 %, but the first row is at 10 %");
+  EXPECT_MESSAGE_HAS(
+      parseError(late, strideOnly(1.0)),
+      "walk.csv:12: column 1 'pct_gait_cycle': the 100 % row closes the cycle onto 0 %, but the first row is at 10 %");
 }
 
 TEST(ProfileCsvErrors, ErrorCarriesItsPartsSeparately) {

@@ -37,8 +37,8 @@ TEST(PaperCalibration, PidWithTable2GainsHitsThePapersAccuracy) {
   const TrialStatistics s = summarize(rmse.data(), rmse.size());
   EXPECT_GE(s.mean, 0.6);
   EXPECT_LE(s.mean, 1.0);
-  EXPECT_GT(s.sd, 0.0);     // the seed changes the trial
-  EXPECT_LT(s.sd, 0.1);     // ... but not its character
+  EXPECT_GT(s.sd, 0.0);  // the seed changes the trial
+  EXPECT_LT(s.sd, 0.1);  // ... but not its character
 }
 
 TEST(PaperCalibration, AdaptiveWithTable1GainsIsStableAndHitsThePapersAccuracy) {

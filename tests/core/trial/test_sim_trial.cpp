@@ -74,14 +74,18 @@ TEST(SimTrial, RunawayIsStoppedAndReportedUnstable) {
 }
 
 TEST(SimTrial, RealRunningProfileRunsOnBothJoints) {
-  ColumnMapping ankle_map = parseColumnMapping("pct=pct_gait_cycle,stride=0.864,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms");
-  const GaitProfile ankle = loadGaitProfileCsv(RRF_RESOURCES_DIR "/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv", ankle_map);
-  const GaitProfile mtp = loadGaitProfileCsv(RRF_RESOURCES_DIR "/profiles/synthetic_mtp_running_3p5ms.csv",
-                                             parseColumnMapping("pct=pct_gait_cycle,stride=0.864,mtp=mtp_deg,contact=contact"));
+  ColumnMapping ankle_map =
+      parseColumnMapping("pct=pct_gait_cycle,stride=0.864,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms");
+  const GaitProfile ankle =
+      loadGaitProfileCsv(RRF_RESOURCES_DIR "/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv", ankle_map);
+  const GaitProfile mtp =
+      loadGaitProfileCsv(RRF_RESOURCES_DIR "/profiles/synthetic_mtp_running_3p5ms.csv",
+                         parseColumnMapping("pct=pct_gait_cycle,stride=0.864,mtp=mtp_deg,contact=contact"));
   SimTrialConfig cfg;
   cfg.controller = ControllerKind::Pid;
   const double ankle0 = ankle.joint(Joint::Ankle)->at(0.0).angle_rad;
-  cfg.joints[0] = JointTrialSetup{std::make_shared<RampIn>(ankle.joint(Joint::Ankle), 1.0, ankle0), pidFromPaper(), adaptiveFromPaper()};
+  cfg.joints[0] = JointTrialSetup{std::make_shared<RampIn>(ankle.joint(Joint::Ankle), 1.0, ankle0), pidFromPaper(),
+                                  adaptiveFromPaper()};
   cfg.joints[1] = JointTrialSetup{mtp.joint(Joint::Mtp), pidFromPaper(), adaptiveFromPaper()};
   cfg.duration_s = 10.0;
   cfg.steady_start_s = 2.0;

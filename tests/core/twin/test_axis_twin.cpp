@@ -41,7 +41,7 @@ TEST(AxisTwin, EncodersReportWholeCounts) {
   const double step = 2.0 * 3.141592653589793 / 30000.0;  // 7500 pulses/rev x4
   const double counts = m.joint_angle_rad / step;
   EXPECT_NEAR(counts, std::round(counts), 1e-6);
-  EXPECT_LE(m.joint_angle_rad, twin.truth().joint_angle_rad);          // counts are floored
+  EXPECT_LE(m.joint_angle_rad, twin.truth().joint_angle_rad);  // counts are floored
   EXPECT_GT(m.joint_angle_rad, twin.truth().joint_angle_rad - step);
 }
 

@@ -109,8 +109,9 @@ TEST(CcmAxisPlant, SettlesAtTheStaticEquilibriumUnderConstantTorque) {
   const auto t = plant.cableTensionsN(x);
   const double dT = t[0] - t[1];
   EXPECT_NEAR(p.joint.belt_ratio * p.ccm.distal_radius_m * dT, u.load_torque_Nm, 1e-6);
-  const double phi_p = (u.torque_cmd_Nm - p.ccm.kappa_eta_Nm * x.bw_eta - p.ccm.offset_T0_Nm -
-                        p.ccm.proximal_radius_m * dT) / p.ccm.kappa_phi_Nm_per_rad;
+  const double phi_p =
+      (u.torque_cmd_Nm - p.ccm.kappa_eta_Nm * x.bw_eta - p.ccm.offset_T0_Nm - p.ccm.proximal_radius_m * dT) /
+      p.ccm.kappa_phi_Nm_per_rad;
   EXPECT_NEAR(x.proximal_angle_rad, phi_p, 1e-6);
   EXPECT_NEAR(x.actuator_torque_Nm, u.torque_cmd_Nm, 1e-9);  // the drive lag has settled
   // Both cables taut: stretch = dT / (2k).
@@ -122,8 +123,8 @@ TEST(CcmAxisPlant, DriveSpeedLimitHoldsMotorSpeed) {
   const CcmAxisPlant plant(p);
   PlantState x;
   PlantInput u;
-  u.torque_cmd_Nm = 10.0;              // would accelerate the unloaded axis without bound
-  u.speed_limit_motor_rad_s = 100.0;   // motor rad/s
+  u.torque_cmd_Nm = 10.0;             // would accelerate the unloaded axis without bound
+  u.speed_limit_motor_rad_s = 100.0;  // motor rad/s
   double worst = 0.0;
   for (int i = 0; i < 8000; ++i) {
     plant.step(x, u, 250e-6);
