@@ -19,6 +19,7 @@ void DerivativeEstimator::reset(double y) noexcept {
   p_ = y;
   v_ = 0.0;
   a_ = 0.0;
+  y_prev_ = y;
   started_ = true;
 }
 
@@ -29,17 +30,27 @@ void DerivativeEstimator::update(double y, double dt_s) noexcept {
   }
   if (dt_s != h_) {
     h_ = dt_s;
-    const double x = w_ * dt_s;
-    const double e = std::exp(-x);
-    phi11_ = e * (1.0 + x);
-    phi12_ = e * dt_s;
-    phi21_ = -e * w_ * w_ * dt_s;
-    phi22_ = e * (1.0 - x);
+    const double w = w_, h = dt_s;
+    // M = I - hA/2 = [[1, -h/2], [w^2 h/2, 1 + w h]], det M = (1 + w h / 2)^2.
+    const double inv_det = 1.0 / ((1.0 + 0.5 * w * h) * (1.0 + 0.5 * w * h));
+    const double mi11 = (1.0 + w * h) * inv_det, mi12 = 0.5 * h * inv_det;
+    const double mi21 = -0.5 * w * w * h * inv_det, mi22 = inv_det;
+    // N = I + hA/2 = [[1, h/2], [-w^2 h/2, 1 - w h]].
+    const double n11 = 1.0, n12 = 0.5 * h, n21 = -0.5 * w * w * h, n22 = 1.0 - w * h;
+    p11_ = mi11 * n11 + mi12 * n21;
+    p12_ = mi11 * n12 + mi12 * n22;
+    p21_ = mi21 * n11 + mi22 * n21;
+    p22_ = mi21 * n12 + mi22 * n22;
+    // (h/2) B = (0, w^2 h / 2).
+    q1_ = mi12 * 0.5 * w * w * h;
+    q2_ = mi22 * 0.5 * w * w * h;
   }
-  const double p = phi11_ * p_ + phi12_ * v_ + (1.0 - phi11_) * y;
-  const double v = phi21_ * (p_ - y) + phi22_ * v_;
+  const double u = y_prev_ + y;
+  const double p = p11_ * p_ + p12_ * v_ + q1_ * u;
+  const double v = p21_ * p_ + p22_ * v_ + q2_ * u;
   p_ = p;
   v_ = v;
+  y_prev_ = y;
   a_ = w_ * w_ * (y - p_) - 2.0 * w_ * v_;
 }
 

@@ -5,13 +5,17 @@
 // spikes the size of one count / dt^2. This estimator is a critically damped second-order
 // state-variable filter (SVF) tracking the measured angle y:
 //     p' = v,   v' = a,   a = w^2 (y - p) - 2 w v,        w = 2 pi f_c
-// discretised exactly for a sample-and-hold input (zero-order hold): with x = wh,
-//   Phi = e^{-x} [[1 + x, h], [-w^2 h, 1 - x]],  p+ = Phi11 p + Phi12 v + (1 - Phi11) y,
-//   v+ = Phi21 (p - y) + Phi22 v,
-// which is stable for every cutoff and step (explicit Euler is not: it diverges above w h = 0.83) and
-// needs no allocation; Phi is recomputed only when dt changes. Its outputs are the filtered angle p,
-// velocity v and acceleration a = w^2 (y - p) - 2 w v at the new state. Transfer from y to v is s w^2 / (s + w)^2: the
-// phase lag at frequency f is about 2 f / f_c rad, i.e. 1.3 deg at the paper's 1.157 Hz for f_c = 100 Hz.
+// discretised with the trapezoidal rule (Tustin) on x = (p, v), the input taken as linear between
+// samples:  (I - hA/2) x+ = (I + hA/2) x + (h/2) B (y + y+).
+// Why this scheme: it is A-stable (explicit Euler diverges above w h = 0.83, i.e. 132 Hz at 1 kHz), and
+// it reproduces the continuous filter's steady state exactly for ramps and parabolas (its local error is
+// in x''', which vanishes for those), so a constant velocity reads without bias and a constant
+// acceleration reads exactly. A zero-order-hold discretisation does not: it sees the staircase of
+// samples, reads a ramp 3 % slow and its acceleration as large negative values at every sample.
+// The matrices are recomputed only when dt changes; no allocation. Outputs: filtered angle p, velocity
+// v and acceleration a = w^2 (y - p) - 2 w v at the new sample. Transfer from y to v is
+// s w^2 / (s + w)^2: the phase lag at frequency f is about 2 f / f_c rad, i.e. 1.3 deg at the paper's
+// 1.157 Hz for f_c = 100 Hz.
 namespace rrf {
 
 class DerivativeEstimator {
@@ -36,8 +40,10 @@ class DerivativeEstimator {
   double v_ = 0.0;
   double a_ = 0.0;
   bool started_ = false;
-  double h_ = 0.0;  // step Phi was computed for
-  double phi11_ = 1.0, phi12_ = 0.0, phi21_ = 0.0, phi22_ = 1.0;
+  double h_ = 0.0;                                        // step the matrices below were computed for
+  double y_prev_ = 0.0;                                   // the previous sample (the trapezoidal rule uses both ends)
+  double p11_ = 1.0, p12_ = 0.0, p21_ = 0.0, p22_ = 1.0;  // (I - hA/2)^-1 (I + hA/2)
+  double q1_ = 0.0, q2_ = 0.0;                            // (I - hA/2)^-1 (h/2) B
 };
 
 }  // namespace rrf

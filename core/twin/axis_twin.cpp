@@ -38,23 +38,29 @@ void AxisTwin::advance(const AxisCommand& cmd, double dt_s) noexcept {
   scale_dev_ = ou(scale_dev_, p.drift.friction_scale_sd, p.drift.friction_tau_s, 0.0);
   offset_T0_Nm_ = ou(offset_T0_Nm_, p.drift.offset_sd_Nm, p.drift.offset_tau_s, p.ccm.offset_T0_Nm);
 
-  // The drive acts on the command given command_delay_cycles periods ago (zero before the first one).
-  // The load torque acts at once: it is physics, not a command.
-  const auto delay =
-      static_cast<std::size_t>(std::clamp(p.drive.command_delay_cycles, 0, DriveParams::kMaxDelayCycles));
-  pending_[pending_head_] = cmd;
-  const AxisCommand acting = pending_[(pending_head_ + pending_.size() - delay) % pending_.size()];
-  pending_head_ = (pending_head_ + 1) % pending_.size();
-
-  PlantInput u;
-  u.torque_cmd_Nm = acting.torque_cmd_Nm;
-  u.speed_limit_motor_rad_s = acting.speed_limit_motor_rad_s;
-  u.load_torque_Nm = cmd.load_torque_Nm;
-  u.friction_scale = std::max(0.1, 1.0 + scale_dev_);  // friction never vanishes or reverses
-  u.offset_T0_Nm = offset_T0_Nm_;
+  history_[cycle_ % kHistory] = cmd;
   const int n = std::max(1, p.substeps_per_cycle);
   const double h = dt_s / n;
-  for (int i = 0; i < n; ++i) plant_.step(x_, u, h);
+  const auto n_sub = static_cast<std::uint64_t>(n);
+  const auto max_delay_sub = (kHistory - 1) * n_sub;
+  const auto delay_sub = std::min(
+      max_delay_sub,
+      static_cast<std::uint64_t>(std::llround(std::clamp(p.drive.command_delay_s, 0.0, DriveParams::kMaxDelayS) / h)));
+
+  PlantInput u;
+  u.load_torque_Nm = cmd.load_torque_Nm;               // the load acts at once: it is physics, not a command
+  u.friction_scale = std::max(0.1, 1.0 + scale_dev_);  // friction never vanishes or reverses
+  u.offset_T0_Nm = offset_T0_Nm_;
+  for (std::uint64_t j = 0; j < n_sub; ++j) {
+    // Substep j of this period acts on the command issued delay_sub substeps earlier: the one of
+    // period (now - delay) / n; before the first command, the drive idles (zero torque and speed).
+    const std::uint64_t now = cycle_ * n_sub + j;
+    const AxisCommand acting = now >= delay_sub ? history_[((now - delay_sub) / n_sub) % kHistory] : AxisCommand{};
+    u.torque_cmd_Nm = acting.torque_cmd_Nm;
+    u.speed_limit_motor_rad_s = acting.speed_limit_motor_rad_s;
+    plant_.step(x_, u, h);
+  }
+  ++cycle_;
 }
 
 }  // namespace rrf

@@ -45,9 +45,12 @@ class AxisTwin {
   IncrementalEncoder joint_enc_;
   IncrementalEncoder proximal_enc_;
   double scale_dev_ = 0.0;
-  // Commands in flight (transport delay); fixed size, so advance() never allocates.
-  std::array<AxisCommand, DriveParams::kMaxDelayCycles + 1> pending_{};
-  std::size_t pending_head_ = 0;
+  // The last commands, one per control period, for the transport delay; fixed size, so advance() never
+  // allocates. 64 periods cover the longest delay (20 ms) down to a 3.2 kHz control rate; above that
+  // the delay is capped at what the history holds.
+  static constexpr std::size_t kHistory = 64;
+  std::array<AxisCommand, kHistory> history_{};
+  std::uint64_t cycle_ = 0;
   double offset_T0_Nm_;
 };
 

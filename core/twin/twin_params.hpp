@@ -15,10 +15,11 @@ struct DriveParams {
   double peak_torque_Nm = 40.0;                  // at the proximal pulley (motor peak x gear ratio)
   double gear_ratio = 8.0;                       // motor turns per proximal pulley turn
   double speed_limiter_gain_Nm_s_per_rad = 6.0;  // torque cut per proximal rad/s above the limit
-  // Whole control periods between the controller's output and the drive acting on it (DAC update at
-  // the next sample, the drive's analogue input sampling): a transport delay, at most kMaxDelayCycles.
-  int command_delay_cycles = 1;
-  static constexpr int kMaxDelayCycles = 8;
+  // Transport delay between the controller's output and the drive acting on it (the controller's
+  // compute time, the DAC update, the drive's analogue input sampling). Resolved to whole integration
+  // substeps (250 us at 1 kHz with 4 substeps); at most kMaxDelayS.
+  double command_delay_s = 0.5e-3;
+  static constexpr double kMaxDelayS = 0.02;
 };
 
 // Motor rotor (reflected through the gearbox), gearbox, torque sensor, couplings and proximal pulley.
@@ -31,12 +32,12 @@ struct ActuatorParams {
 struct CcmParams {
   double proximal_radius_m = 0.03;
   double distal_radius_m = 0.03;
-  double cable_stiffness_N_per_m = 6.0e5;  // each cable, proximal to distal pulley
+  double cable_stiffness_N_per_m = 1.5e6;  // each cable, proximal to distal pulley
   double cable_damping_N_s_per_m = 20.0;
   double pretension_N = 150.0;  // a cable goes slack when its tension would fall below 0
   // Friction of the pair at the proximal pulley, Eq. 4: T = kappa_phi phi_p + kappa_eta eta + nu_c phi_p' + T_0
   double kappa_phi_Nm_per_rad = 0.05;
-  double kappa_eta_Nm = 0.7;
+  double kappa_eta_Nm = 0.6;
   double nu_c_Nm_s_per_rad = 0.02;
   double offset_T0_Nm = 0.02;
   // Bouc-Wen, Eq. 5: eta' = rho (phi_p' - sigma |phi_p'| |eta|^(n-1) eta + (sigma - 1) phi_p' |eta|^n)

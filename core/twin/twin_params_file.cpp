@@ -24,6 +24,7 @@ const std::vector<Field>& fields() {
       {"drive", "torque_lag_s", [](AxisTwinParams& p) -> double& { return p.drive.torque_lag_s; }},
       {"drive", "peak_torque_Nm", [](AxisTwinParams& p) -> double& { return p.drive.peak_torque_Nm; }},
       {"drive", "gear_ratio", [](AxisTwinParams& p) -> double& { return p.drive.gear_ratio; }},
+      {"drive", "command_delay_s", [](AxisTwinParams& p) -> double& { return p.drive.command_delay_s; }},
       {"drive", "speed_limiter_gain_Nm_s_per_rad",
        [](AxisTwinParams& p) -> double& { return p.drive.speed_limiter_gain_Nm_s_per_rad; }},
       {"actuator", "inertia_kgm2", [](AxisTwinParams& p) -> double& { return p.actuator.inertia_kgm2; }},
@@ -59,13 +60,11 @@ const std::vector<Field>& fields() {
 }
 
 // Integer-valued settings are kept out of the double table.
-constexpr const char* kDelayKey = "command_delay_cycles";
 constexpr const char* kSubstepsKey = "substeps_per_cycle";
 
 json axisToJson(AxisTwinParams p) {
   json j = json::object();
   for (const auto& f : fields()) j[f.group][f.key] = f.ref(p);
-  j["drive"][kDelayKey] = p.drive.command_delay_cycles;
   j["integration"][kSubstepsKey] = p.substeps_per_cycle;
   return j;
 }
@@ -78,9 +77,9 @@ void axisFromJson(const json& j, AxisTwinParams& p, const std::string& where) {
     for (auto k = g->begin(); k != g->end(); ++k) {
       const std::string kwhere = gwhere + "." + k.key();
       if (!k->is_number()) throw TwinParamsError(kwhere + ": expected a number");
-      if ((g.key() == "drive" && k.key() == kDelayKey) || (g.key() == "integration" && k.key() == kSubstepsKey)) {
+      if (g.key() == "integration" && k.key() == kSubstepsKey) {
         if (!k->is_number_integer()) throw TwinParamsError(kwhere + ": expected a whole number");
-        (k.key() == kDelayKey ? p.drive.command_delay_cycles : p.substeps_per_cycle) = k->get<int>();
+        p.substeps_per_cycle = k->get<int>();
         continue;
       }
       bool found = false;
@@ -106,8 +105,9 @@ std::optional<std::string> validate(const AxisTwinParams& p) {
   if (!pos(p.drive.peak_torque_Nm)) return "drive.peak_torque_Nm must be > 0";
   if (!pos(p.drive.gear_ratio)) return "drive.gear_ratio must be > 0";
   if (!nonneg(p.drive.speed_limiter_gain_Nm_s_per_rad)) return "drive.speed_limiter_gain_Nm_s_per_rad must be >= 0";
-  if (p.drive.command_delay_cycles < 0 || p.drive.command_delay_cycles > DriveParams::kMaxDelayCycles)
-    return "drive.command_delay_cycles must be within 0.." + std::to_string(DriveParams::kMaxDelayCycles);
+  if (!(std::isfinite(p.drive.command_delay_s) && p.drive.command_delay_s >= 0.0 &&
+        p.drive.command_delay_s <= DriveParams::kMaxDelayS))
+    return "drive.command_delay_s must be within 0 to 0.02 s";
   if (!pos(p.actuator.inertia_kgm2) || !pos(p.joint.inertia_kgm2)) return "inertias must be > 0";
   if (!nonneg(p.actuator.viscous_Nm_s_per_rad) || !nonneg(p.joint.viscous_Nm_s_per_rad) ||
       !nonneg(p.ccm.nu_c_Nm_s_per_rad))

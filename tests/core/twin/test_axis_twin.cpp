@@ -47,7 +47,7 @@ TEST(AxisTwin, EncodersReportWholeCounts) {
 
 TEST(AxisTwin, CommandDelayHoldsTheCommandForTheConfiguredCycles) {
   AxisTwinParams p = defaultAnkleTwin();
-  p.drive.command_delay_cycles = 2;
+  p.drive.command_delay_s = 2e-3;  // two 1 ms periods
   AxisTwin twin(p, 1);
   twin.advance(AxisCommand{5.0, 300.0, 0.0}, 1e-3);
   twin.advance(AxisCommand{5.0, 300.0, 0.0}, 1e-3);
@@ -76,7 +76,7 @@ TEST(TwinParamsFile, ShippedDefaultFileIsTheCalibratedDefault) {
 TEST(TwinParamsFile, RoundTripsAndAcceptsPartialFiles) {
   RigTwinParams p;
   p.ankle.ccm.kappa_eta_Nm = 0.123;
-  p.mtp.drive.command_delay_cycles = 0;
+  p.mtp.drive.command_delay_s = 0.0;
   const RigTwinParams q = parseTwinParams(twinParamsToJson(p), "mem");
   EXPECT_EQ(twinParamsToJson(q), twinParamsToJson(p));
   const RigTwinParams partial =

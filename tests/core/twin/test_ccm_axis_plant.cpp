@@ -42,11 +42,14 @@ TEST(CcmAxisPlant, EnergyIsConservedWithoutInputOrFriction) {
   double travel = 0.0;
   const double coarse = worstEnergyError(250e-6, &travel);  // the twin's step at 1 kHz
   const double fine = worstEnergyError(125e-6);
-  // RK4 is not symplectic: it damps the cable mode (w = 627 rad/s, w h = 0.157) by about (w h)^6 / 144
-  // of its energy per step, i.e. ~4e-3 over 40000 steps at most; most energy sits in the slow joint
-  // motion, so the bound of 2e-3 is met with margin, and a wrong sign in any coupling term misses it by
-  // orders of magnitude. Halving h must cut the error by the method's order (2^5 = 32; 16 allowed).
-  EXPECT_LT(coarse, 2e-3);
+  // RK4 is not symplectic: it damps the cable mode (w = 990 rad/s at the default 1.5e6 N/m, w h = 0.25)
+  // by about (w h)^6 / 144 = 1.7e-6 of its energy per step, 4e-5 per cable period: 100x less than the
+  // cable's own damping (zeta = 0.0066, 4 % per period) that this test switches off. Over 10 s
+  // (40000 steps) that bounds the loss at 7 % of the cable mode's energy; most energy sits in the slow
+  // joint motion, so 3 % of the total is the stated tolerance, and a wrong sign in any coupling term
+  // misses it by orders of magnitude. Halving h must cut the error by the method's order (2^5 = 32;
+  // 16 allowed).
+  EXPECT_LT(coarse, 3e-2);
   EXPECT_GT(coarse / fine, 16.0);
   EXPECT_GT(travel, 1.0);  // the energy went somewhere: the joint moved
 }
@@ -56,9 +59,9 @@ TEST(CcmAxisPlant, SlackCableCarriesNoTension) {
   p.ccm.pretension_N = 10.0;
   const CcmAxisPlant plant(p);
   PlantState x;
-  x.proximal_angle_rad = 0.01;  // stretch r_p * 0.01 = 0.3 mm: k d = 180 N > 10 N pretension
+  x.proximal_angle_rad = 0.01;  // stretch r_p * 0.01 = 0.3 mm: k d = 450 N > 10 N pretension
   const auto t = plant.cableTensionsN(x);
-  EXPECT_NEAR(t[0], 10.0 + 6e5 * 0.0003, 1e-9);
+  EXPECT_NEAR(t[0], 10.0 + p.ccm.cable_stiffness_N_per_m * 0.0003, 1e-9);
   EXPECT_EQ(t[1], 0.0);
 }
 
