@@ -6,13 +6,14 @@ file(GLOB_RECURSE RRF_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/control/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/twin/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/metrics/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/trial/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/trial/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp)
 
 configure_file(common/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/common/version.hpp @ONLY)
 
 add_library(rrf_core STATIC ${RRF_CORE_SOURCES})
 add_library(rrf::core ALIAS rrf_core)
 target_include_directories(rrf_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(rrf_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(rrf_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(rrf_core PUBLIC EIGEN_MPL2_ONLY)
 rrf_set_warnings(rrf_core)

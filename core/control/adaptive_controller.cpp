@@ -60,6 +60,14 @@ void AdaptiveController::setGains(const AdaptiveGains& g) noexcept {
   speed_.setGains(g.speed);
 }
 
+void AdaptiveController::track(const ControlInput& in, double /*applied_torque_Nm*/) noexcept {
+  joint_.update(in.joint_angle_rad, in.dt_s);
+  proximal_.update(in.proximal_angle_rad, in.dt_s);
+  z1_ = in.joint_angle_rad - in.ref.angle_rad;
+  z2_ = (joint_.velocity() - in.ref.velocity_rad_s) + g_.lambda_per_s * z1_;
+  speed_.step(z1_, in.dt_s);
+}
+
 ControlOutput AdaptiveController::step(const ControlInput& in) noexcept {
   const double dt = in.dt_s;
   joint_.update(in.joint_angle_rad, dt);

@@ -60,6 +60,9 @@ class AdaptiveController final : public Controller {
   explicit AdaptiveController(const AdaptiveGains& g);
 
   ControlOutput step(const ControlInput& in) noexcept override;
+  // Keeps the derivative estimators warm; the estimates stay frozen (no adaptation on a joint it does
+  // not drive). The law has no integrator to back-calculate: the axis blends its output in instead.
+  void track(const ControlInput& in, double applied_torque_Nm) noexcept override;
   void reset() noexcept override;
   std::string_view name() const noexcept override { return "adaptive"; }
 

@@ -42,6 +42,15 @@ void PidController::setGains(const PidGains& g) noexcept {
   speed_.setGains(g.speed);
 }
 
+void PidController::track(const ControlInput& in, double applied_torque_Nm) noexcept {
+  velocity_.update(in.joint_angle_rad, in.dt_s);
+  e_ = in.joint_angle_rad - in.ref.angle_rad;
+  de_ = velocity_.velocity() - in.ref.velocity_rad_s;
+  const double pd = -g_.kp_Nm_per_rad * e_ - g_.kd_Nm_s_per_rad * de_;
+  integral_Nm_ = std::clamp(pd - applied_torque_Nm, -g_.integral_limit_Nm, g_.integral_limit_Nm);
+  speed_.step(e_, in.dt_s);
+}
+
 ControlOutput PidController::step(const ControlInput& in) noexcept {
   velocity_.update(in.joint_angle_rad, in.dt_s);
   e_ = in.joint_angle_rad - in.ref.angle_rad;

@@ -35,6 +35,8 @@ class PidController final : public Controller {
   explicit PidController(const PidGains& g);
 
   ControlOutput step(const ControlInput& in) noexcept override;
+  // Back-calculation: I = (P + D terms) - applied, so the next step starts from the applied torque.
+  void track(const ControlInput& in, double applied_torque_Nm) noexcept override;
   void reset() noexcept override;
   std::string_view name() const noexcept override { return "pid"; }
 

@@ -15,9 +15,6 @@ std::optional<ControllerKind> parseControllerKind(std::string_view s) noexcept {
   return std::nullopt;
 }
 
-std::uint64_t axisSeed(std::uint64_t trial_seed, Joint j) noexcept {
-  return trial_seed * 0x9E3779B97F4A7C15ULL + 0x632BE59BD9B4E019ULL * (jointIndex(j) + 1);
-}
 
 namespace {
 

@@ -68,7 +68,4 @@ struct SimTrialResult {
 // gains that fail validation, a non-positive duration or rate, no joint to run.
 SimTrialResult runSimTrial(const SimTrialConfig& cfg);
 
-// The per-axis seed a trial seed expands to (each axis has its own random stream).
-std::uint64_t axisSeed(std::uint64_t trial_seed, Joint j) noexcept;
-
 }  // namespace rrf

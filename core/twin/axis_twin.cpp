@@ -5,6 +5,10 @@
 
 namespace rrf {
 
+std::uint64_t axisSeed(std::uint64_t trial_seed, Joint j) noexcept {
+  return trial_seed * 0x9E3779B97F4A7C15ULL + 0x632BE59BD9B4E019ULL * (jointIndex(j) + 1);
+}
+
 AxisTwin::AxisTwin(const AxisTwinParams& p, std::uint64_t seed) noexcept
     : plant_(p),
       rng_(seed),

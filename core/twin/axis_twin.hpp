@@ -24,6 +24,9 @@ struct AxisMeasurement {
   double actuator_torque_Nm = 0.0;    // the torque sensor between gearbox and pulley
 };
 
+// The per-axis seed a trial seed expands to (each axis has its own random stream).
+std::uint64_t axisSeed(std::uint64_t trial_seed, Joint j) noexcept;
+
 class AxisTwin {
  public:
   AxisTwin(const AxisTwinParams& p, std::uint64_t seed) noexcept;

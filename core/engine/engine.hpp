@@ -1,0 +1,187 @@
+#pragma once
+// The real-time engine: one thread runs every axis at a fixed rate,
+//   wait for the absolute deadline -> apply pending parameter changes -> read inputs -> safety checks
+//   -> references -> controllers -> write outputs -> publish one sample,
+// while the GUI, the recorder and the CLI watch it and change it without disturbing it:
+// - samples leave through a fixed-capacity SPSC queue the loop never blocks on (drops are counted);
+// - events (state changes, applied parameters, mode and gait-phase switches, trips) through another;
+// - changes enter through a mailbox the loop polls without blocking (an SPSC queue; producers on the
+//   non-real-time side serialise among themselves on a mutex the loop never touches). They are
+//   validated here before they are queued: a rejected change returns why, and the old value stays.
+// - the E-stop is an atomic flag, acted on in the next cycle whatever the mailbox holds.
+// Late wake-ups are counted as overruns and never caught up in a burst: the next deadline is the first
+// one still in the future.
+//
+// Time in the loop is nominal (cycle x period) and the twin advances by the nominal period, so a
+// simulated clock (runCycles, as fast as possible) and real pacing give bit-identical samples for the
+// same seed.
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "control/paper_presets.hpp"
+#include "engine/axis_controller.hpp"
+#include "engine/cycle_clock.hpp"
+#include "engine/cycle_stats.hpp"
+#include "engine/engine_types.hpp"
+#include "engine/param_change.hpp"
+#include "engine/rig_io.hpp"
+#include "engine/spsc_queue.hpp"
+#include "engine/supervisor.hpp"
+
+namespace rrf {
+
+struct AxisConfig {
+  bool enabled = false;
+  PositionLaw law = PositionLaw::Pid;
+  PidGains pid = pidFromPaper();
+  AdaptiveGains adaptive = adaptiveFromPaper();
+  TorqueGains torque;
+  std::shared_ptr<const Reference> reference;               // required when enabled
+  std::shared_ptr<const TorqueReference> torque_reference;  // required for torque and hybrid modes
+  AxisSafetyLimits limits;
+};
+
+struct EngineConfig {
+  double rate_hz = 1000.0;  // 100 Hz - 5 kHz
+  ControlMode mode = ControlMode::Position;
+  std::array<AxisConfig, kJointCount> axes{};
+  SupervisorConfig supervisor;  // its per-axis limits are taken from axes[].limits
+  double blend_s = 0.02;        // bumpless handover blend between laws
+  int fifo_priority = 80;
+  bool lock_memory = true;
+};
+
+std::optional<std::string> validate(const EngineConfig& c);
+
+struct EngineStatus {
+  EngineState state = EngineState::Idle;
+  ControlMode mode = ControlMode::Position;
+  std::uint64_t cycle = 0;
+  std::uint64_t samples_dropped = 0;
+  std::uint64_t events_dropped = 0;
+  std::optional<TripRecord> last_trip;
+};
+
+class Engine {
+ public:
+  static constexpr std::size_t kSampleQueueCapacity = 16384;  // 16 s at 1 kHz
+  static constexpr std::size_t kEventQueueCapacity = 1024;
+  static constexpr std::size_t kMailboxCapacity = 256;
+  using SampleQueue = SpscQueue<EngineSample, kSampleQueueCapacity>;
+  using EventQueue = SpscQueue<EngineEvent, kEventQueueCapacity>;
+
+  // Throws std::invalid_argument when the configuration is invalid (with the reason).
+  Engine(EngineConfig config, std::unique_ptr<RigIo> io, std::unique_ptr<CycleClock> clock);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  // Threaded mode: the loop runs on its own thread until stopThread() (or destruction).
+  void startThread();
+  void stopThread();
+  bool threadRunning() const noexcept { return thread_.joinable(); }
+  // Synchronous mode (simulated clock; tests and batch trials): n cycles in the caller's thread.
+  // Not while the thread runs.
+  void runCycles(std::uint64_t n);
+
+  // Operator commands and parameter changes. Validated now; applied at the next cycle boundary and
+  // reported as an event. Return the reason when rejected (the current value stays).
+  std::optional<std::string> arm();
+  std::optional<std::string> start();
+  std::optional<std::string> stop();
+  std::optional<std::string> reset();
+  void eStop() noexcept { estop_.store(true, std::memory_order_release); }
+  std::optional<std::string> setPidGains(Joint j, const PidGains& g);
+  std::optional<std::string> setAdaptiveGains(Joint j, const AdaptiveGains& g);
+  std::optional<std::string> setTorqueGains(Joint j, const TorqueGains& g);
+  std::optional<std::string> setPositionLaw(Joint j, PositionLaw law);
+  std::optional<std::string> setMode(ControlMode mode);
+  std::optional<std::string> setReference(Joint j, std::shared_ptr<const Reference> r);
+  std::optional<std::string> setTorqueReference(Joint j, std::shared_ptr<const TorqueReference> r);
+  std::optional<std::string> setLimits(Joint j, const AxisSafetyLimits& l);
+  std::optional<std::string> setAxisEnabled(Joint j, bool enabled);
+
+  // Outputs. Each queue has exactly one consumer (a SampleHub fans samples out to several).
+  SampleQueue& samples() noexcept { return *samples_; }
+  EventQueue& events() noexcept { return *events_; }
+  EngineStatus status() const;
+  CycleStatsSnapshot cycleStats() const { return stats_.snapshot(); }
+  const RealtimeSetupReport& realtimeReport() const noexcept { return rt_report_; }
+  // The configuration as the front end has accepted it (what the loop has or will have at the next cycle).
+  const EngineConfig& acceptedConfig() const noexcept { return shadow_; }
+  double periodS() const noexcept { return period_s_; }
+  RigIo& io() noexcept { return *io_; }
+
+ private:
+  std::optional<std::string> submit(const ParamChange& c);
+  void loop();
+  // Waits for the next absolute deadline, runs one cycle, counts missed deadlines. Real-time safe.
+  void pacedCycle() noexcept;
+  // One cycle, in the loop thread. Real-time safe.
+  void cycle(std::int64_t wake_latency_ns, std::uint64_t missed_deadlines) noexcept;
+  void applyChanges() noexcept;
+  void apply(const ParamChange& c) noexcept;
+  void setState(EngineState s) noexcept;
+  void trip(const TripRecord& t) noexcept;
+  void emit(const EngineEvent& e) noexcept;
+
+  // --- shared with other threads (atomics only) ---
+  std::atomic<bool> quit_{false};
+  std::atomic<bool> estop_{false};
+  std::atomic<std::uint8_t> state_pub_{0};
+  std::atomic<std::uint8_t> mode_pub_{0};
+  std::atomic<std::uint64_t> cycle_pub_{0};
+  std::atomic<std::uint64_t> samples_dropped_{0};
+  std::atomic<std::uint64_t> events_dropped_{0};
+  std::atomic<std::uint8_t> trip_cause_{0};
+  std::atomic<std::uint64_t> trip_cycle_{0};
+  std::atomic<std::uint8_t> trip_joint_{0};
+  std::atomic<double> trip_t_s_{0.0};
+  std::atomic<double> trip_value_{0.0};
+  std::atomic<double> trip_limit_{0.0};
+  CycleStats stats_;
+  std::unique_ptr<SampleQueue> samples_;
+  std::unique_ptr<EventQueue> events_;
+  std::unique_ptr<SpscQueue<ParamChange, kMailboxCapacity>> mailbox_;
+
+  // --- front end only (non-real-time) ---
+  std::mutex submit_mutex_;
+  EngineConfig shadow_;
+  std::vector<std::shared_ptr<const void>> keep_alive_;  // references the loop may still point at
+  std::thread thread_;
+  RealtimeSetupReport rt_report_;
+
+  // --- loop only ---
+  std::unique_ptr<RigIo> io_;
+  std::unique_ptr<CycleClock> clock_;
+  double period_s_;
+  std::int64_t period_ns_;
+  EngineState state_ = EngineState::Idle;
+  ControlMode mode_;
+  struct Axis {
+    bool enabled = false;
+    PositionLaw law = PositionLaw::Pid;
+    const Reference* reference = nullptr;
+    const TorqueReference* torque_reference = nullptr;
+    std::unique_ptr<AxisController> control;
+    bool last_contact = false;
+  };
+  std::array<Axis, kJointCount> axes_;
+  SafetySupervisor supervisor_;
+  std::uint64_t cycle_ = 0;
+  std::uint64_t trial_start_cycle_ = 0;
+  double stop_elapsed_s_ = 0.0;
+  std::optional<TripRecord> pending_fault_;  // set while Stopping after a trip
+  RigReading reading_{};
+  RigCommand command_{};
+  std::int64_t next_deadline_ns_ = 0;
+  bool paced_ = false;
+  std::uint64_t missed_ = 0;  // deadlines missed after the previous cycle, seen by the supervisor
+};
+
+}  // namespace rrf

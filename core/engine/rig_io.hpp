@@ -1,0 +1,48 @@
+#pragma once
+// The port from the engine to the rig: read every axis's sensors, write every axis's drive command.
+// Two families implement it: the in-process digital twin (twin_rig_io.hpp) and, with hw/, the CiA 402
+// drives on a CAN bus. The engine never knows which. Rig-level rather than per-axis because a CAN
+// master reads and writes all drives on one SYNC.
+#include <array>
+
+#include "common/joint.hpp"
+
+namespace rrf {
+
+struct AxisReading {
+  double joint_angle_rad = 0.0;
+  double proximal_angle_rad = 0.0;
+  double motor_velocity_rad_s = 0.0;
+  double actuator_torque_Nm = 0.0;  // torque sensor between gearbox and proximal pulley
+  bool ok = true;                   // false: this axis's I/O failed this cycle (the supervisor trips)
+};
+
+struct AxisDrive {
+  double torque_cmd_Nm = 0.0;
+  double speed_limit_motor_rad_s = 0.0;
+};
+
+struct RigReading {
+  std::array<AxisReading, kJointCount> axes{};
+};
+
+struct RigCommand {
+  std::array<AxisDrive, kJointCount> axes{};
+  // The upper-leg mechanism's state: the foot is on the ground. A real rig's leg mechanism acts on it
+  // physically; the twin applies its ground/shoe load.
+  bool ground_contact = false;
+};
+
+class RigIo {
+ public:
+  virtual ~RigIo() = default;
+  // Real-time safe. Reads the sensors of this cycle.
+  virtual void read(RigReading& out) noexcept = 0;
+  // Real-time safe. Sends this cycle's commands; on the twin also advances its physics by one period.
+  virtual void write(const RigCommand& cmd) noexcept = 0;
+  // Proximal turns per joint turn, to estimate joint torque from the actuator's torque sensor.
+  virtual double transmissionRatio(Joint j) const noexcept = 0;
+  virtual const char* describe() const noexcept = 0;
+};
+
+}  // namespace rrf

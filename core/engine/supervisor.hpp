@@ -1,0 +1,91 @@
+#pragma once
+// The safety supervisor: checked every cycle right after the inputs are read and before any command
+// is computed, so a trip is acted on in the same cycle's write (reaction within one cycle).
+//
+// Trips and their safe stop (all end in Faulted; leaving it needs an explicit reset):
+// - joint angle limit, motor speed limit, torque command limit, tracking-error watchdog (|error| > E
+//   for longer than T, position control only), encoder jump (angle step between two cycles beyond
+//   what the joint can move), stuck sensor (the joint encoder reads the same count for T while the
+//   reference moves), overrun burst (too many missed deadlines in a window): controlled stop;
+// - software E-stop and I/O fault: immediate torque off.
+// A controlled stop commands zero torque with the drive's speed limit at 0, so the drive's own speed
+// regulator brakes the motor to standstill; torque off commands zero torque with the speed limit at 0
+// too (in torque mode a drive cannot do less). The difference is when Stopping ends: controlled stop
+// waits for standstill (|motor speed| < standstill_rad_s, at most stop_timeout_s), torque off ends at
+// once.
+#include <array>
+#include <optional>
+#include <string>
+
+#include "engine/engine_types.hpp"
+
+namespace rrf {
+
+struct AxisSafetyLimits {
+  double min_angle_rad = degToRad(-45.0);
+  double max_angle_rad = degToRad(40.0);
+  double max_motor_speed_rad_s = 340.0;   // the controllers' ceiling is 314 (3000 rpm)
+  double max_torque_cmd_Nm = 20.0;
+  double tracking_error_rad = degToRad(10.0);
+  double tracking_error_time_s = 0.1;
+  double max_angle_step_rad = 0.1;        // per cycle: 100 rad/s at 1 kHz, 5x the joint's speed limit
+  double stuck_time_s = 0.25;
+  double stuck_min_ref_speed_rad_s = 0.5;  // a stuck reading only counts while the reference moves
+};
+
+struct SupervisorConfig {
+  std::array<AxisSafetyLimits, kJointCount> axes{};
+  std::uint32_t overrun_burst_count = 20;      // missed deadlines ...
+  std::uint32_t overrun_window_cycles = 1000;  // ... within this many cycles
+  double standstill_rad_s = 2.0;               // motor
+  double stop_timeout_s = 1.0;
+};
+
+std::optional<std::string> validate(const AxisSafetyLimits& l);
+
+// What the supervisor sees of one axis in one cycle.
+struct SupervisedAxis {
+  bool enabled = false;
+  bool io_ok = true;
+  double joint_angle_rad = 0.0;
+  double motor_velocity_rad_s = 0.0;
+  double error_rad = 0.0;
+  double ref_velocity_rad_s = 0.0;
+  bool position_controlled = false;  // the tracking-error watchdog applies
+};
+
+class SafetySupervisor {
+ public:
+  explicit SafetySupervisor(const SupervisorConfig& c = {}) noexcept : c_(c) {}
+
+  void setLimits(Joint j, const AxisSafetyLimits& l) noexcept { c_.axes[jointIndex(j)] = l; }
+  const SupervisorConfig& config() const noexcept { return c_; }
+  // Forget per-axis history (the watchdog timer, the last reading); call when a trial starts.
+  void rearm() noexcept;
+
+  // Checks the inputs (before the controllers run). Real-time safe.
+  std::optional<TripRecord> checkInputs(std::uint64_t cycle, double t_s, double dt_s,
+                                        const std::array<SupervisedAxis, kJointCount>& axes,
+                                        std::uint64_t missed_deadlines) noexcept;
+  // Checks a computed command before it is written. Real-time safe.
+  std::optional<TripRecord> checkCommand(std::uint64_t cycle, double t_s, Joint j, double torque_cmd_Nm) const noexcept;
+
+  static bool isControlledStop(TripCause c) noexcept { return c != TripCause::EStop && c != TripCause::IoFault; }
+
+ private:
+  SupervisorConfig c_;
+  struct History {
+    bool have_last = false;
+    double last_angle_rad = 0.0;
+    double error_time_s = 0.0;
+    double stuck_time_s = 0.0;
+  };
+  std::array<History, kJointCount> h_{};
+  // Missed deadlines per cycle over the window, as a ring of counts (fixed size: no allocation).
+  static constexpr std::size_t kMaxWindow = 8192;
+  std::array<std::uint16_t, kMaxWindow> missed_ring_{};
+  std::size_t ring_pos_ = 0;
+  std::uint64_t missed_in_window_ = 0;
+};
+
+}  // namespace rrf

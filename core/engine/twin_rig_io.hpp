@@ -1,0 +1,47 @@
+#pragma once
+// The digital twin as the engine's rig: two AxisTwins, the ground/shoe under the foot, and fault
+// injection for tests (armed from any thread through atomics, acted on in the cycle).
+#include <atomic>
+#include <cstdint>
+#include <memory>
+
+#include "engine/rig_io.hpp"
+#include "twin/axis_twin.hpp"
+#include "twin/ground_contact.hpp"
+
+namespace rrf {
+
+enum class InjectedFault : std::uint32_t {
+  None = 0,
+  EncoderJump = 1,  // the joint encoder reading jumps by 0.5 rad once
+  StuckSensor = 2,  // the joint encoder repeats its last reading
+  IoFailure = 3,    // reads report failure
+};
+
+class TwinRigIo final : public RigIo {
+ public:
+  TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double period_s,
+            const GroundContactParams& ground = {});
+
+  void read(RigReading& out) noexcept override;
+  void write(const RigCommand& cmd) noexcept override;
+  double transmissionRatio(Joint j) const noexcept override;
+  const char* describe() const noexcept override { return "digital twin (in-process)"; }
+
+  // From any thread; takes effect in the next read of that axis.
+  void inject(Joint j, InjectedFault f) noexcept { fault_[jointIndex(j)].store(static_cast<std::uint32_t>(f)); }
+  // The twin's true state (only for tests and offline metrics; not thread-safe against a running loop).
+  const AxisTwin& axis(Joint j) const noexcept { return *axes_[jointIndex(j)]; }
+  double lastLoadTorqueNm(Joint j) const noexcept { return last_load_Nm_[jointIndex(j)]; }
+
+ private:
+  std::array<std::unique_ptr<AxisTwin>, kJointCount> axes_;
+  std::array<GroundContact, kJointCount> ground_;
+  std::array<double, kJointCount> ratio_{};
+  std::array<double, kJointCount> last_load_Nm_{};
+  std::array<double, kJointCount> stuck_angle_rad_{};
+  std::array<std::atomic<std::uint32_t>, kJointCount> fault_{};
+  double period_s_;
+};
+
+}  // namespace rrf
