@@ -35,10 +35,13 @@ AdaptiveGains adaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConv
   g.initial.H = t.H0 / D;
   g.initial.b = t.b0;
 
-  // Projection bounds (not in the paper): psi within 1/5..5x its initial guess, the others within
-  // physically plausible ranges for this rig (docs/digital-twin.md lists the twin's true values).
-  g.lower.psi = g.initial.psi / 5.0;
-  g.upper.psi = g.initial.psi * 5.0;
+  // Projection bounds (not in the paper). psi^ is held within [psi_0 / 2, 1.2 psi_0]: its update law
+  // contains +delta (k + lambda) z2^2 >= 0, so any residual error or encoder noise pushes it up, and
+  // the 1 % leakage hardly holds it; on the twin the inner loop (k + lambda) psi^ alpha limit-cycles
+  // at the torque clamp once psi^ exceeds about 1.3 psi_0 (docs/digital-twin.md). The others stay
+  // within physically plausible ranges for this rig.
+  g.lower.psi = g.initial.psi / 2.0;
+  g.upper.psi = g.initial.psi * 1.2;
   g.lower.H = 0.0;
   g.upper.H = 5.0 * g.initial.H;
   g.lower.b = 0.0;

@@ -6,10 +6,12 @@
 namespace rrf {
 
 std::optional<std::string> validate(const TorqueGains& g) {
-  if (!(std::isfinite(g.transmission_ratio) && g.transmission_ratio > 0.0)) return "torque: transmission ratio must be > 0";
+  if (!(std::isfinite(g.transmission_ratio) && g.transmission_ratio > 0.0))
+    return "torque: transmission ratio must be > 0";
   if (!(std::isfinite(g.kp) && g.kp >= 0.0)) return "torque: K_P must be finite and >= 0";
   if (!(std::isfinite(g.ki_per_s) && g.ki_per_s >= 0.0)) return "torque: K_I must be finite and >= 0 1/s";
-  if (!(std::isfinite(g.integral_limit_Nm) && g.integral_limit_Nm >= 0.0)) return "torque: integral limit must be >= 0 N m";
+  if (!(std::isfinite(g.integral_limit_Nm) && g.integral_limit_Nm >= 0.0))
+    return "torque: integral limit must be >= 0 N m";
   if (!(std::isfinite(g.output_limit_Nm) && g.output_limit_Nm > 0.0)) return "torque: output limit must be > 0 N m";
   return validate(g.speed);
 }

@@ -18,7 +18,7 @@ struct TorqueGains {
   double transmission_ratio = 3.0;  // n, proximal turns per joint turn (the axis sets it)
   double kp = 0.5;                  // per unit torque error (dimensionless)
   double ki_per_s = 20.0;
-  double integral_limit_Nm = 2.0;   // at the proximal pulley
+  double integral_limit_Nm = 2.0;  // at the proximal pulley
   double output_limit_Nm = 20.0;
   // In torque mode the speed limit guards against the load vanishing (the foot leaving the ground).
   SpeedLimitGains speed{0.0, 0.0, 150.0, 314.0, 1.0};

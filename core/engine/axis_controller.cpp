@@ -8,19 +8,25 @@ AxisController::AxisController(const PidGains& pid, const AdaptiveGains& adaptiv
 ActiveLaw AxisController::lawFor(ControlMode mode, PositionLaw law, bool in_contact) noexcept {
   const ActiveLaw position = law == PositionLaw::Pid ? ActiveLaw::Pid : ActiveLaw::Adaptive;
   switch (mode) {
-    case ControlMode::Position: return position;
-    case ControlMode::Torque: return ActiveLaw::Torque;
-    case ControlMode::Hybrid: return in_contact ? ActiveLaw::Torque : position;
+    case ControlMode::Position:
+      return position;
+    case ControlMode::Torque:
+      return ActiveLaw::Torque;
+    case ControlMode::Hybrid:
+      return in_contact ? ActiveLaw::Torque : position;
   }
   return position;
 }
 
 Controller& AxisController::law(ActiveLaw a) noexcept {
   switch (a) {
-    case ActiveLaw::Adaptive: return adaptive_;
-    case ActiveLaw::Torque: return torque_;
+    case ActiveLaw::Adaptive:
+      return adaptive_;
+    case ActiveLaw::Torque:
+      return torque_;
     case ActiveLaw::Pid:
-    case ActiveLaw::None: break;
+    case ActiveLaw::None:
+      break;
   }
   return pid_;
 }

@@ -30,10 +30,14 @@ std::optional<std::string> modeNeeds(ControlMode mode, const EngineConfig& c) {
 
 const char* commandName(OperatorCommand c) noexcept {
   switch (c) {
-    case OperatorCommand::Arm: return "arm";
-    case OperatorCommand::Start: return "start";
-    case OperatorCommand::Stop: return "stop";
-    case OperatorCommand::Reset: return "reset";
+    case OperatorCommand::Arm:
+      return "arm";
+    case OperatorCommand::Start:
+      return "start";
+    case OperatorCommand::Stop:
+      return "stop";
+    case OperatorCommand::Reset:
+      return "reset";
   }
   return "?";
 }
@@ -226,9 +230,12 @@ EngineStatus Engine::status() const {
   s.events_dropped = events_dropped_.load(std::memory_order_relaxed);
   const auto cause = static_cast<TripCause>(trip_cause_.load(std::memory_order_acquire));
   if (cause != TripCause::None)
-    s.last_trip = TripRecord{cause, trip_cycle_.load(std::memory_order_relaxed), trip_t_s_.load(std::memory_order_relaxed),
+    s.last_trip = TripRecord{cause,
+                             trip_cycle_.load(std::memory_order_relaxed),
+                             trip_t_s_.load(std::memory_order_relaxed),
                              static_cast<Joint>(trip_joint_.load(std::memory_order_relaxed)),
-                             trip_value_.load(std::memory_order_relaxed), trip_limit_.load(std::memory_order_relaxed)};
+                             trip_value_.load(std::memory_order_relaxed),
+                             trip_limit_.load(std::memory_order_relaxed)};
   return s;
 }
 
@@ -240,8 +247,9 @@ void Engine::startThread() {
   const int prio = shadow_.fifo_priority;
   const bool lock_memory = shadow_.lock_memory && !clock_->isSimulated();
   thread_ = std::thread([this, prio, lock_memory, &ready] {
-    ready.set_value(clock_->isSimulated() ? RealtimeSetupReport{false, false, "simulated clock: no real-time scheduling"}
-                                          : tryEnableRealtime(prio, lock_memory));
+    ready.set_value(clock_->isSimulated()
+                        ? RealtimeSetupReport{false, false, "simulated clock: no real-time scheduling"}
+                        : tryEnableRealtime(prio, lock_memory));
     loop();
   });
   rt_report_ = report.get();
@@ -374,14 +382,22 @@ void Engine::apply(const ParamChange& c) noexcept {
         } else {
           Axis& ax = axes_[jointIndex(v.joint)];
           e.joint = v.joint;
-          if constexpr (std::is_same_v<T, SetPid>) ax.control->setPidGains(v.gains);
-          else if constexpr (std::is_same_v<T, SetAdaptive>) ax.control->setAdaptiveGains(v.gains);
-          else if constexpr (std::is_same_v<T, SetTorque>) ax.control->setTorqueGains(v.gains);
-          else if constexpr (std::is_same_v<T, SetLaw>) ax.law = v.law;
-          else if constexpr (std::is_same_v<T, SetReference>) ax.reference = v.reference;
-          else if constexpr (std::is_same_v<T, SetTorqueReference>) ax.torque_reference = v.reference;
-          else if constexpr (std::is_same_v<T, SetLimits>) supervisor_.setLimits(v.joint, v.limits);
-          else if constexpr (std::is_same_v<T, SetEnabled>) ax.enabled = v.enabled;
+          if constexpr (std::is_same_v<T, SetPid>)
+            ax.control->setPidGains(v.gains);
+          else if constexpr (std::is_same_v<T, SetAdaptive>)
+            ax.control->setAdaptiveGains(v.gains);
+          else if constexpr (std::is_same_v<T, SetTorque>)
+            ax.control->setTorqueGains(v.gains);
+          else if constexpr (std::is_same_v<T, SetLaw>)
+            ax.law = v.law;
+          else if constexpr (std::is_same_v<T, SetReference>)
+            ax.reference = v.reference;
+          else if constexpr (std::is_same_v<T, SetTorqueReference>)
+            ax.torque_reference = v.reference;
+          else if constexpr (std::is_same_v<T, SetLimits>)
+            supervisor_.setLimits(v.joint, v.limits);
+          else if constexpr (std::is_same_v<T, SetEnabled>)
+            ax.enabled = v.enabled;
         }
       },
       c);
@@ -424,7 +440,8 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::uint64_t missed_deadlines)
     if (state_ == EngineState::Running && ax.enabled) {
       ref[i] = ax.reference->at(t);
       torque_ref[i] = ax.torque_reference ? ax.torque_reference->torqueAtNm(t) : 0.0;
-      ground_contact = ground_contact || mode_ == ControlMode::Torque || (mode_ == ControlMode::Hybrid && ref[i].in_contact);
+      ground_contact =
+          ground_contact || mode_ == ControlMode::Torque || (mode_ == ControlMode::Hybrid && ref[i].in_contact);
     }
     sup[i].enabled = ax.enabled;
     sup[i].io_ok = r.ok;
@@ -498,7 +515,8 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::uint64_t missed_deadlines)
     bool still = true;
     for (Joint j : kAllJoints)
       if (axes_[jointIndex(j)].enabled)
-        still = still && std::abs(reading_.axes[jointIndex(j)].motor_velocity_rad_s) < supervisor_.config().standstill_rad_s;
+        still = still &&
+                std::abs(reading_.axes[jointIndex(j)].motor_velocity_rad_s) < supervisor_.config().standstill_rad_s;
     const bool torque_off = pending_fault_ && !SafetySupervisor::isControlledStop(pending_fault_->cause);
     if (still || torque_off || stop_elapsed_s_ >= supervisor_.config().stop_timeout_s)
       setState(pending_fault_ ? EngineState::Faulted : EngineState::Idle);

@@ -4,9 +4,12 @@ namespace rrf {
 
 const char* modeName(ControlMode m) noexcept {
   switch (m) {
-    case ControlMode::Position: return "position";
-    case ControlMode::Torque: return "torque";
-    case ControlMode::Hybrid: return "hybrid";
+    case ControlMode::Position:
+      return "position";
+    case ControlMode::Torque:
+      return "torque";
+    case ControlMode::Hybrid:
+      return "hybrid";
   }
   return "?";
 }
@@ -15,27 +18,42 @@ const char* lawName(PositionLaw l) noexcept { return l == PositionLaw::Pid ? "pi
 
 const char* stateName(EngineState s) noexcept {
   switch (s) {
-    case EngineState::Idle: return "idle";
-    case EngineState::Armed: return "armed";
-    case EngineState::Running: return "running";
-    case EngineState::Stopping: return "stopping";
-    case EngineState::Faulted: return "faulted";
+    case EngineState::Idle:
+      return "idle";
+    case EngineState::Armed:
+      return "armed";
+    case EngineState::Running:
+      return "running";
+    case EngineState::Stopping:
+      return "stopping";
+    case EngineState::Faulted:
+      return "faulted";
   }
   return "?";
 }
 
 const char* tripName(TripCause c) noexcept {
   switch (c) {
-    case TripCause::None: return "none";
-    case TripCause::JointAngleLimit: return "joint angle limit";
-    case TripCause::MotorSpeedLimit: return "motor speed limit";
-    case TripCause::TorqueLimit: return "torque limit";
-    case TripCause::TrackingError: return "tracking-error watchdog";
-    case TripCause::EStop: return "software E-stop";
-    case TripCause::IoFault: return "I/O fault";
-    case TripCause::SensorJump: return "encoder jump";
-    case TripCause::SensorStuck: return "stuck sensor";
-    case TripCause::OverrunBurst: return "overrun burst";
+    case TripCause::None:
+      return "none";
+    case TripCause::JointAngleLimit:
+      return "joint angle limit";
+    case TripCause::MotorSpeedLimit:
+      return "motor speed limit";
+    case TripCause::TorqueLimit:
+      return "torque limit";
+    case TripCause::TrackingError:
+      return "tracking-error watchdog";
+    case TripCause::EStop:
+      return "software E-stop";
+    case TripCause::IoFault:
+      return "I/O fault";
+    case TripCause::SensorJump:
+      return "encoder jump";
+    case TripCause::SensorStuck:
+      return "stuck sensor";
+    case TripCause::OverrunBurst:
+      return "overrun burst";
   }
   return "?";
 }

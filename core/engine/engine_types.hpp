@@ -38,8 +38,8 @@ struct AxisSample {
   double joint_torque_est_Nm = 0.0;  // n * actuator torque sensor
   double torque_cmd_Nm = 0.0;        // u_c sent to the drive
   double speed_limit_motor_rad_s = 0.0;
-  double error_rad = 0.0;            // joint - reference
-  AdaptiveEstimates estimates;       // the adaptive law's, whether or not it drives
+  double error_rad = 0.0;       // joint - reference
+  AdaptiveEstimates estimates;  // the adaptive law's, whether or not it drives
   std::uint8_t in_contact = 0;
   ActiveLaw active = ActiveLaw::None;
   std::uint8_t enabled = 0;
@@ -48,7 +48,7 @@ struct AxisSample {
 
 struct EngineSample {
   std::uint64_t cycle = 0;
-  double t_s = 0.0;           // trial time (0 when the trial started), nominal: cycle x period
+  double t_s = 0.0;  // trial time (0 when the trial started), nominal: cycle x period
   EngineState state = EngineState::Idle;
   ControlMode mode = ControlMode::Position;
   std::int64_t wake_latency_ns = 0;

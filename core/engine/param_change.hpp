@@ -18,21 +18,60 @@ namespace rrf {
 enum class OperatorCommand : std::uint8_t { Arm, Start, Stop, Reset };
 const char* commandName(OperatorCommand c) noexcept;
 
-struct SetPid { Joint joint; PidGains gains; };
-struct SetAdaptive { Joint joint; AdaptiveGains gains; };
-struct SetTorque { Joint joint; TorqueGains gains; };
-struct SetLaw { Joint joint; PositionLaw law; };
-struct SetMode { ControlMode mode; };
-struct SetReference { Joint joint; const Reference* reference; };
-struct SetTorqueReference { Joint joint; const TorqueReference* reference; };
-struct SetLimits { Joint joint; AxisSafetyLimits limits; };
-struct SetEnabled { Joint joint; bool enabled; };
-struct Command { OperatorCommand command; };
+struct SetPid {
+  Joint joint;
+  PidGains gains;
+};
+struct SetAdaptive {
+  Joint joint;
+  AdaptiveGains gains;
+};
+struct SetTorque {
+  Joint joint;
+  TorqueGains gains;
+};
+struct SetLaw {
+  Joint joint;
+  PositionLaw law;
+};
+struct SetMode {
+  ControlMode mode;
+};
+struct SetReference {
+  Joint joint;
+  const Reference* reference;
+};
+struct SetTorqueReference {
+  Joint joint;
+  const TorqueReference* reference;
+};
+struct SetLimits {
+  Joint joint;
+  AxisSafetyLimits limits;
+};
+struct SetEnabled {
+  Joint joint;
+  bool enabled;
+};
+struct Command {
+  OperatorCommand command;
+};
 
-using ParamChange =
-    std::variant<SetPid, SetAdaptive, SetTorque, SetLaw, SetMode, SetReference, SetTorqueReference, SetLimits, SetEnabled, Command>;
+using ParamChange = std::variant<SetPid, SetAdaptive, SetTorque, SetLaw, SetMode, SetReference, SetTorqueReference,
+                                 SetLimits, SetEnabled, Command>;
 
 // Index of the alternative, stored in ParamsApplied events (EngineEvent::a).
-enum class ParamKind : std::uint32_t { Pid, Adaptive, Torque, Law, Mode, Reference, TorqueReference, Limits, Enabled, Command };
+enum class ParamKind : std::uint32_t {
+  Pid,
+  Adaptive,
+  Torque,
+  Law,
+  Mode,
+  Reference,
+  TorqueReference,
+  Limits,
+  Enabled,
+  Command
+};
 
 }  // namespace rrf

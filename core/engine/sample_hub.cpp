@@ -4,7 +4,8 @@
 
 namespace rrf {
 
-SampleHub::SampleHub(Engine::SampleQueue& queue, std::size_t batch) : queue_(queue), batch_(std::max<std::size_t>(1, batch)) {}
+SampleHub::SampleHub(Engine::SampleQueue& queue, std::size_t batch)
+    : queue_(queue), batch_(std::max<std::size_t>(1, batch)) {}
 
 SampleHub::~SampleHub() { stopThread(); }
 

@@ -14,7 +14,8 @@ std::optional<std::string> validate(const AxisSafetyLimits& l) {
   if (!pos(l.tracking_error_rad) || !pos(l.tracking_error_time_s))
     return "safety: tracking-error watchdog threshold and time must be > 0";
   if (!pos(l.max_angle_step_rad)) return "safety: encoder jump threshold must be > 0";
-  if (!pos(l.stuck_time_s) || !pos(l.stuck_min_ref_speed_rad_s)) return "safety: stuck-sensor time and speed must be > 0";
+  if (!pos(l.stuck_time_s) || !pos(l.stuck_min_ref_speed_rad_s))
+    return "safety: stuck-sensor time and speed must be > 0";
   return std::nullopt;
 }
 
@@ -52,17 +53,22 @@ std::optional<TripRecord> SafetySupervisor::checkInputs(std::uint64_t cycle, dou
     if (!std::isfinite(a.joint_angle_rad)) return trip(TripCause::IoFault, j, a.joint_angle_rad, 0.0);
     if (h.have_last && std::abs(a.joint_angle_rad - h.last_angle_rad) > l.max_angle_step_rad)
       return trip(TripCause::SensorJump, j, a.joint_angle_rad - h.last_angle_rad, l.max_angle_step_rad);
-    if (a.joint_angle_rad < l.min_angle_rad) return trip(TripCause::JointAngleLimit, j, a.joint_angle_rad, l.min_angle_rad);
-    if (a.joint_angle_rad > l.max_angle_rad) return trip(TripCause::JointAngleLimit, j, a.joint_angle_rad, l.max_angle_rad);
+    if (a.joint_angle_rad < l.min_angle_rad)
+      return trip(TripCause::JointAngleLimit, j, a.joint_angle_rad, l.min_angle_rad);
+    if (a.joint_angle_rad > l.max_angle_rad)
+      return trip(TripCause::JointAngleLimit, j, a.joint_angle_rad, l.max_angle_rad);
     if (std::abs(a.motor_velocity_rad_s) > l.max_motor_speed_rad_s)
       return trip(TripCause::MotorSpeedLimit, j, a.motor_velocity_rad_s, l.max_motor_speed_rad_s);
 
     const bool same_reading = h.have_last && a.joint_angle_rad == h.last_angle_rad;
-    h.stuck_time_s = (same_reading && std::abs(a.ref_velocity_rad_s) > l.stuck_min_ref_speed_rad_s) ? h.stuck_time_s + dt_s : 0.0;
+    h.stuck_time_s =
+        (same_reading && std::abs(a.ref_velocity_rad_s) > l.stuck_min_ref_speed_rad_s) ? h.stuck_time_s + dt_s : 0.0;
     if (h.stuck_time_s > l.stuck_time_s) return trip(TripCause::SensorStuck, j, h.stuck_time_s, l.stuck_time_s);
 
-    h.error_time_s = (a.position_controlled && std::abs(a.error_rad) > l.tracking_error_rad) ? h.error_time_s + dt_s : 0.0;
-    if (h.error_time_s > l.tracking_error_time_s) return trip(TripCause::TrackingError, j, a.error_rad, l.tracking_error_rad);
+    h.error_time_s =
+        (a.position_controlled && std::abs(a.error_rad) > l.tracking_error_rad) ? h.error_time_s + dt_s : 0.0;
+    if (h.error_time_s > l.tracking_error_time_s)
+      return trip(TripCause::TrackingError, j, a.error_rad, l.tracking_error_rad);
 
     h.last_angle_rad = a.joint_angle_rad;
     h.have_last = true;

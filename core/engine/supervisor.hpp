@@ -24,11 +24,11 @@ namespace rrf {
 struct AxisSafetyLimits {
   double min_angle_rad = degToRad(-45.0);
   double max_angle_rad = degToRad(40.0);
-  double max_motor_speed_rad_s = 340.0;   // the controllers' ceiling is 314 (3000 rpm)
+  double max_motor_speed_rad_s = 340.0;  // the controllers' ceiling is 314 (3000 rpm)
   double max_torque_cmd_Nm = 20.0;
   double tracking_error_rad = degToRad(10.0);
   double tracking_error_time_s = 0.1;
-  double max_angle_step_rad = 0.1;        // per cycle: 100 rad/s at 1 kHz, 5x the joint's speed limit
+  double max_angle_step_rad = 0.1;  // per cycle: 100 rad/s at 1 kHz, 5x the joint's speed limit
   double stuck_time_s = 0.25;
   double stuck_min_ref_speed_rad_s = 0.5;  // a stuck reading only counts while the reference moves
 };

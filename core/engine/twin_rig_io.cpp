@@ -2,7 +2,8 @@
 
 namespace rrf {
 
-TwinRigIo::TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double period_s, const GroundContactParams& ground)
+TwinRigIo::TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double period_s,
+                     const GroundContactParams& ground)
     : period_s_(period_s) {
   for (Joint j : kAllJoints) {
     axes_[jointIndex(j)] = std::make_unique<AxisTwin>(params.axis(j), axisSeed(seed, j));

@@ -20,8 +20,7 @@ enum class InjectedFault : std::uint32_t {
 
 class TwinRigIo final : public RigIo {
  public:
-  TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double period_s,
-            const GroundContactParams& ground = {});
+  TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double period_s, const GroundContactParams& ground = {});
 
   void read(RigReading& out) noexcept override;
   void write(const RigCommand& cmd) noexcept override;

@@ -8,7 +8,8 @@ namespace rrf {
 
 HalfSineContactTorque::HalfSineContactTorque(double period_s, std::vector<Phase> phases, double peak_Nm)
     : period_s_(period_s), phases_(std::move(phases)), peak_Nm_(peak_Nm) {
-  if (!(std::isfinite(period_s) && period_s > 0.0)) throw std::invalid_argument("torque reference: period must be > 0 s");
+  if (!(std::isfinite(period_s) && period_s > 0.0))
+    throw std::invalid_argument("torque reference: period must be > 0 s");
   for (const auto& p : phases_)
     if (!(p.start_s >= 0.0 && p.end_s > p.start_s && p.end_s <= period_s))
       throw std::invalid_argument("torque reference: a contact phase lies outside the cycle");
@@ -24,8 +25,8 @@ double HalfSineContactTorque::torqueAtNm(double t_s) const noexcept {
   return 0.0;
 }
 
-std::vector<HalfSineContactTorque::Phase> contactPhases(const std::vector<double>& time_s, const std::vector<bool>& contact,
-                                                        double period_s) {
+std::vector<HalfSineContactTorque::Phase> contactPhases(const std::vector<double>& time_s,
+                                                        const std::vector<bool>& contact, double period_s) {
   std::vector<HalfSineContactTorque::Phase> out;
   const std::size_t n = std::min(time_s.size(), contact.size());
   std::size_t i = 0;

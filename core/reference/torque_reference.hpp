@@ -43,7 +43,7 @@ class HalfSineContactTorque final : public TorqueReference {
 };
 
 // Contact phases of one cycle from sampled flags (time_s[i], contact[i]), zero-order hold between samples.
-std::vector<HalfSineContactTorque::Phase> contactPhases(const std::vector<double>& time_s, const std::vector<bool>& contact,
-                                                        double period_s);
+std::vector<HalfSineContactTorque::Phase> contactPhases(const std::vector<double>& time_s,
+                                                        const std::vector<bool>& contact, double period_s);
 
 }  // namespace rrf

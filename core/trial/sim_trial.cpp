@@ -15,7 +15,6 @@ std::optional<ControllerKind> parseControllerKind(std::string_view s) noexcept {
   return std::nullopt;
 }
 
-
 namespace {
 
 struct AxisRun {

@@ -12,9 +12,8 @@ std::uint64_t axisSeed(std::uint64_t trial_seed, Joint j) noexcept {
 AxisTwin::AxisTwin(const AxisTwinParams& p, std::uint64_t seed) noexcept
     : plant_(p),
       rng_(seed),
-      joint_enc_(p.encoder.joint_counts_per_rev, p.encoder.joint_noise_rad, p.initial_angle_rad),
-      proximal_enc_(p.encoder.proximal_counts_per_rev, p.encoder.proximal_noise_rad,
-                    p.initial_angle_rad * transmissionRatio(p)),
+      joint_enc_(p.encoder.joint_counts_per_rev, p.initial_angle_rad),
+      proximal_enc_(p.encoder.proximal_counts_per_rev, p.initial_angle_rad * transmissionRatio(p)),
       offset_T0_Nm_(p.ccm.offset_T0_Nm) {
   x_.joint_angle_rad = p.initial_angle_rad;
   x_.proximal_angle_rad = p.initial_angle_rad * transmissionRatio(p);
@@ -24,8 +23,14 @@ AxisTwin::AxisTwin(const AxisTwinParams& p, std::uint64_t seed) noexcept
 
 AxisMeasurement AxisTwin::read() noexcept {
   AxisMeasurement m;
-  m.joint_angle_rad = joint_enc_.read(x_.joint_angle_rad, rng_);
-  m.proximal_angle_rad = proximal_enc_.read(x_.proximal_angle_rad, rng_);
+  const auto& e = plant_.params().encoder;
+  // White vibration is drawn per sample; coloured vibration evolves in advance().
+  const bool white = e.vibration_tau_s <= 0.0;
+  const double jv = white ? (e.joint_noise_rad > 0.0 ? e.joint_noise_rad * rng_.normal() : 0.0) : joint_vibration_rad_;
+  const double pv =
+      white ? (e.proximal_noise_rad > 0.0 ? e.proximal_noise_rad * rng_.normal() : 0.0) : proximal_vibration_rad_;
+  m.joint_angle_rad = joint_enc_.read(x_.joint_angle_rad, jv);
+  m.proximal_angle_rad = proximal_enc_.read(x_.proximal_angle_rad, pv);
   m.motor_velocity_rad_s = x_.proximal_velocity_rad_s * plant_.params().drive.gear_ratio;
   m.actuator_torque_Nm = x_.actuator_torque_Nm;
   return m;
@@ -41,6 +46,8 @@ void AxisTwin::advance(const AxisCommand& cmd, double dt_s) noexcept {
   };
   scale_dev_ = ou(scale_dev_, p.drift.friction_scale_sd, p.drift.friction_tau_s, 0.0);
   offset_T0_Nm_ = ou(offset_T0_Nm_, p.drift.offset_sd_Nm, p.drift.offset_tau_s, p.ccm.offset_T0_Nm);
+  joint_vibration_rad_ = ou(joint_vibration_rad_, p.encoder.joint_noise_rad, p.encoder.vibration_tau_s, 0.0);
+  proximal_vibration_rad_ = ou(proximal_vibration_rad_, p.encoder.proximal_noise_rad, p.encoder.vibration_tau_s, 0.0);
 
   history_[cycle_ % kHistory] = cmd;
   const int n = std::max(1, p.substeps_per_cycle);

@@ -48,6 +48,8 @@ class AxisTwin {
   IncrementalEncoder joint_enc_;
   IncrementalEncoder proximal_enc_;
   double scale_dev_ = 0.0;
+  double joint_vibration_rad_ = 0.0;
+  double proximal_vibration_rad_ = 0.0;
   // The last commands, one per control period, for the transport delay; fixed size, so advance() never
   // allocates. 64 periods cover the longest delay (20 ms) down to a 3.2 kHz control rate; above that
   // the delay is capped at what the history holds.

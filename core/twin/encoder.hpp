@@ -4,19 +4,18 @@
 #include <cmath>
 #include <numbers>
 
-#include "twin/rng.hpp"
-
 namespace rrf {
 
 class IncrementalEncoder {
  public:
-  IncrementalEncoder(double counts_per_rev, double noise_rad, double zero_angle_rad) noexcept
-      : step_rad_(2.0 * std::numbers::pi / counts_per_rev), noise_rad_(noise_rad), zero_rad_(zero_angle_rad) {}
+  IncrementalEncoder(double counts_per_rev, double zero_angle_rad) noexcept
+      : step_rad_(2.0 * std::numbers::pi / counts_per_rev), zero_rad_(zero_angle_rad) {}
 
   // Real-time safe. Returns the angle the counter reports, in rad, relative to the power-up zero plus
-  // zero_angle_rad (so it reads in the joint's absolute frame after homing).
-  double read(double true_angle_rad, TwinRng& rng) noexcept {
-    const double seen = true_angle_rad - zero_rad_ + (noise_rad_ > 0.0 ? noise_rad_ * rng.normal() : 0.0);
+  // zero_angle_rad (so it reads in the joint's absolute frame after homing); vibration_rad is the
+  // encoder's vibration relative to the joint at this instant.
+  double read(double true_angle_rad, double vibration_rad) noexcept {
+    const double seen = true_angle_rad - zero_rad_ + vibration_rad;
     count_ = std::floor(seen / step_rad_);
     return count_ * step_rad_ + zero_rad_;
   }
@@ -25,7 +24,6 @@ class IncrementalEncoder {
 
  private:
   double step_rad_;
-  double noise_rad_;
   double zero_rad_;
   double count_ = 0.0;
 };

@@ -20,7 +20,8 @@ class GroundContact {
     if (in_contact && !was_in_contact_) touchdown_rad_ = joint_angle_rad;
     was_in_contact_ = in_contact;
     if (!in_contact) return 0.0;
-    return p_.stiffness_Nm_per_rad * (joint_angle_rad - touchdown_rad_) + p_.damping_Nm_s_per_rad * joint_velocity_rad_s;
+    return p_.stiffness_Nm_per_rad * (joint_angle_rad - touchdown_rad_) +
+           p_.damping_Nm_s_per_rad * joint_velocity_rad_s;
   }
 
  private:

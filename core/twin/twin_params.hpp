@@ -56,8 +56,12 @@ struct JointSideParams {
 struct EncoderParams {
   double joint_counts_per_rev = 30000.0;     // 7500 pulses/rev x4 quadrature (ankle); MTP 5000 x4
   double proximal_counts_per_rev = 10000.0;  // 2500 pulses/rev x4 quadrature
-  double joint_noise_rad = 3.4907e-4;        // 0.02 deg vibration: white noise before quantisation
-  double proximal_noise_rad = 1.0472e-3;     // 0.06 deg
+  // Vibration of the encoders against their joints (the paper blames it for the spikes in the
+  // differentiated signals): a Gaussian Ornstein-Uhlenbeck process per encoder with this stationary SD
+  // and correlation time, added before quantisation. 0 s = white noise, one draw per sample.
+  double joint_noise_rad = 8.7266e-4;     // 0.05 deg (calibrated)
+  double proximal_noise_rad = 2.6180e-3;  // 0.15 deg
+  double vibration_tau_s = 0.0;
 };
 
 // Slow random change of the CCM configuration while the foot moves (Section 3.4): an Ornstein-

@@ -49,6 +49,7 @@ const std::vector<Field>& fields() {
       {"encoder", "proximal_counts_per_rev",
        [](AxisTwinParams& p) -> double& { return p.encoder.proximal_counts_per_rev; }},
       {"encoder", "joint_noise_rad", [](AxisTwinParams& p) -> double& { return p.encoder.joint_noise_rad; }},
+      {"encoder", "vibration_tau_s", [](AxisTwinParams& p) -> double& { return p.encoder.vibration_tau_s; }},
       {"encoder", "proximal_noise_rad", [](AxisTwinParams& p) -> double& { return p.encoder.proximal_noise_rad; }},
       {"drift", "friction_scale_sd", [](AxisTwinParams& p) -> double& { return p.drift.friction_scale_sd; }},
       {"drift", "friction_tau_s", [](AxisTwinParams& p) -> double& { return p.drift.friction_tau_s; }},
@@ -123,7 +124,8 @@ std::optional<std::string> validate(const AxisTwinParams& p) {
   if (!pos(p.joint.belt_ratio)) return "joint.belt_ratio must be > 0";
   if (!pos(p.encoder.joint_counts_per_rev) || !pos(p.encoder.proximal_counts_per_rev))
     return "encoder counts per rev must be > 0";
-  if (!nonneg(p.encoder.joint_noise_rad) || !nonneg(p.encoder.proximal_noise_rad)) return "encoder noise must be >= 0";
+  if (!nonneg(p.encoder.joint_noise_rad) || !nonneg(p.encoder.proximal_noise_rad) || !nonneg(p.encoder.vibration_tau_s))
+    return "encoder noise and vibration time must be >= 0";
   if (!nonneg(p.drift.friction_scale_sd) || !nonneg(p.drift.offset_sd_Nm) || !nonneg(p.drift.initial_scale_sd) ||
       !pos(p.drift.friction_tau_s) || !pos(p.drift.offset_tau_s))
     return "drift SDs must be >= 0 and time constants > 0";

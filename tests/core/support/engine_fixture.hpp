@@ -26,8 +26,9 @@ struct TwinEngine {
 };
 
 inline TwinEngine makeTwinEngine(const EngineConfig& c, std::uint64_t seed = 1,
-                                 std::unique_ptr<CycleClock> clock = std::make_unique<SimulatedClock>()) {
-  auto io = std::make_unique<TwinRigIo>(RigTwinParams{}, seed, 1.0 / c.rate_hz);
+                                 std::unique_ptr<CycleClock> clock = std::make_unique<SimulatedClock>(),
+                                 const RigTwinParams& twin = RigTwinParams{}) {
+  auto io = std::make_unique<TwinRigIo>(twin, seed, 1.0 / c.rate_hz);
   TwinEngine t;
   t.twin = io.get();
   t.engine = std::make_unique<Engine>(c, std::move(io), std::move(clock));
@@ -46,6 +47,13 @@ inline std::vector<EngineEvent> drainEvents(Engine& e) {
   EngineEvent ev;
   while (e.events().tryPop(ev)) out.push_back(ev);
   return out;
+}
+
+// The twin without encoder vibration: switching tests look at the laws, not at the noise they amplify.
+inline RigTwinParams quietTwin() {
+  RigTwinParams p;
+  for (Joint j : kAllJoints) p.axis(j).encoder.joint_noise_rad = p.axis(j).encoder.proximal_noise_rad = 0.0;
+  return p;
 }
 
 // Arms and starts on the next cycle boundary (both changes are applied in the same cycle).

@@ -1,0 +1,184 @@
+// Fault injection: each case must end in the expected state with a safe command (zero torque, speed
+// limit 0) from the cycle the trip is detected in, and a trip record saying what, when and the values.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "support/engine_fixture.hpp"
+
+namespace rrf {
+namespace {
+
+using test::armAndStart;
+using test::drainEvents;
+using test::drainSamples;
+using test::makeTwinEngine;
+using test::sineAnkleConfig;
+
+// Runs until the first sample after running whose state is not Running; returns the samples from there on.
+std::vector<EngineSample> runUntilTrip(Engine& e, int max_cycles) {
+  std::vector<EngineSample> after;
+  bool ran = e.status().state == EngineState::Running, tripped = false;
+  for (int i = 0; i < max_cycles; ++i) {
+    e.runCycles(1);
+    for (const auto& s : drainSamples(e)) {
+      ran = ran || s.state == EngineState::Running;
+      if (ran && s.state != EngineState::Running) tripped = true;
+      if (tripped) after.push_back(s);
+    }
+    if (tripped && e.status().state == EngineState::Faulted) {
+      e.runCycles(5);
+      for (const auto& s : drainSamples(e)) after.push_back(s);
+      break;
+    }
+  }
+  return after;
+}
+
+void expectSafeFromTheTripOn(const std::vector<EngineSample>& after) {
+  ASSERT_FALSE(after.empty()) << "never tripped";
+  for (const auto& s : after) {
+    EXPECT_EQ(s.axes[0].torque_cmd_Nm, 0.0) << "cycle " << s.cycle;
+    EXPECT_EQ(s.axes[0].speed_limit_motor_rad_s, 0.0) << "cycle " << s.cycle;
+  }
+}
+
+TEST(EngineSafety, EStopMidTrialStopsWithinOneCycleAndNeedsAReset) {
+  auto t = makeTwinEngine(sineAnkleConfig());
+  Engine& e = *t.engine;
+  armAndStart(e);
+  e.runCycles(2000);
+  drainSamples(e);
+  const std::uint64_t pressed_at = e.status().cycle;
+  e.eStop();
+  const auto after = runUntilTrip(e, 3000);
+  expectSafeFromTheTripOn(after);
+  EXPECT_EQ(after.front().cycle, pressed_at);  // the very next cycle
+  EXPECT_EQ(e.status().state, EngineState::Faulted);
+  ASSERT_TRUE(e.status().last_trip.has_value());
+  EXPECT_EQ(e.status().last_trip->cause, TripCause::EStop);
+  EXPECT_TRUE(e.arm().has_value());  // faulted: no arming before a reset
+  ASSERT_FALSE(e.reset());
+  e.runCycles(1);
+  EXPECT_EQ(e.status().state, EngineState::Idle);
+  ASSERT_FALSE(e.arm());  // and the E-stop latch was cleared by the reset
+  e.runCycles(2);
+  EXPECT_EQ(e.status().state, EngineState::Armed);
+}
+
+TEST(EngineSafety, JointAngleLimitTripsWithTheValueAndTheLimit) {
+  EngineConfig c = sineAnkleConfig();
+  c.axes[0].limits.max_angle_rad = degToRad(10.0);  // the 25 deg sine must cross it
+  auto t = makeTwinEngine(c);
+  Engine& e = *t.engine;
+  armAndStart(e);
+  const auto after = runUntilTrip(e, 2000);
+  expectSafeFromTheTripOn(after);
+  const auto trip = e.status().last_trip;
+  ASSERT_TRUE(trip.has_value());
+  EXPECT_EQ(trip->cause, TripCause::JointAngleLimit);
+  EXPECT_GT(trip->value, degToRad(10.0));
+  EXPECT_DOUBLE_EQ(trip->limit, degToRad(10.0));
+  EXPECT_EQ(e.status().state, EngineState::Faulted);
+  bool trip_event = false;
+  for (const auto& ev : drainEvents(e))
+    trip_event = trip_event || (ev.kind == EventKind::Trip && ev.trip.cause == TripCause::JointAngleLimit);
+  EXPECT_TRUE(trip_event);
+}
+
+TEST(EngineSafety, EncoderJumpTrips) {
+  auto t = makeTwinEngine(sineAnkleConfig());
+  Engine& e = *t.engine;
+  armAndStart(e);
+  e.runCycles(500);
+  drainSamples(e);
+  t.twin->inject(Joint::Ankle, InjectedFault::EncoderJump);
+  const auto after = runUntilTrip(e, 2000);
+  expectSafeFromTheTripOn(after);
+  EXPECT_EQ(e.status().last_trip->cause, TripCause::SensorJump);
+  EXPECT_NEAR(e.status().last_trip->value, 0.5, 0.05);
+}
+
+TEST(EngineSafety, StuckSensorTripsWithinItsTime) {
+  auto t = makeTwinEngine(sineAnkleConfig());
+  Engine& e = *t.engine;
+  armAndStart(e);
+  e.runCycles(500);
+  drainSamples(e);
+  const std::uint64_t stuck_at = e.status().cycle;
+  t.twin->inject(Joint::Ankle, InjectedFault::StuckSensor);
+  const auto after = runUntilTrip(e, 3000);
+  expectSafeFromTheTripOn(after);
+  const auto trip = e.status().last_trip;
+  ASSERT_TRUE(trip.has_value());
+  // Either the stuck-sensor check or the tracking watchdog may see it first; both are right.
+  EXPECT_TRUE(trip->cause == TripCause::SensorStuck || trip->cause == TripCause::TrackingError)
+      << tripName(trip->cause);
+  EXPECT_LT(trip->cycle - stuck_at, 400u);  // 0.25 s stuck time + detection
+}
+
+TEST(EngineSafety, IoFaultCutsTorqueAtOnce) {
+  auto t = makeTwinEngine(sineAnkleConfig());
+  Engine& e = *t.engine;
+  armAndStart(e);
+  e.runCycles(300);
+  drainSamples(e);
+  t.twin->inject(Joint::Ankle, InjectedFault::IoFailure);
+  e.runCycles(1);
+  const auto s = drainSamples(e);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].axes[0].torque_cmd_Nm, 0.0);
+  EXPECT_EQ(e.status().state, EngineState::Faulted);  // torque off: no waiting for standstill
+  EXPECT_EQ(e.status().last_trip->cause, TripCause::IoFault);
+}
+
+TEST(EngineSafety, TrackingErrorWatchdogTrips) {
+  EngineConfig c = sineAnkleConfig();
+  c.axes[0].pid.kp_Nm_per_rad = 1.0;  // far too soft to follow the sine
+  c.axes[0].pid.ki_Nm_per_rad_s = 0.0;
+  c.axes[0].pid.kd_Nm_s_per_rad = 0.0;
+  auto t = makeTwinEngine(c);
+  Engine& e = *t.engine;
+  armAndStart(e);
+  const auto after = runUntilTrip(e, 5000);
+  expectSafeFromTheTripOn(after);
+  const auto trip = e.status().last_trip;
+  ASSERT_TRUE(trip.has_value());
+  EXPECT_EQ(trip->cause, TripCause::TrackingError);
+  EXPECT_GT(std::abs(trip->value), degToRad(10.0));
+}
+
+// A clock that wakes late: every call after `late_from` sleeps `late_ns` past the deadline.
+class LateClock final : public CycleClock {
+ public:
+  LateClock(int late_from, std::int64_t late_ns) : late_from_(late_from), late_ns_(late_ns) {}
+  std::int64_t nowNs() noexcept override { return now_; }
+  std::int64_t sleepUntilNs(std::int64_t deadline) noexcept override {
+    now_ = std::max(now_, deadline) + (++calls_ > late_from_ ? late_ns_ : 0);
+    return now_;
+  }
+  bool isSimulated() const noexcept override { return true; }
+
+ private:
+  int late_from_;
+  std::int64_t late_ns_;
+  int calls_ = 0;
+  std::int64_t now_ = 0;
+};
+
+TEST(EngineSafety, OverrunBurstTripsAndOverrunsAreCountedNotCaughtUp) {
+  EngineConfig c = sineAnkleConfig();
+  auto t = makeTwinEngine(c, 1, std::make_unique<LateClock>(600, 1'500'000));  // 1.5 ms late at 1 kHz
+  Engine& e = *t.engine;
+  armAndStart(e);
+  e.runCycles(1000);
+  EXPECT_EQ(e.status().last_trip->cause, TripCause::OverrunBurst);
+  EXPECT_EQ(e.status().state, EngineState::Faulted);
+  const auto stats = e.cycleStats();
+  EXPECT_GE(stats.overruns, 20u);
+  // No burst: every executed cycle is one sample; cycles did not run back to back to catch up.
+  EXPECT_EQ(stats.cycles, 1001u);
+}
+
+}  // namespace
+}  // namespace rrf
