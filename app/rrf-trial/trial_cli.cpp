@@ -229,6 +229,10 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
           if (row.controller != kind || row.joint != jr.joint) continue;
           row.trials.push_back(jr.metrics);
           row.unstable.push_back(jr.unstable);
+          if (kind == ControllerKind::Adaptive) {
+            row.final_estimates.push_back(jr.final_estimates);
+            row.psi_at_upper_bound_fraction.push_back(jr.psi_at_upper_bound_fraction);
+          }
           row.reference_range_rad = jr.metrics.range_rad;
           if (jr.unstable)
             err << "rrf-trial: " << controllerName(kind) << " trial seed " << seed << " on the " << jointName(jr.joint)
@@ -237,10 +241,12 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
       }
     }
   }
-  if (p.json)
+  if (p.json) {
     writeJson(out, p.header, rows);
-  else
+  } else {
     writeTable3Text(out, p.header, rows);
+    writeAdaptiveNote(out, rows);
+  }
   for (const auto& row : rows)
     for (bool u : row.unstable)
       if (u) return 1;

@@ -102,6 +102,17 @@ void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector
   }
 }
 
+void writeAdaptiveNote(std::ostream& out, const std::vector<ReportRow>& rows) {
+  for (const auto& r : rows) {
+    if (r.controller != ControllerKind::Adaptive || r.psi_at_upper_bound_fraction.empty()) continue;
+    double sum = 0.0;
+    for (double f : r.psi_at_upper_bound_fraction) sum += f;
+    out << "\nRobust adaptive (" << jointName(r.joint) << "): with projection (psi^ within [psi_0/2, 1.2 psi_0], beyond "
+        << "the paper); psi^ sat at its upper bound for " << fmt(100.0 * sum / static_cast<double>(r.psi_at_upper_bound_fraction.size()), 1, "")
+        << " % of the trial on average.\n";
+  }
+}
+
 void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows) {
   using nlohmann::json;
   auto deg = [](double rad) { return std::isnan(rad) ? json(nullptr) : json(radToDeg(rad)); };
@@ -139,6 +150,14 @@ void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<Repor
     int unstable = 0;
     for (bool u : r.unstable) unstable += u ? 1 : 0;
     row["unstable_trials"] = unstable;
+    if (!r.final_estimates.empty()) {
+      json est = json::array();
+      for (const auto& e : r.final_estimates)
+        est.push_back({{"psi_Nm_s2_per_rad", e.psi}, {"b_per_s", e.b}, {"H_rad_s2", e.H}, {"theta", e.theta}});
+      row["final_estimates"] = est;
+      row["psi_at_upper_bound_fraction"] = r.psi_at_upper_bound_fraction;
+      row["projection"] = "psi^ within [psi_0/2, 1.2 psi_0]";
+    }
     if (h.is_paper_sine && r.joint == Joint::Ankle) {
       const PaperRow p = paperRow(r.controller);
       row["paper"] = {{"mean_deg", p.mean_deg}, {"sd_deg", p.sd_deg}, {"pct_of_range", p.pct}};

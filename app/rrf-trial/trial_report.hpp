@@ -17,6 +17,8 @@ struct ReportRow {
   Joint joint = Joint::Ankle;
   std::vector<TrackingMetrics> trials;  // in seed order
   std::vector<bool> unstable;
+  std::vector<AdaptiveEstimates> final_estimates;   // adaptive only
+  std::vector<double> psi_at_upper_bound_fraction;  // adaptive only
   double reference_range_rad = 0.0;
   // The statistics over the trials' steady-state RMSE.
   TrialStatistics stats() const;
@@ -35,6 +37,8 @@ struct ReportHeader {
 };
 
 void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
+// A line per adaptive row saying how much of the trial psi^ spent at its projection bound.
+void writeAdaptiveNote(std::ostream& out, const std::vector<ReportRow>& rows);
 void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
 
 }  // namespace rrf::cli

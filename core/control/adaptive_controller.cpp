@@ -51,6 +51,7 @@ void AdaptiveController::reset() noexcept {
   proximal_ = DerivativeEstimator(g_.proximal_cutoff_hz);
   speed_.reset();
   z1_ = z2_ = 0.0;
+  steps_ = psi_at_upper_ = 0;
 }
 
 void AdaptiveController::setGains(const AdaptiveGains& g) noexcept {
@@ -88,6 +89,7 @@ ControlOutput AdaptiveController::step(const ControlInput& in) noexcept {
   const double u_bar =
       -(g_.k_per_s + lam) * z2_ + (lam * lam - 1.0) * z1_ + in.ref.accel_rad_s2 + est_.b * x2 + theta_xi - est_.H * sgn;
 
+  u_bar_ = u_bar;
   ControlOutput out;
   out.torque_cmd_Nm = std::clamp(est_.psi * u_bar, -g_.output_limit_Nm, g_.output_limit_Nm);
   out.speed_limit_motor_rad_s = speed_.step(z1_, dt);
@@ -99,6 +101,8 @@ ControlOutput AdaptiveController::step(const ControlInput& in) noexcept {
   for (std::size_t i = 0; i < 3; ++i)
     est_.theta[i] += dt * (-g_.gamma[i] * z2_ * xi[i] - g_.sigma_theta_per_s[i] * est_.theta[i]);
 
+  ++steps_;
+  if (est_.psi >= g_.upper.psi) ++psi_at_upper_;
   est_.psi = std::clamp(est_.psi, g_.lower.psi, g_.upper.psi);
   est_.b = std::clamp(est_.b, g_.lower.b, g_.upper.b);
   est_.H = std::clamp(est_.H, g_.lower.H, g_.upper.H);

@@ -16,6 +16,7 @@
 // - optional boundary layer: sgn(z2) becomes sat(z2 / phi_bl) when phi_bl > 0;
 // - output clamp at the drive's torque limit.
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -74,6 +75,15 @@ class AdaptiveController final : public Controller {
   const AdaptiveEstimates& estimates() const noexcept { return est_; }
   double z1() const noexcept { return z1_; }
   double z2() const noexcept { return z2_; }
+  // The last step's virtual control and estimated derivatives (x2 = phi', xi_2 = phi_p', xi_3 = phi_p'').
+  double uBar() const noexcept { return u_bar_; }
+  // Share of steps since reset() that ended with psi^ held at its upper projection bound.
+  double psiAtUpperBoundFraction() const noexcept {
+    return steps_ ? static_cast<double>(psi_at_upper_) / static_cast<double>(steps_) : 0.0;
+  }
+  double jointVelocity() const noexcept { return joint_.velocity(); }
+  double proximalVelocity() const noexcept { return proximal_.velocity(); }
+  double proximalAcceleration() const noexcept { return proximal_.acceleration(); }
 
  private:
   AdaptiveGains g_;
@@ -83,6 +93,9 @@ class AdaptiveController final : public Controller {
   SpeedLimitLaw speed_;
   double z1_ = 0.0;
   double z2_ = 0.0;
+  double u_bar_ = 0.0;
+  std::uint64_t steps_ = 0;
+  std::uint64_t psi_at_upper_ = 0;
 };
 
 }  // namespace rrf

@@ -1,11 +1,16 @@
 #include "engine/twin_rig_io.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace rrf {
 
 TwinRigIo::TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double period_s,
                      const GroundContactParams& ground)
     : period_s_(period_s) {
   for (Joint j : kAllJoints) {
+    if (auto why = validateForRate(params.axis(j), 1.0 / period_s))
+      throw std::invalid_argument(std::string(jointName(j)) + ": " + *why);
     axes_[jointIndex(j)] = std::make_unique<AxisTwin>(params.axis(j), axisSeed(seed, j));
     ground_[jointIndex(j)] = GroundContact(ground);
     ratio_[jointIndex(j)] = rrf::transmissionRatio(params.axis(j));

@@ -44,6 +44,7 @@ SimTrialResult runSimTrial(const SimTrialConfig& cfg) {
     if (!setup) continue;
     if (!setup->reference) throw std::invalid_argument(std::string(jointName(j)) + ": no reference");
     AxisTwinParams tp = cfg.twin.axis(j);
+    if (auto why = validateForRate(tp, cfg.control_rate_hz)) throw std::invalid_argument(std::string(jointName(j)) + ": " + *why);
     tp.initial_angle_rad = setup->reference->at(0.0).angle_rad;
     AxisRun run{j,       &*setup, AxisTwin(tp, axisSeed(cfg.seed, j)),
                 nullptr, nullptr, TrackingMetricsAccumulator(cfg.steady_start_s, setup->reference->hasContactPhases()),
@@ -107,7 +108,10 @@ SimTrialResult runSimTrial(const SimTrialConfig& cfg) {
   res.cycles = cycles;
   for (auto& ax : axes) {
     ax.result.metrics = ax.metrics.result();
-    if (ax.adaptive) ax.result.final_estimates = ax.adaptive->estimates();
+    if (ax.adaptive) {
+      ax.result.final_estimates = ax.adaptive->estimates();
+      ax.result.psi_at_upper_bound_fraction = ax.adaptive->psiAtUpperBoundFraction();
+    }
     res.joints.push_back(std::move(ax.result));
   }
   return res;

@@ -56,6 +56,7 @@ struct JointTrialResult {
   bool unstable = false;
   double unstable_at_s = 0.0;
   AdaptiveEstimates final_estimates;
+  double psi_at_upper_bound_fraction = 0.0;  // adaptive only
   JointTrace trace;
 };
 

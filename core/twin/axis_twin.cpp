@@ -9,6 +9,14 @@ std::uint64_t axisSeed(std::uint64_t trial_seed, Joint j) noexcept {
   return trial_seed * 0x9E3779B97F4A7C15ULL + 0x632BE59BD9B4E019ULL * (jointIndex(j) + 1);
 }
 
+std::optional<std::string> validateForRate(const AxisTwinParams& p, double control_rate_hz) {
+  const double max_delay_s = static_cast<double>(AxisTwin::kHistory - 1) / control_rate_hz;
+  if (p.drive.command_delay_s > max_delay_s)
+    return "drive.command_delay_s = " + std::to_string(p.drive.command_delay_s) + " s exceeds what the twin holds at " +
+           std::to_string(control_rate_hz) + " Hz (" + std::to_string(max_delay_s) + " s)";
+  return std::nullopt;
+}
+
 AxisTwin::AxisTwin(const AxisTwinParams& p, std::uint64_t seed) noexcept
     : plant_(p),
       rng_(seed),

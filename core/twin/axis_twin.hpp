@@ -4,6 +4,8 @@
 // the encoders, the CCM drift and its own seeded random stream, so a seed fixes the trial bit for bit.
 #include <array>
 #include <cstdint>
+#include <optional>
+#include <string>
 
 #include "twin/ccm_axis_plant.hpp"
 #include "twin/encoder.hpp"
@@ -26,6 +28,11 @@ struct AxisMeasurement {
 
 // The per-axis seed a trial seed expands to (each axis has its own random stream).
 std::uint64_t axisSeed(std::uint64_t trial_seed, Joint j) noexcept;
+
+class AxisTwin;
+// Why these parameters cannot run at this control rate (the command delay must fit the twin's
+// fixed command history), or nothing.
+std::optional<std::string> validateForRate(const AxisTwinParams& p, double control_rate_hz);
 
 class AxisTwin {
  public:
@@ -53,7 +60,11 @@ class AxisTwin {
   // The last commands, one per control period, for the transport delay; fixed size, so advance() never
   // allocates. 64 periods cover the longest delay (20 ms) down to a 3.2 kHz control rate; above that
   // the delay is capped at what the history holds.
+
+ public:
   static constexpr std::size_t kHistory = 64;
+
+ private:
   std::array<AxisCommand, kHistory> history_{};
   std::uint64_t cycle_ = 0;
   double offset_T0_Nm_;

@@ -1,7 +1,8 @@
 #pragma once
 // Seeded random numbers for the twin. std::normal_distribution's output differs between standard
 // libraries, so the twin uses its own: xoshiro256** seeded through splitmix64, normals by Box-Muller.
-// The same seed gives the same trial bit for bit on any platform with IEEE doubles.
+// The same seed gives the same trial bit for bit for the same binary (and across builds with the same
+// compiler, flags and libm: exp/log/sin are not correctly rounded everywhere, and FMA contraction differs).
 #include <cmath>
 #include <cstdint>
 #include <numbers>

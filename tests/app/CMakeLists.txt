@@ -7,7 +7,11 @@ rrf_set_warnings(rrf_app_tests)
 gtest_discover_tests(rrf_app_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS app)
 
 # The installed-style smoke run: the binary itself, as a newcomer runs it.
-add_test(NAME rrf_trial_paper_smoke COMMAND rrf-trial paper --trials 2 --duration 10 --format json)
-set_tests_properties(rrf_trial_paper_smoke PROPERTIES LABELS app PASS_REGULAR_EXPRESSION "\"rows\"")
+# (a pipe with pipefail: the exit code and the output both count; PASS_REGULAR_EXPRESSION alone would
+# ignore a crash after the output.)
+add_test(NAME rrf_trial_paper_smoke
+         COMMAND bash -c "set -o pipefail; \"$0\" paper --trials 2 --duration 10 --format json | grep '\"rows\"' >/dev/null"
+                 $<TARGET_FILE:rrf-trial>)
+set_tests_properties(rrf_trial_paper_smoke PROPERTIES LABELS app)
 add_test(NAME rrf_trial_bad_argument_fails COMMAND rrf-trial run --controller fuzzy)
 set_tests_properties(rrf_trial_bad_argument_fails PROPERTIES LABELS app WILL_FAIL TRUE)

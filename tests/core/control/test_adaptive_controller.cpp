@@ -67,18 +67,43 @@ TEST(AdaptiveController, BoundaryLayerReplacesSignInsideTheLayer) {
   EXPECT_NEAR(u, -(303.5 * 0.05) - 2.0 * 0.5, 1e-12);
 }
 
-// With leakage, each update law x' = -sigma x + f with |f| <= F keeps |x| <= max(|x0|, F / sigma)
-// (forward Euler with sigma dt < 1 preserves it). Drive the controller with bounded random signals,
-// projection opened wide, and check every estimate against that bound.
+// With z2 = 0 and xi = 0 every update law is pure leakage, x' = -sigma x: after n Euler steps each
+// estimate is x0 (1 - sigma dt)^n. Catches a missing or sign-flipped leakage term in any law.
+TEST(AdaptiveController, LeakageAloneDecaysEveryEstimateGeometrically) {
+  AdaptiveGains g = handGains();
+  g.sigma_psi_per_s = 0.5;
+  g.sigma_b_per_s = 0.7;
+  g.sigma_H_per_s = 0.9;
+  g.sigma_theta_per_s = {0.3, 0.4, 0.6};
+  AdaptiveController c(g);
+  ControlInput in;  // joint at the reference (0), at rest, proximal angle 0: z1 = z2 = 0, xi = 0
+  in.dt_s = 1e-3;
+  const int n = 2000;
+  for (int i = 0; i < n; ++i) c.step(in);
+  ASSERT_EQ(c.z2(), 0.0);
+  auto decayed = [&](double x0, double sigma) { return x0 * std::pow(1.0 - sigma * 1e-3, n); };
+  const auto& e = c.estimates();
+  EXPECT_NEAR(e.psi, decayed(0.05, 0.5), 1e-12);
+  EXPECT_NEAR(e.b, decayed(0.5, 0.7), 1e-12);
+  EXPECT_NEAR(e.H, decayed(1.0, 0.9), 1e-12);
+  EXPECT_NEAR(e.theta[0], decayed(0.1, 0.3), 1e-12);
+  EXPECT_NEAR(e.theta[1], decayed(0.2, 0.4), 1e-12);
+  EXPECT_NEAR(e.theta[2], decayed(0.3, 0.6), 1e-12);
+}
+
+// With leakage, each law x' = -sigma x + f with |f| <= F keeps |x| <= max(|x0|, F / sigma) (forward Euler
+// with sigma dt < 1 preserves it). F is taken from the controller's signals (z2, u_bar, x2, xi), not
+// from the estimates, so a wrong update law breaks the bound.
 TEST(AdaptiveController, LeakageKeepsEstimatesWithinTheirTheoreticalBound) {
   AdaptiveGains g = handGains();
-  g.sigma_psi_per_s = g.sigma_b_per_s = g.sigma_H_per_s = 0.5;
-  g.sigma_theta_per_s = {0.5, 0.5, 0.5};
+  const double sigma = 0.5;
+  g.sigma_psi_per_s = g.sigma_b_per_s = g.sigma_H_per_s = sigma;
+  g.sigma_theta_per_s = {sigma, sigma, sigma};
   AdaptiveController c(g);
   TwinRng rng(7);
-  double max_z2 = 0.0, max_z2x2 = 0.0, max_z2ubar = 0.0;
-  std::array<double, 3> max_z2xi{};
   const double dt = 1e-3;
+  double F_psi = 0, F_b = 0, F_H = 0;
+  std::array<double, 3> F_theta{};
   double peak_psi = 0, peak_b = 0, peak_H = 0;
   std::array<double, 3> peak_theta{};
   for (int i = 0; i < 200000; ++i) {
@@ -87,29 +112,29 @@ TEST(AdaptiveController, LeakageKeepsEstimatesWithinTheirTheoreticalBound) {
     in.dt_s = dt;
     in.joint_angle_rad = 0.3 * std::sin(7.0 * t) + 0.01 * (rng.uniform() - 0.5);
     in.proximal_angle_rad = 3.0 * in.joint_angle_rad + 0.01 * (rng.uniform() - 0.5);
-    in.ref = ReferenceSample{0.3 * std::sin(7.0 * t + 0.1), 2.1 * std::cos(7.0 * t + 0.1),
-                             -14.7 * std::sin(7.0 * t + 0.1), false};
-    const auto before = c.estimates();
+    in.ref = ReferenceSample{0.3 * std::sin(7.0 * t + 0.1), 2.1 * std::cos(7.0 * t + 0.1), -14.7 * std::sin(7.0 * t + 0.1), false};
     c.step(in);
+    const double z2 = c.z2();
+    F_psi = std::max(F_psi, g.delta * std::abs(z2 * c.uBar()));
+    F_b = std::max(F_b, g.rho * std::abs(z2 * c.jointVelocity()));
+    F_H = std::max(F_H, g.mu * std::abs(z2));
+    const std::array<double, 3> xi{in.proximal_angle_rad, c.proximalVelocity(), c.proximalAcceleration()};
+    for (std::size_t k = 0; k < 3; ++k) F_theta[k] = std::max(F_theta[k], g.gamma[k] * std::abs(z2 * xi[k]));
     const auto& e = c.estimates();
-    // Recover the forcing terms from the estimate increments: f = (x+ - x) / dt + sigma x.
-    max_z2ubar = std::max(max_z2ubar, std::abs((e.psi - before.psi) / dt + g.sigma_psi_per_s * before.psi));
-    max_z2x2 = std::max(max_z2x2, std::abs((e.b - before.b) / dt + g.sigma_b_per_s * before.b));
-    max_z2 = std::max(max_z2, std::abs((e.H - before.H) / dt + g.sigma_H_per_s * before.H));
-    for (std::size_t k = 0; k < 3; ++k)
-      max_z2xi[k] = std::max(max_z2xi[k], std::abs((e.theta[k] - before.theta[k]) / dt + 0.5 * before.theta[k]));
     peak_psi = std::max(peak_psi, std::abs(e.psi));
     peak_b = std::max(peak_b, std::abs(e.b));
     peak_H = std::max(peak_H, std::abs(e.H));
     for (std::size_t k = 0; k < 3; ++k) peak_theta[k] = std::max(peak_theta[k], std::abs(e.theta[k]));
     ASSERT_TRUE(std::isfinite(e.psi) && std::isfinite(e.H) && std::isfinite(e.b));
   }
-  const double tol = 1e-9;
-  EXPECT_LE(peak_psi, std::max(0.05, max_z2ubar / 0.5) + tol);
-  EXPECT_LE(peak_b, std::max(0.5, max_z2x2 / 0.5) + tol);
-  EXPECT_LE(peak_H, std::max(1.0, max_z2 / 0.5) + tol);
+  // The bound uses the running maximum of F, which can only be larger than F at the time it acted.
+  EXPECT_LE(peak_psi, std::max(0.05, F_psi / sigma) * (1 + 1e-9));
+  EXPECT_LE(peak_b, std::max(0.5, F_b / sigma) * (1 + 1e-9));
+  EXPECT_LE(peak_H, std::max(1.0, F_H / sigma) * (1 + 1e-9));
   const std::array<double, 3> theta0{0.1, 0.2, 0.3};
-  for (std::size_t k = 0; k < 3; ++k) EXPECT_LE(peak_theta[k], std::max(theta0[k], max_z2xi[k] / 0.5) + tol);
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_LE(peak_theta[k], std::max(theta0[k], F_theta[k] / sigma) * (1 + 1e-9));
+  // And the estimates did move (the bound was exercised, not met trivially by standing still).
+  EXPECT_GT(peak_H, 1.0);
 }
 
 TEST(AdaptiveController, WithoutLeakageHatHGrowsWithoutBound) {
@@ -182,11 +207,18 @@ TEST(PaperPresets, Table1InSiGivesThePaperCommand) {
   in.ref = ReferenceSample{0.0, degToRad(3.5 * 1.0 - 2.0), degToRad(100.0), false};  // z2 = -(ref') + 3.5 z1 = 2 deg/s
   const double u_bar_paper = -(303.5) * 2.0 + (3.5 * 3.5 - 1.0) * 1.0 + 100.0 - 200.0 * 1.0;
   EXPECT_NEAR(c.step(in).torque_cmd_Nm, 0.01 * u_bar_paper * 0.1, 1e-9);
-  // And the adaptation rates: psi^' in command units per second, converted.
-  EXPECT_NEAR(g.delta, 0.1 * std::pow(kDegPerRad, 3) * 1e-4, 1e-12);
-  EXPECT_NEAR(g.rho, kDegPerRad * kDegPerRad * 0.05, 1e-12);
-  EXPECT_DOUBLE_EQ(g.mu, 0.4);
-  EXPECT_NEAR(g.initial.H, degToRad(200.0), 1e-12);
+  // One step's adaptation, converted back to the paper's units, against Table 1's laws by hand
+  // (dt = 1 ms, xi_1 = -0.5 rad, x2 = 0 at the first step):
+  //   dpsi_p   = dt (-delta z2 u_bar - sigma psi_0) = 1e-3 (-1e-4 * 2 * -695.75 - 0.01 * 0.01)
+  //   dH_p     = dt (mu |z2| - sigma H_0)           = 1e-3 (0.4 * 2 - 0.01 * 200)        [deg/s^2]
+  //   dtheta_1 = dt (-gamma_1 z2 xi_1)              = 1e-3 (-0.1 * 2 * -0.5)             [deg/s^2 per rad]
+  AdaptiveController live(g);
+  in.proximal_angle_rad = -0.5;
+  live.step(in);
+  const auto& e = live.estimates();
+  EXPECT_NEAR((e.psi - g.initial.psi) / (0.1 * kDegPerRad), 1e-3 * (-1e-4 * 2.0 * u_bar_paper - 0.01 * 0.01), 1e-12);
+  EXPECT_NEAR((e.H - g.initial.H) * kDegPerRad, 1e-3 * (0.4 * 2.0 - 0.01 * 200.0), 1e-9);
+  EXPECT_NEAR(e.theta[0] * kDegPerRad, 1e-3 * (-0.1 * 2.0 * -0.5), 1e-12);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <vector>
@@ -188,8 +189,8 @@ TEST(PeriodicSpline, RejectsBadInput) {
   EXPECT_THROW(PeriodicSpline({0.0, 1.0, 1.0}, y3, 3.0), std::invalid_argument);               // not increasing
   EXPECT_THROW(PeriodicSpline({0.0, 2.0, 1.0}, y3, 3.0), std::invalid_argument);               // decreasing
   EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, y3, 2.0), std::invalid_argument);               // period too short
-  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, {0.0, NAN, 0.0}, 3.0), std::invalid_argument);  // NaN value
-  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, y3, INFINITY), std::invalid_argument);          // period
+  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, {0.0, std::numeric_limits<double>::quiet_NaN(), 0.0}, 3.0), std::invalid_argument);  // NaN value
+  EXPECT_THROW(PeriodicSpline({0.0, 1.0, 2.0}, y3, std::numeric_limits<double>::infinity()), std::invalid_argument);          // period
   EXPECT_NO_THROW(PeriodicSpline({0.0, 1.0, 2.0}, y3, 2.5));
 }
 
