@@ -10,3 +10,8 @@ rrf_set_warnings(rrf_trial_cli)
 add_executable(rrf-trial rrf-trial/main.cpp)
 target_link_libraries(rrf-trial PRIVATE rrf_trial_cli)
 rrf_set_warnings(rrf-trial)
+
+# The loop benchmark (issue: real-time engine): bare absolute-deadline loop vs the engine.
+add_executable(rrf-bench-loop rrf-bench-loop/main.cpp)
+target_link_libraries(rrf-bench-loop PRIVATE rrf::core nlohmann_json::nlohmann_json)
+rrf_set_warnings(rrf-bench-loop)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up, builds and passes every test: the full suite in the optimised build, then the core tests
-# again under AddressSanitizer + UndefinedBehaviorSanitizer.
+# again under AddressSanitizer + UndefinedBehaviorSanitizer and under ThreadSanitizer (the engine's
+# threads hammer its queues and mailbox there).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,3 +19,8 @@ cmake --preset asan >/dev/null
 cmake --build --preset asan --target rrf_core_tests
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --preset asan -L core
+
+echo "== core tests under ThreadSanitizer (tsan preset)"
+cmake --preset tsan >/dev/null
+cmake --build --preset tsan --target rrf_core_tests
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --preset tsan -L core

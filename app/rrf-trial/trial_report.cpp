@@ -107,8 +107,10 @@ void writeAdaptiveNote(std::ostream& out, const std::vector<ReportRow>& rows) {
     if (r.controller != ControllerKind::Adaptive || r.psi_at_upper_bound_fraction.empty()) continue;
     double sum = 0.0;
     for (double f : r.psi_at_upper_bound_fraction) sum += f;
-    out << "\nRobust adaptive (" << jointName(r.joint) << "): with projection (psi^ within [psi_0/2, 1.2 psi_0], beyond "
-        << "the paper); psi^ sat at its upper bound for " << fmt(100.0 * sum / static_cast<double>(r.psi_at_upper_bound_fraction.size()), 1, "")
+    out << "\nRobust adaptive (" << jointName(r.joint)
+        << "): with projection (psi^ within [psi_0/2, 1.2 psi_0], beyond "
+        << "the paper); psi^ sat at its upper bound for "
+        << fmt(100.0 * sum / static_cast<double>(r.psi_at_upper_bound_fraction.size()), 1, "")
         << " % of the trial on average.\n";
   }
 }

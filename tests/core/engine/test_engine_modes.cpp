@@ -101,7 +101,8 @@ TEST(EngineModes, HybridSwitchesLawsAtTheContactFlagsBumplessly) {
 }
 
 TEST(EngineModes, LiveSwitchFromPidToAdaptiveIsBumpless) {
-  auto t = makeTwinEngine(test::sineAnkleConfig(PositionLaw::Pid), 1, std::make_unique<SimulatedClock>(), test::quietTwin());
+  auto t =
+      makeTwinEngine(test::sineAnkleConfig(PositionLaw::Pid), 1, std::make_unique<SimulatedClock>(), test::quietTwin());
   Engine& e = *t.engine;
   armAndStart(e);
   e.runCycles(5000);
@@ -112,7 +113,8 @@ TEST(EngineModes, LiveSwitchFromPidToAdaptiveIsBumpless) {
   ASSERT_EQ(s.size(), 1000u);
   auto maxStep = [&](std::size_t from, std::size_t to) {
     double m = 0.0;
-    for (std::size_t i = from; i < to; ++i) m = std::max(m, std::abs(s[i].axes[0].torque_cmd_Nm - s[i - 1].axes[0].torque_cmd_Nm));
+    for (std::size_t i = from; i < to; ++i)
+      m = std::max(m, std::abs(s[i].axes[0].torque_cmd_Nm - s[i - 1].axes[0].torque_cmd_Nm));
     return m;
   };
   const double during_blend = maxStep(1, 25);
