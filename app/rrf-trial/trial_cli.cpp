@@ -41,6 +41,8 @@ options (run; paper takes --trials, --duration, --twin, --format, --seed):
   --profile FILE              gait profile CSV (default: the paper's sine, 25 deg at 1.157 Hz)
   --map SPEC                  column mapping, e.g. time=time_s,ankle=ankle_angle_r_deg,contact=contact_r,unit=deg
   --stride SECONDS            stride period for a %-of-cycle profile (same as stride= in --map)
+  --mtp-profile FILE          a second profile for the MTP (e.g. the shipped synthetic one beside the real ankle)
+  --mtp-map SPEC              its column mapping (its stride defaults to --stride)
   --joint ankle|mtp|both      joints to run (default: every joint the reference has; the sine drives the ankle)
   --ramp SECONDS              smooth ramp-in from rest (default 0 for the sine, as in the paper; 1 for profiles)
   --boundary-layer DEG_S      adaptive: replace sign(z2) by a boundary layer of this width (default 0 = sign)
@@ -89,7 +91,7 @@ Options parseOptions(const std::vector<std::string>& args) {
       {"paper", {"--trials", "--duration", "--twin", "--format", "--seed", "--steady-start"}},
       {"run",
        {"--controller", "--trials", "--seed", "--duration", "--steady-start", "--rate", "--profile", "--map",
-        "--stride", "--joint", "--ramp", "--boundary-layer", "--twin", "--format"}},
+        "--stride", "--mtp-profile", "--mtp-map", "--joint", "--ramp", "--boundary-layer", "--twin", "--format"}},
       {"twin-params", {"--twin"}},
   };
   Options o;
@@ -167,7 +169,8 @@ Plan makePlan(const Options& o) {
   }
 
   if (!o.has("--profile")) {
-    if (o.has("--map") || o.has("--stride")) throw UsageError("--map and --stride need --profile");
+    if (o.has("--map") || o.has("--stride") || o.has("--mtp-profile") || o.has("--mtp-map"))
+      throw UsageError("--map, --stride, --mtp-profile and --mtp-map need --profile");
     if (!wanted[0]) throw UsageError("the paper's sine drives the ankle; give --profile to run the MTP");
     const double ramp_s = o.has("--ramp") ? parseNumber("--ramp", o.get("--ramp"), 0.0, 60.0) : 0.0;
     std::shared_ptr<const Reference> sine = std::make_shared<SineReference>(paperSine());
@@ -189,13 +192,29 @@ Plan makePlan(const Options& o) {
     if (ramp_s > 0.0) r = std::make_shared<RampIn>(r, ramp_s, r->at(0.0).angle_rad);
     p.references[jointIndex(j)] = r;
   }
+  if (o.has("--mtp-map") && !o.has("--mtp-profile")) throw UsageError("--mtp-map needs --mtp-profile");
+  std::string mtp_note;
+  if (o.has("--mtp-profile") && wanted[jointIndex(Joint::Mtp)]) {
+    ColumnMapping mm = o.has("--mtp-map") ? parseColumnMapping(o.get("--mtp-map")) : ColumnMapping{};
+    if (mm.stride_period_s == 0.0) mm.stride_period_s = map.stride_period_s;
+    const GaitProfile mtp = loadGaitProfileCsv(o.get("--mtp-profile"), mm);
+    if (!mtp.hasJoint(Joint::Mtp)) throw UsageError("--mtp-profile " + o.get("--mtp-profile") + ": no MTP column mapped");
+    std::shared_ptr<const Reference> r = mtp.joint(Joint::Mtp);
+    if (ramp_s > 0.0) r = std::make_shared<RampIn>(r, ramp_s, r->at(0.0).angle_rad);
+    p.references[jointIndex(Joint::Mtp)] = r;
+    std::ostringstream d;
+    d << "; MTP: " << o.get("--mtp-profile") << " (cycle " << mtp.periodS() << " s)";
+    if (std::abs(mtp.periodS() - profile.periodS()) > 1e-9) d << " - its cycle differs from the ankle's";
+    mtp_note = d.str();
+  }
   if (!p.references[0] && !p.references[1])
-    throw UsageError("--joint " + o.get("--joint") + ": the profile has no such joint column");
+    throw UsageError("--joint " + (o.has("--joint") ? o.get("--joint") : std::string("both")) +
+                     ": the profile has no such joint column");
   std::ostringstream d;
   d << o.get("--profile") << " (" << profile.pointCount() << " points, cycle " << profile.periodS() << " s"
     << (profile.hasContact() ? ", with contact phases" : "") << (o.has("--map") ? ", map " + o.get("--map") : "")
     << ")";
-  p.header.reference = d.str();
+  p.header.reference = d.str() + mtp_note;
   return p;
 }
 

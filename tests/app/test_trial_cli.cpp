@@ -69,6 +69,20 @@ TEST(TrialCli, ShippedRealProfileRunsBothControllersEachInTurn) {
   }
 }
 
+TEST(TrialCli, RealAnkleAndSyntheticMtpRunTogether) {
+  const CliRun r = run({"run", "--profile", RRF_RESOURCES_DIR "/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv", "--map",
+                        "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms", "--stride", "0.864",
+                        "--mtp-profile", RRF_RESOURCES_DIR "/profiles/synthetic_mtp_running_3p5ms.csv", "--mtp-map",
+                        "pct=pct_gait_cycle,mtp=mtp_deg,contact=contact", "--trials", "1", "--duration", "6", "--format",
+                        "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["rows"].size(), 2u);
+  EXPECT_EQ(j["rows"][0]["joint"], "ankle");
+  EXPECT_EQ(j["rows"][1]["joint"], "mtp");
+  EXPECT_NE(j["reference"].get<std::string>().find("MTP:"), std::string::npos);
+}
+
 TEST(TrialCli, BadArgumentsSayWhatIsWrongAndExit2) {
   struct Case {
     std::vector<std::string> args;
@@ -83,10 +97,11 @@ TEST(TrialCli, BadArgumentsSayWhatIsWrongAndExit2) {
       {{"run", "--duration", "-3"}, "--duration: -3 is outside the accepted range"},
       {{"run", "--rate", "50"}, "--rate: 50 is outside"},
       {{"run", "--format", "xml"}, "--format: expected text or json"},
-      {{"run", "--map", "time=t"}, "--map and --stride need --profile"},
+      {{"run", "--map", "time=t"}, "--map, --stride, --mtp-profile and --mtp-map need --profile"},
       {{"run", "--trials"}, "--trials: missing its value"},
       {{"paper", "--controller", "pid"}, "'--controller' is not an option of 'paper'"},
       {{"run", "--joint", "mtp"}, "give --profile to run the MTP"},
+      {{"run", "--profile", RRF_TEST_DATA_DIR "/cli/foreign_time_s.csv", "--map", "time=time_s,ankle=ankle_angle_r_deg", "--mtp-map", "x=y"}, "--mtp-map needs --mtp-profile"},
   };
   for (const auto& c : cases) {
     const CliRun r = run(c.args);
