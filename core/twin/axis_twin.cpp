@@ -1,5 +1,7 @@
 #include "twin/axis_twin.hpp"
 
+#include "twin/drift.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -46,12 +48,8 @@ AxisMeasurement AxisTwin::read() noexcept {
 
 void AxisTwin::advance(const AxisCommand& cmd, double dt_s) noexcept {
   const auto& p = plant_.params();
-  // Drift: Ornstein-Uhlenbeck processes sampled exactly over dt (mean-reverting, stationary SD as set).
-  auto ou = [&](double x, double sd, double tau_s, double mean) {
-    if (sd <= 0.0 || tau_s <= 0.0) return x;
-    const double a = std::exp(-dt_s / tau_s);
-    return mean + (x - mean) * a + sd * std::sqrt(1.0 - a * a) * rng_.normal();
-  };
+  // Drift and coloured vibration: Ornstein-Uhlenbeck processes sampled exactly over dt (drift.hpp).
+  auto ou = [&](double x, double sd, double tau_s, double mean) { return ouStep(x, sd, tau_s, mean, dt_s, rng_); };
   scale_dev_ = ou(scale_dev_, p.drift.friction_scale_sd, p.drift.friction_tau_s, 0.0);
   offset_T0_Nm_ = ou(offset_T0_Nm_, p.drift.offset_sd_Nm, p.drift.offset_tau_s, p.ccm.offset_T0_Nm);
   joint_vibration_rad_ = ou(joint_vibration_rad_, p.encoder.joint_noise_rad, p.encoder.vibration_tau_s, 0.0);

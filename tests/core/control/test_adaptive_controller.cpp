@@ -112,7 +112,8 @@ TEST(AdaptiveController, LeakageKeepsEstimatesWithinTheirTheoreticalBound) {
     in.dt_s = dt;
     in.joint_angle_rad = 0.3 * std::sin(7.0 * t) + 0.01 * (rng.uniform() - 0.5);
     in.proximal_angle_rad = 3.0 * in.joint_angle_rad + 0.01 * (rng.uniform() - 0.5);
-    in.ref = ReferenceSample{0.3 * std::sin(7.0 * t + 0.1), 2.1 * std::cos(7.0 * t + 0.1), -14.7 * std::sin(7.0 * t + 0.1), false};
+    in.ref = ReferenceSample{0.3 * std::sin(7.0 * t + 0.1), 2.1 * std::cos(7.0 * t + 0.1),
+                             -14.7 * std::sin(7.0 * t + 0.1), false};
     c.step(in);
     const double z2 = c.z2();
     F_psi = std::max(F_psi, g.delta * std::abs(z2 * c.uBar()));
@@ -180,6 +181,13 @@ TEST(AdaptiveController, ValidationRejectsBadGainsWithAReason) {
   g = adaptiveFromPaper();
   g.mu = std::nan("");
   EXPECT_TRUE(validate(g, 1000.0).has_value());
+}
+
+TEST(AdaptiveController, OutputIsClampedAtTheTorqueLimit) {
+  AdaptiveController c(adaptiveFromPaper());
+  ControlInput in;
+  in.joint_angle_rad = 0.5;  // huge error: -(k + lambda) z2 psi alone is far beyond 20 N m
+  for (int i = 0; i < 100; ++i) EXPECT_LE(std::abs(c.step(in).torque_cmd_Nm), adaptiveFromPaper().output_limit_Nm);
 }
 
 TEST(AdaptiveController, StepNeverAllocates) {

@@ -28,10 +28,19 @@ TEST(DerivativeEstimator, RecoversTheAccelerationOfAParabola) {
 
 TEST(DerivativeEstimator, StaysStableAtAnyCutoff) {
   // A-stable discretisation: no blow-up even with the cutoff at Nyquist (explicit Euler diverges at 132 Hz).
+  // Random counts (an alternating +-1 pattern would cancel in the trapezoid's y + y_prev and test nothing).
   DerivativeEstimator d(500.0);
-  for (int i = 0; i < 10000; ++i) d.update((i % 2) ? 1e-3 : -1e-3, 1e-3);  // worst case: alternating counts
+  unsigned state = 12345u;
+  double worst = 0.0;
+  for (int i = 0; i < 10000; ++i) {
+    state = state * 1664525u + 1013904223u;
+    const double y = 1e-3 * static_cast<double>(static_cast<int>(state >> 28) - 8);  // -8..7 counts
+    d.update(y, 1e-3);
+    worst = std::max(worst, std::abs(d.angle()));
+  }
   EXPECT_TRUE(std::isfinite(d.velocity()));
-  EXPECT_LT(std::abs(d.angle()), 1e-3);
+  EXPECT_TRUE(std::isfinite(d.acceleration()));
+  EXPECT_LT(worst, 0.02);  // bounded by the input's range (8 counts) times the filter's peak gain
 }
 
 TEST(DerivativeEstimator, StartsAtRestOnTheFirstSample) {
