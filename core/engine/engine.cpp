@@ -284,6 +284,7 @@ void Engine::pacedCycle() noexcept {
   const std::int64_t c0 = steadyNowNs();
   cycle(latency, missed_);
   const std::int64_t compute = steadyNowNs() - c0;
+  last_compute_ns_ = compute;
   next_deadline_ns_ += period_ns_;
   // Late: count the deadlines that passed and aim at the first one still ahead (no catch-up burst).
   const std::int64_t now = clock_->nowNs();
@@ -523,7 +524,7 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::uint64_t missed_deadlines)
   }
 
   s.state = state_;
-  s.compute_ns = 0;  // the loop records compute time in the cycle statistics
+  s.compute_ns = last_compute_ns_;  // the previous cycle's: this one's ends after the sample is sent
   if (!samples_->tryPush(s)) samples_dropped_.fetch_add(1, std::memory_order_relaxed);
   ++cycle_;
   cycle_pub_.store(cycle_, std::memory_order_relaxed);

@@ -182,6 +182,7 @@ class Engine {
   std::int64_t next_deadline_ns_ = 0;
   bool paced_ = false;
   std::uint64_t missed_ = 0;  // deadlines missed after the previous cycle, seen by the supervisor
+  std::int64_t last_compute_ns_ = 0;
 };
 
 }  // namespace rrf

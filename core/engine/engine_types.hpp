@@ -52,7 +52,7 @@ struct EngineSample {
   EngineState state = EngineState::Idle;
   ControlMode mode = ControlMode::Position;
   std::int64_t wake_latency_ns = 0;
-  std::int64_t compute_ns = 0;
+  std::int64_t compute_ns = 0;  // of the previous cycle (this one's ends after the sample is sent)
   std::array<AxisSample, kJointCount> axes{};
 };
 

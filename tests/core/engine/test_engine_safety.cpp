@@ -15,15 +15,17 @@ using test::drainSamples;
 using test::makeTwinEngine;
 using test::sineAnkleConfig;
 
-// Runs until the first sample after running whose state is not Running; returns the samples from there on.
+// Runs until the first sample of the trial (armed or running) whose state is not Running; returns the
+// samples from there on.
 std::vector<EngineSample> runUntilTrip(Engine& e, int max_cycles) {
   std::vector<EngineSample> after;
-  bool ran = e.status().state == EngineState::Running, tripped = false;
+  const EngineState s0 = e.status().state;
+  bool ran = s0 == EngineState::Running || s0 == EngineState::Armed, tripped = false;
   for (int i = 0; i < max_cycles; ++i) {
     e.runCycles(1);
     for (const auto& s : drainSamples(e)) {
       ran = ran || s.state == EngineState::Running;
-      if (ran && s.state != EngineState::Running) tripped = true;
+      if (ran && (s.state == EngineState::Stopping || s.state == EngineState::Faulted)) tripped = true;
       if (tripped) after.push_back(s);
     }
     if (tripped && e.status().state == EngineState::Faulted) {
@@ -146,6 +148,50 @@ TEST(EngineSafety, TrackingErrorWatchdogTrips) {
   ASSERT_TRUE(trip.has_value());
   EXPECT_EQ(trip->cause, TripCause::TrackingError);
   EXPECT_GT(std::abs(trip->value), degToRad(10.0));
+}
+
+TEST(EngineSafety, MotorSpeedLimitTrips) {
+  EngineConfig c = sineAnkleConfig();
+  c.axes[0].limits.max_motor_speed_rad_s = 40.0;  // the sine needs about 76 motor rad/s at its peak
+  auto t = makeTwinEngine(c);
+  Engine& e = *t.engine;
+  armAndStart(e);
+  const auto after = runUntilTrip(e, 2000);
+  expectSafeFromTheTripOn(after);
+  const auto trip = e.status().last_trip;
+  ASSERT_TRUE(trip.has_value());
+  EXPECT_EQ(trip->cause, TripCause::MotorSpeedLimit);
+  EXPECT_GT(std::abs(trip->value), 40.0);
+  EXPECT_EQ(e.status().state, EngineState::Faulted);
+}
+
+TEST(EngineSafety, TorqueCommandLimitTrips) {
+  EngineConfig c = sineAnkleConfig();
+  c.axes[0].limits.max_torque_cmd_Nm = 0.5;  // the sine needs about 1.6 N m rms
+  auto t = makeTwinEngine(c);
+  Engine& e = *t.engine;
+  armAndStart(e);
+  const auto after = runUntilTrip(e, 2000);
+  expectSafeFromTheTripOn(after);
+  const auto trip = e.status().last_trip;
+  ASSERT_TRUE(trip.has_value());
+  EXPECT_EQ(trip->cause, TripCause::TorqueLimit);
+  EXPECT_GT(std::abs(trip->value), 0.5);
+  EXPECT_DOUBLE_EQ(trip->limit, 0.5);
+}
+
+TEST(EngineSafety, NormalStopEndsIdleNotFaulted) {
+  auto t = makeTwinEngine(sineAnkleConfig());
+  Engine& e = *t.engine;
+  armAndStart(e);
+  e.runCycles(1500);
+  ASSERT_FALSE(e.stop());
+  e.runCycles(1500);
+  EXPECT_EQ(e.status().state, EngineState::Idle);
+  EXPECT_FALSE(e.status().last_trip.has_value());
+  const auto s = drainSamples(e);
+  EXPECT_EQ(s.back().axes[0].torque_cmd_Nm, 0.0);
+  EXPECT_LT(std::abs(s.back().axes[0].motor_velocity_rad_s), 2.0);  // braked to standstill
 }
 
 // A clock that wakes late: every call after `late_from` sleeps `late_ns` past the deadline.
