@@ -45,11 +45,93 @@ std::string fmt(double v, int max_decimals) {
   return s;
 }
 
-// A cell echoed in a message, cut short so a stray binary file cannot flood the terminal.
+// Shortest form with at most 6 significant digits, for values that may be absurd: "0.05", "1e+300", "inf".
+std::string gfmt(double v) {
+  std::array<char, 64> buf{};
+  const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v, std::chars_format::general, 6);
+  return std::string(buf.data(), res.ptr);
+}
+
+std::string hexDigits(unsigned char b) {
+  constexpr std::string_view kDigits = "0123456789ABCDEF";
+  return {kDigits[b >> 4u], kDigits[b & 0xFu]};
+}
+
+// Bytes a terminal would act on; tab, LF and CR are ordinary text.
+bool isControlByte(unsigned char b) noexcept {
+  return (b < 0x20u && b != '\t' && b != '\n' && b != '\r') || b == 0x7Fu;
+}
+
+// Length (1..4) of the well-formed UTF-8 sequence starting at s[i], or 0 when there is none there: a stray
+// continuation byte, an overlong form, a surrogate, a code point beyond U+10FFFF or a sequence cut short.
+std::size_t utf8Length(std::string_view s, std::size_t i) noexcept {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char b0 = byte(i);
+  if (b0 < 0x80u) return 1;
+  std::size_t n = 0;
+  unsigned char lo = 0x80u, hi = 0xBFu;  // the range of the second byte; later ones are 0x80..0xBF
+  if (b0 >= 0xC2u && b0 <= 0xDFu) {
+    n = 2;
+  } else if (b0 >= 0xE0u && b0 <= 0xEFu) {
+    n = 3;
+    if (b0 == 0xE0u) lo = 0xA0u;  // overlong
+    if (b0 == 0xEDu) hi = 0x9Fu;  // surrogates
+  } else if (b0 >= 0xF0u && b0 <= 0xF4u) {
+    n = 4;
+    if (b0 == 0xF0u) lo = 0x90u;  // overlong
+    if (b0 == 0xF4u) hi = 0x8Fu;  // beyond U+10FFFF
+  } else {
+    return 0;
+  }
+  if (s.size() - i < n) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    const unsigned char b = byte(i + k);
+    if (b < (k == 1 ? lo : 0x80u) || b > (k == 1 ? hi : 0xBFu)) return 0;
+  }
+  return n;
+}
+
+// A cell or header name echoed in a message: quoted, cut to 40 bytes (not inside a UTF-8 character), and
+// with control bytes and bytes that are not UTF-8 written as \xNN, so a stray binary file can neither flood
+// nor drive the terminal.
 std::string quoted(std::string_view cell) {
   constexpr std::size_t kMax = 40;
-  if (cell.size() <= kMax) return "'" + std::string(cell) + "'";
-  return "'" + std::string(cell.substr(0, kMax)) + "...'";
+  std::string s = "'";
+  std::size_t i = 0;
+  while (i < cell.size()) {
+    const std::size_t n = utf8Length(cell, i);
+    if (i + std::max<std::size_t>(n, 1) > kMax) break;
+    const auto b = static_cast<unsigned char>(cell[i]);
+    if (n == 0 || isControlByte(b) || b == '\t') {
+      s += "\\x" + hexDigits(b);
+      ++i;
+    } else {
+      s += cell.substr(i, n);
+      i += n;
+    }
+  }
+  if (i < cell.size()) s += "...";
+  return s + "'";
+}
+
+// Why the start of a file is not text, or empty. Only the first kProfileTextCheckBytes are looked at (a
+// character that starts there may end beyond).
+std::string nonTextProblem(std::string_view text) {
+  if (text.starts_with("\xFF\xFE") || text.starts_with("\xFE\xFF"))
+    return "it starts with a UTF-16 byte-order mark; save it as UTF-8";
+  const std::size_t end = std::min(text.size(), kProfileTextCheckBytes);
+  for (std::size_t i = 0; i < end;) {
+    const auto b = static_cast<unsigned char>(text[i]);
+    const std::string at = " at offset " + std::to_string(i);
+    if (b == 0) return "NUL byte" + at + " (binary data, or UTF-16 text: save it as UTF-8)";
+    if (isControlByte(b)) return "control byte 0x" + hexDigits(b) + at + " (binary data?)";
+    const std::size_t n = utf8Length(text, i);
+    if (n == 0)
+      return "byte 0x" + hexDigits(b) + at +
+             " is not UTF-8 (binary data, or text in another encoding: save it as UTF-8)";
+    i += n;
+  }
+  return {};
 }
 
 enum class NumberStatus { Ok, Empty, NotANumber, NotFinite, OutOfRange };
@@ -79,6 +161,22 @@ std::optional<bool> parseContact(std::string_view s) noexcept {
 }
 
 std::string secondsText(double s) { return fmt(s, 4) + " s"; }
+
+// The sanity bounds are compared with a little slack, so a period computed from rounded times (0.005 s
+// steps summing to 0.049999999999999996 s) is not refused for its last bit.
+constexpr double kBoundSlack = 1e-9;
+
+// Empty when one gait cycle may last period_s, else how it is out of bounds.
+std::string periodBoundProblem(double period_s) {
+  if (period_s < kMinProfilePeriodS * (1.0 - kBoundSlack))
+    return "shorter than the shortest gait cycle allowed, " + gfmt(kMinProfilePeriodS) + " s";
+  if (!(period_s <= kMaxProfilePeriodS * (1.0 + kBoundSlack)))
+    return "longer than the longest gait cycle allowed, " + gfmt(kMaxProfilePeriodS) + " s";
+  return {};
+}
+
+// Times in ms read as s are the likely cause of a too-long step or cycle.
+constexpr std::string_view kMillisecondsHint = " (is the time in ms? it must be in s)";
 
 }  // namespace
 
@@ -122,6 +220,12 @@ std::string mappingProblem(const ColumnMapping& m) {
     return "mapping key 'stride': must be a positive number of seconds";
   if (!(std::isfinite(m.period_s) && m.period_s >= 0.0))
     return "mapping key 'period': must be a positive number of seconds";
+  for (const auto& [key, value] : {std::pair<std::string_view, double>{"stride", m.stride_period_s},
+                                   std::pair<std::string_view, double>{"period", m.period_s}}) {
+    if (value == 0.0) continue;  // not given
+    if (const std::string problem = periodBoundProblem(value); !problem.empty())
+      return "mapping key '" + std::string(key) + "': " + gfmt(value) + " s is " + problem;
+  }
   if (has_time && has_pct) return "mapping keys 'time' and 'pct': a file has one time axis, give one of them";
   if (m.namesColumns() && !has_time && !has_pct)
     return "mapping names columns but no time axis: add time=<column> or pct=<column>";
@@ -349,9 +453,14 @@ class HeaderResolver {
 
   [[noreturn]] void fail(const std::string& detail) const { throw ProfileError(file_, line_, detail); }
 
+  // The header's names for a message: the first kMaxNames, each quoted and cut short, then how many more.
   std::string list() const {
+    constexpr std::size_t kMaxNames = 20;
+    const std::size_t shown = std::min(cells_.size(), kMaxNames);
     std::string s;
-    for (const std::string_view c : cells_) s += (s.empty() ? "" : ", ") + std::string(c.empty() ? "(unnamed)" : c);
+    for (std::size_t i = 0; i < shown; ++i)
+      s += (i == 0 ? "" : ", ") + (cells_[i].empty() ? std::string("(unnamed)") : quoted(cells_[i]));
+    if (cells_.size() > shown) s += ", ... (" + std::to_string(cells_.size() - shown) + " more)";
     return s;
   }
 
@@ -414,9 +523,10 @@ struct Table {
 
 class RowParser {
  public:
+  // stride_s: of a % file (the length of its time steps in s), unused for a time file.
   RowParser(const std::string& file, const ResolvedColumns& cols, const ProfileLimits& limits, std::size_t n_cells,
-            char sep)
-      : file_(file), cols_(cols), limits_(limits), n_cells_(n_cells), sep_(sep) {}
+            char sep, double stride_s)
+      : file_(file), cols_(cols), limits_(limits), n_cells_(n_cells), sep_(sep), stride_s_(stride_s) {}
 
   void parse(const Line& l, Table& t) {
     line_ = l.number;
@@ -437,6 +547,7 @@ class RowParser {
                            " (line " + std::to_string(t.line.back()) + "): the " +
                            (cols_.is_pct ? "% of cycle" : "time") + " must strictly increase");
     }
+    if (!t.axis.empty()) checkStep(axis, t);
     t.axis.push_back(axis);
 
     for (const Joint j : kAllJoints) {
@@ -459,6 +570,30 @@ class RowParser {
  private:
   [[noreturn]] void fail(const Column& c, const std::string& detail) const {
     throw ProfileError(file_, line_, c.number(), c.name, detail);
+  }
+
+  // The step from the previous row in s: at least kMinProfileTimeStepS (steps of 1e-300 s would make the
+  // spline's acceleration overflow) and, in a time file, finite and no longer than the longest cycle.
+  void checkStep(double axis, const Table& t) const {
+    const double prev = t.axis.back();
+    const double step = axis - prev;  // may overflow to inf: -1.7e308 then 1.7e308
+    const double step_s = cols_.is_pct ? step / 100.0 * stride_s_ : step;
+    const bool too_short = !(step_s >= kMinProfileTimeStepS * (1.0 - kBoundSlack));
+    const bool too_long = !cols_.is_pct && !(step <= kMaxProfilePeriodS * (1.0 + kBoundSlack));
+    if (!too_short && !too_long) return;  // the message is only built for a row that fails
+    const std::string unit = cols_.is_pct ? " %" : " s";
+    std::string detail = (cols_.is_pct ? "" : "time ") + gfmt(axis) + unit + " is " + gfmt(step) + unit +
+                         " after the previous row's " + gfmt(prev) + unit + " (line " + std::to_string(t.line.back()) +
+                         "): ";
+    if (too_long)
+      detail += "a time step cannot be longer than the longest cycle, " + gfmt(kMaxProfilePeriodS) + " s" +
+                std::string(kMillisecondsHint);
+    else if (cols_.is_pct)
+      detail += "at the stride of " + gfmt(stride_s_) + " s that is a time step of " + gfmt(step_s) +
+                " s, and a time step must be at least " + gfmt(kMinProfileTimeStepS) + " s";
+    else
+      detail += "a time step must be at least " + gfmt(kMinProfileTimeStepS) + " s";
+    fail(cols_.time, detail);
   }
 
   double number(const Column& c) const {
@@ -493,6 +628,7 @@ class RowParser {
   const ProfileLimits& limits_;
   std::size_t n_cells_;
   char sep_;
+  double stride_s_;
   std::size_t line_ = 0;
   std::vector<std::string_view> cells_;  // reused across rows
 };
@@ -557,6 +693,35 @@ Cycle pctCycle(const std::string& file, const ResolvedColumns& cols, const Colum
   return c;
 }
 
+// Whether a time file read without period= ends on a closing row: the last row is back at the first row's
+// angles (every joint within kProfileClosingToleranceRad) and the rows are evenly spaced, so the last one
+// sits exactly one cycle after the first. On an uneven grid a last row near the first row's angles may as
+// well be a sample one step before the wrap; it stays a sample there (period= tells the closing row apart).
+bool lastRowClosesTheCycle(const ResolvedColumns& cols, const Table& t) {
+  const std::size_t n = t.axis.size();
+  if (n < 3) return false;
+  for (const Joint j : kAllJoints) {
+    if (!cols.joint[jointIndex(j)]) continue;
+    const std::vector<double>& a = t.angle_rad[jointIndex(j)];
+    if (std::abs(a[n - 1] - a[0]) > kProfileClosingToleranceRad) return false;
+  }
+  const double mean_step = (t.axis[n - 1] - t.axis[0]) / static_cast<double>(n - 1);
+  for (std::size_t i = 1; i < n; ++i)
+    if (std::abs((t.axis[i] - t.axis[i - 1]) - mean_step) > kProfileUniformStepTolerance * mean_step) return false;
+  return true;
+}
+
+// A cycle length derived from a time file's rows, reported at the last row (whose time decides it).
+void checkDerivedPeriod(const std::string& file, const ResolvedColumns& cols, const Table& t, double period_s,
+                        const std::string& how) {
+  const std::string problem = periodBoundProblem(period_s);
+  if (problem.empty()) return;
+  const bool too_long = period_s > kMaxProfilePeriodS;
+  throw ProfileError(file, t.line.back(), cols.time.number(), cols.time.name,
+                     "the cycle would last " + gfmt(period_s) + " s (" + how + "), " + problem +
+                         (too_long ? std::string(kMillisecondsHint) : std::string()));
+}
+
 Cycle timeCycle(const std::string& file, const ResolvedColumns& cols, const ColumnMapping& m, Table& t) {
   const double t0 = t.axis.front();
   Cycle c;
@@ -573,9 +738,17 @@ Cycle timeCycle(const std::string& file, const ResolvedColumns& cols, const Colu
     }
     c.period_s = m.period_s;
   } else if (t.axis.size() >= 2) {
-    // The file is one cycle; its last sample is followed by the first one after one more typical step.
     const std::size_t n = t.axis.size();
-    c.period_s = (t.axis[n - 1] - t0) + (t.axis[n - 1] - t.axis[n - 2]);
+    const double span = t.axis[n - 1] - t0;
+    if (lastRowClosesTheCycle(cols, t)) {
+      c.period_s = span;
+      checkDerivedPeriod(file, cols, t, c.period_s, "from the first row to this closing row");
+      dropClosingRow(file, cols, t, "closing the cycle,");  // cannot refuse: the angles were compared above
+    } else {
+      // The file is one cycle; its last sample is followed by the first one after one more step.
+      c.period_s = span + (t.axis[n - 1] - t.axis[n - 2]);
+      checkDerivedPeriod(file, cols, t, c.period_s, "from the first row to this one plus one more step");
+    }
   }
   c.time_s.reserve(t.axis.size());
   for (const double ts : t.axis) c.time_s.push_back(ts - t0);
@@ -655,6 +828,9 @@ GaitProfile parseGaitProfileCsv(std::string_view text, std::string source_name, 
                                 const ProfileLimits& limits) {
   const std::string& file = source_name;
   if (text.size() > kMaxProfileFileBytes) failTooLarge(file, text.size());
+  // Before anything is parsed, so a binary file is named as such rather than as a bad header.
+  if (const std::string problem = nonTextProblem(text); !problem.empty())
+    throw ProfileError(file, 0, "not a text CSV file: " + problem);
   if (const std::string problem = mappingProblem(mapping); !problem.empty()) throw ProfileError(file, 0, problem);
 
   LineReader lines(text);
@@ -671,7 +847,7 @@ GaitProfile parseGaitProfileCsv(std::string_view text, std::string source_name, 
   checkCycleKeys(file, cols, mapping, header.number);
 
   Table table;
-  RowParser rows(file, cols, limits, header_cells.size(), sep);
+  RowParser rows(file, cols, limits, header_cells.size(), sep, mapping.stride_period_s);
   for (Line l; lines.next(l);) rows.parse(l, table);
   if (table.line.empty()) throw ProfileError(file, header.number, "no data rows after the header");
 

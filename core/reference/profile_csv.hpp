@@ -72,6 +72,16 @@ inline constexpr std::uintmax_t kMaxProfileFileBytes = 64u * 1024u * 1024u;
 inline constexpr std::size_t kMaxProfileDataRows = 1'000'000;
 inline constexpr std::size_t kMinProfilePoints = 8;                   // per cycle, after dropping a closing row
 inline constexpr double kProfileClosingToleranceRad = degToRad(1.0);  // a closing row vs the first row
+// Sanity bounds on one gait cycle (stride=, period= or the period derived from a time file) and on the time
+// step between two rows (for a % file, at its stride); values outside are refused naming the row and value.
+inline constexpr double kMinProfilePeriodS = 0.05;
+inline constexpr double kMaxProfilePeriodS = 60.0;
+inline constexpr double kMinProfileTimeStepS = 1e-6;  // the longest step is kMaxProfilePeriodS
+// Steps within this fraction of their mean count as evenly spaced (times printed with few decimals: 1/30 s
+// steps as 0.0333 and 0.0334); only then may a time file's last row close the cycle without period=.
+inline constexpr double kProfileUniformStepTolerance = 0.01;
+// Only this much of the start of a file is checked for being text (UTF-8, no NUL or control bytes).
+inline constexpr std::size_t kProfileTextCheckBytes = 1024;
 
 // Reads and validates a profile file. Errors name the file by its file name. Throws ProfileError.
 GaitProfile loadGaitProfileCsv(const std::filesystem::path& path, const ColumnMapping& mapping,

@@ -163,7 +163,7 @@ TEST(ProfileCsv, NativeHeaderDetectionNamesTheMappingWhenItFindsNoJoint) {
   const auto e = profileError([&] { (void)loadGaitProfileCsv(file, {}); });
   EXPECT_MESSAGE_HAS(e, "foreign_time_ankle_r.csv:1: no joint column");
   EXPECT_MESSAGE_HAS(e, "ankle=");
-  EXPECT_MESSAGE_HAS(e, "columns are: time_s, pelvis_tx, knee_angle_r_deg, ankle_angle_r_deg, contact_r");
+  EXPECT_MESSAGE_HAS(e, "columns are: 'time_s', 'pelvis_tx', 'knee_angle_r_deg', 'ankle_angle_r_deg', 'contact_r'");
 }
 
 TEST(ProfileCsv, RadiansMappingGivesTheSameProfileAsDegrees) {
@@ -238,10 +238,81 @@ TEST(ProfileCsv, TimeFileWithPeriodGivenMayCarryAClosingRow) {
   const GaitProfile p = parseGaitProfileCsv(c.text(), "t.csv", m, {});
   EXPECT_EQ(p.pointCount(), 10u);
   EXPECT_DOUBLE_EQ(p.periodS(), 1.0);
-  // Without the override the last row would be a sample and the period 1.1 s.
-  const GaitProfile q = parseGaitProfileCsv(c.text(), "t.csv", {}, {});
+  // A period= longer than the span makes the same last row a sample of its own.
+  m.period_s = 1.1;
+  const GaitProfile q = parseGaitProfileCsv(c.text(), "t.csv", m, {});
+  EXPECT_EQ(q.pointCount(), 11u);
+  EXPECT_DOUBLE_EQ(q.periodS(), 1.1);
+}
+
+// t = 0..1 s in 0.1 s steps, the 1 s row back at the first row's angles: without period= the last row is
+// the closing row (as the 100 % row of a % file), not an 11th sample stretching the period to 1.1 s.
+Csv closedTimeCycle() {
+  Csv c;
+  c.lines.push_back("time_s,ankle_deg,mtp_deg");  // line 1, t = 0 on line 2, t = 1 s on line 12
+  for (int i = 0; i <= 10; ++i) {
+    const double phi = 2.0 * std::numbers::pi * (i % 10) / 10.0;
+    c.lines.push_back(num(2.0 + 0.1 * i) + "," + num(10.0 * std::sin(phi)) + "," + num(5.0 + 5.0 * std::cos(phi)));
+  }
+  return c;
+}
+
+TEST(ProfileCsv, TimeFileWhoseLastRowClosesTheCycleNeedsNoPeriod) {
+  const Csv c = closedTimeCycle();
+  const GaitProfile p = parseGaitProfileCsv(c.text(), "t.csv", {}, {});
+  EXPECT_EQ(p.pointCount(), 10u);
+  EXPECT_NEAR(p.periodS(), 1.0, 1e-12);
+  EXPECT_NEAR(p.samples().time_s.back(), 0.9, 1e-12);
+  // The same as the file without its closing row, period= 1 s, or both.
+  Csv open = c;
+  open.lines.pop_back();
+  ColumnMapping one_s;
+  one_s.period_s = 1.0;
+  for (const GaitProfile& q :
+       {parseGaitProfileCsv(open.text(), "t.csv", {}, {}), parseGaitProfileCsv(c.text(), "t.csv", one_s, {})}) {
+    EXPECT_EQ(q.pointCount(), 10u);
+    EXPECT_NEAR(q.periodS(), 1.0, 1e-12);
+    for (const double t : {0.0, 0.37, 0.95})
+      for (const Joint j : kAllJoints) EXPECT_NEAR(q.joint(j)->at(t).angle_rad, p.joint(j)->at(t).angle_rad, 1e-9) << t;
+  }
+  // Within the closing tolerance is enough, and times printed with few decimals (1/30 s steps as 0.0333,
+  // 0.0667, 0.1, ...) still count as evenly spaced.
+  Csv near = c;
+  near.lines.back() = "3,0.9,9.5";
+  EXPECT_EQ(parseGaitProfileCsv(near.text(), "t.csv", {}, {}).pointCount(), 10u);
+  Csv rounded;
+  rounded.lines.push_back("time_s,ankle_deg");
+  for (int i = 0; i <= 30; ++i) {
+    std::ostringstream t;
+    t.setf(std::ios::fixed);
+    t.precision(4);
+    t << i / 30.0;
+    rounded.lines.push_back(t.str() + "," + num(10.0 * std::sin(2.0 * std::numbers::pi * (i % 30) / 30.0)));
+  }
+  const GaitProfile r = parseGaitProfileCsv(rounded.text(), "r.csv", {}, {});
+  EXPECT_EQ(r.pointCount(), 30u);
+  EXPECT_NEAR(r.periodS(), 1.0, 1e-12);
+}
+
+TEST(ProfileCsv, TimeFileLastRowStaysASampleUnlessItClosesOnAnEvenGrid) {
+  // One joint more than 1 deg off the first row: a sample (period = span + one step), as before.
+  Csv off = closedTimeCycle();
+  off.lines.back() = "3,0,11.5";  // ankle closes, mtp is 1.5 deg off
+  const GaitProfile p = parseGaitProfileCsv(off.text(), "t.csv", {}, {});
+  EXPECT_EQ(p.pointCount(), 11u);
+  EXPECT_NEAR(p.periodS(), 1.1, 1e-12);
+  // Uneven steps: which of "closing row" and "sample one step before the wrap" is meant cannot be told,
+  // so the last row stays a sample (docs/profiles.md; give period= for the other reading).
+  Csv uneven = closedTimeCycle();
+  uneven.lines[1 + 5] = "2.52," + num(0.0) + ",0";  // t = 0.52 s instead of 0.5 s
+  const GaitProfile q = parseGaitProfileCsv(uneven.text(), "t.csv", {}, {});
   EXPECT_EQ(q.pointCount(), 11u);
   EXPECT_NEAR(q.periodS(), 1.1, 1e-12);
+  // The shipped-style foreign file does not close (its last row is 3 deg off): unchanged, 40 samples.
+  const GaitProfile f = loadGaitProfileCsv(kTestData / "profiles" / "foreign_time_ankle_r.csv",
+                                           parseColumnMapping("time=time_s,ankle=ankle_angle_r_deg"));
+  EXPECT_EQ(f.pointCount(), 40u);
+  EXPECT_NEAR(f.periodS(), 0.7, 1e-12);
 }
 
 TEST(ProfileCsv, AcceptsSemicolonTabCrlfCommentsBlankLinesQuotesAndBom) {
@@ -428,7 +499,71 @@ TEST(ProfileCsvErrors, TooManyRows) {
 TEST(ProfileCsvErrors, MissingMappedColumnListsTheColumns) {
   const auto e = parseError(pctSine(), parseColumnMapping("pct=pct_gait_cycle,stride=1,ankle=R_ankle_deg"));
   EXPECT_MESSAGE_HAS(
-      e, "walk.csv:2: no column 'R_ankle_deg' (mapped by ankle=); columns are: pct_gait_cycle, ankle_deg, contact");
+      e,
+      "walk.csv:2: no column 'R_ankle_deg' (mapped by ankle=); columns are: 'pct_gait_cycle', 'ankle_deg', 'contact'");
+}
+
+TEST(ProfileCsvErrors, ColumnListInMessagesIsBoundedAndQuoted) {
+  // 5000 columns: the first 20 are listed, the rest counted.
+  Csv wide = pctSine();
+  for (int i = 0; i < 4997; ++i) wide.lines[1] += ",extra_" + std::to_string(i);
+  const auto e = parseError(wide, parseColumnMapping("pct=pct_gait_cycle,stride=1,ankle=R_ankle_deg"));
+  EXPECT_MESSAGE_HAS(e, "columns are: 'pct_gait_cycle', 'ankle_deg', 'contact', 'extra_0', 'extra_1', ");
+  EXPECT_MESSAGE_HAS(e, "'extra_16', ... (4980 more)");
+  EXPECT_EQ(std::string(e->what()).find("extra_17"), std::string::npos);
+  EXPECT_LT(std::string(e->what()).size(), 1000u);
+  // A 5 MB header name is cut to 40 characters, and a UTF-8 character is not cut in half.
+  Csv huge = pctSine();
+  huge.lines[1] = "pct_gait_cycle," + std::string(39, 'x') + "\xC3\xA9" + std::string(5'000'000, 'x') + ",contact";
+  const auto h = parseError(huge, strideOnly(1.0));
+  EXPECT_MESSAGE_HAS(h, "walk.csv:2: no joint column");
+  EXPECT_MESSAGE_HAS(h, "columns are: 'pct_gait_cycle', '" + std::string(39, 'x') + "...', 'contact'");
+  EXPECT_LT(std::string(h->what()).size(), 1000u);
+  // Empty names are shown as such; bytes that would upset a terminal (past the first KB, where the text
+  // check does not look) are escaped.
+  Csv odd = pctSine();
+  odd.lines[0] = "#" + std::string(2000, '-');
+  odd.lines[1] = "pct_gait_cycle,,a\x1b[2Jb,\xFF,contact";
+  const auto o = parseError(odd, parseColumnMapping("pct=pct_gait_cycle,stride=1,ankle=ankle_deg"));
+  EXPECT_MESSAGE_HAS(o, "columns are: 'pct_gait_cycle', (unnamed), 'a\\x1B[2Jb', '\\xFF', 'contact'");
+  EXPECT_EQ(std::string(o->what()).find('\x1b'), std::string::npos);
+}
+
+TEST(ProfileCsvErrors, NonTextFileIsRefusedEarly) {
+  // A PNG renamed to .csv, through the file loader: named, and refused before its bytes are parsed.
+  TempFile png("rrf_test_not_a_profile.csv");
+  {
+    std::ofstream out(png.path, std::ios::binary);
+    const char bytes[] = "\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\x01\0";
+    out.write(bytes, sizeof bytes - 1);
+  }
+  const auto p = profileError([&] { (void)loadGaitProfileCsv(png.path, {}); });
+  EXPECT_MESSAGE_HAS(p, "rrf_test_not_a_profile.csv: not a text CSV file: byte 0x89 at offset 0 is not UTF-8");
+  EXPECT_EQ(p->line(), 0u);
+  using namespace std::string_literals;
+  const auto text = [](const std::string& bytes) {
+    return profileError([&] { (void)parseGaitProfileCsv(bytes, "blob.csv", {}, {}); });
+  };
+  EXPECT_MESSAGE_HAS(text("time_s,ankle_deg\n0,\0\0"s), "blob.csv: not a text CSV file: NUL byte at offset 19");
+  EXPECT_MESSAGE_HAS(text("time_s,ankle_deg\n0\x01,0\n"s),
+                     "blob.csv: not a text CSV file: control byte 0x01 at offset 18");
+  EXPECT_MESSAGE_HAS(text("\xFF\xFEt\0i\0m\0e\0"s), "blob.csv: not a text CSV file: it starts with a UTF-16");
+  EXPECT_MESSAGE_HAS(text("t\0i\0m\0e\0"s), "blob.csv: not a text CSV file: NUL byte at offset 1");
+  // Text in another 8-bit encoding (Latin-1 degree sign) gets the hint to save it as UTF-8.
+  const auto latin1 = text("# ankle in \xB0\ntime_s,ankle_deg\n");
+  EXPECT_MESSAGE_HAS(latin1, "blob.csv: not a text CSV file: byte 0xB0 at offset 11 is not UTF-8");
+  EXPECT_MESSAGE_HAS(latin1, "save it as UTF-8");
+  // Overlong forms and surrogates are not UTF-8 either.
+  EXPECT_MESSAGE_HAS(text("time_s,\xC0\xAF\n"), "byte 0xC0 at offset 7 is not UTF-8");
+  EXPECT_MESSAGE_HAS(text("time_s,\xED\xA0\x80\n"), "byte 0xED at offset 7 is not UTF-8");
+  // Only the first KB is checked, so a multi-byte character cut by that boundary is fine.
+  Csv ok = pctSine();
+  ok.lines[0] =
+      "# Kn\xC3\xB6"
+      "chel in \xC2\xB0, tab\there, CRLF next\r";
+  const std::size_t pad = 1023 - (ok.lines[0].size() + 1) - 2;
+  ok.lines.insert(ok.lines.begin() + 1, "# " + std::string(pad, '-') + "\xE2\x82\xAC");  // bytes 1023..1025
+  EXPECT_EQ(parseGaitProfileCsv(ok.text(), "ok.csv", strideOnly(1.0), {}).pointCount(), 10u);
 }
 
 TEST(ProfileCsvErrors, DuplicateOrAmbiguousColumns) {
@@ -553,6 +688,79 @@ TEST(ProfileCsvErrors, PeriodAndStrideOnTheWrongKindOfFile) {
   both.pct_cycle_column = "pct";
   both.ankle_column = "ankle_deg";
   EXPECT_MESSAGE_HAS(parseError(t, both), "walk.csv: mapping keys 'time' and 'pct'");
+}
+
+// Times 1e300 s apart or 1e-300 s apart: refused at the row that breaks the bounds, with its value.
+TEST(ProfileCsvErrors, AbsurdTimeSteps) {
+  const auto timeFile = [](double step) {
+    Csv c;
+    c.lines.push_back("time_s,ankle_deg");  // t = 0 on line 2
+    for (int i = 0; i < 12; ++i) c.lines.push_back(num(step * i) + "," + num(5.0 * std::sin(i * 0.5236)));
+    return c;
+  };
+  EXPECT_MESSAGE_HAS(parseError(timeFile(1e300), {}),
+                     "walk.csv:3: column 1 'time_s': time 1e+300 s is 1e+300 s after the previous row's 0 s (line 2): "
+                     "a time step cannot be longer than the longest cycle, 60 s");
+  EXPECT_MESSAGE_HAS(parseError(timeFile(1e-300), {}),
+                     "walk.csv:3: column 1 'time_s': time 1e-300 s is 1e-300 s after the previous row's 0 s (line 2): "
+                     "a time step must be at least 1e-06 s");
+  // One bad step among good ones, e.g. a duplicated timestamp with float noise.
+  Csv noisy = timeFile(0.05);
+  noisy.lines[1 + 6] = "0.25000000001,0";  // line 8, after 0.25 s on line 7
+  EXPECT_MESSAGE_HAS(parseError(noisy, {}), "walk.csv:8: column 1 'time_s': time 0.25 s is 1e-11 s after the previous");
+  // Two finite times whose difference overflows.
+  Csv far = timeFile(0.05);
+  far.lines[1] = "-1.7e308,0";
+  far.lines[2] = "1.7e308,0";
+  EXPECT_MESSAGE_HAS(parseError(far, {}), "walk.csv:3: column 1 'time_s': time 1.7e+308 s is inf s after");
+  // Milliseconds for seconds get a hint.
+  EXPECT_MESSAGE_HAS(parseError(timeFile(17.5), {}), "walk.csv:13: column 1 'time_s': the cycle would last 210 s");
+  EXPECT_MESSAGE_HAS(parseError(timeFile(17.5), {}), "(is the time in ms? it must be in s)");
+  // A % file whose steps are too fine at its stride.
+  Csv pct = pctSine();
+  pct.lines[2 + 1] = "1e-300,0,1";  // line 4
+  EXPECT_MESSAGE_HAS(
+      parseError(pct, strideOnly(1.0)),
+      "walk.csv:4: column 1 'pct_gait_cycle': 1e-300 % is 1e-300 % after the previous row's 0 % (line 3): "
+      "at the stride of 1 s that is a time step of 1e-302 s, and a time step must be at least "
+      "1e-06 s");
+}
+
+TEST(ProfileCsvErrors, CyclePeriodOutsideTheSanityBounds) {
+  // rows samples of a 3 deg sine with cycle_rows rows per cycle (rows = cycle_rows + 1: a closing row).
+  const auto timeFile = [](double step, int rows, int cycle_rows) {
+    Csv c;
+    c.lines.push_back("time_s,ankle_deg");
+    for (int i = 0; i < rows; ++i)
+      c.lines.push_back(num(step * i) + "," +
+                        num(3.0 * std::sin(2.0 * std::numbers::pi * (i % cycle_rows) / cycle_rows)));
+    return c;
+  };
+  // Derived: 8 rows 5 ms apart make a 40 ms cycle; 10 rows 7 s apart a 70 s one.
+  EXPECT_MESSAGE_HAS(parseError(timeFile(0.005, 8, 8), {}),
+                     "walk.csv:9: column 1 'time_s': the cycle would last 0.04 s (from the first row to this one plus "
+                     "one more step), shorter than the shortest gait cycle allowed, 0.05 s");
+  EXPECT_MESSAGE_HAS(parseError(timeFile(7.0, 10, 10), {}),
+                     "walk.csv:11: column 1 'time_s': the cycle would last 70 s (from the first row to this one plus "
+                     "one more step), longer than the longest gait cycle allowed, 60 s");
+  // From a closing row: 0..70 s in 7 s steps, back at the first angle.
+  EXPECT_MESSAGE_HAS(parseError(timeFile(7.0, 11, 10), {}),
+                     "walk.csv:12: column 1 'time_s': the cycle would last 70 s (from the first row to this closing "
+                     "row), longer than the longest");
+  // The bounds themselves are fine.
+  EXPECT_NEAR(parseGaitProfileCsv(timeFile(6.0, 10, 10).text(), "w.csv", {}, {}).periodS(), 60.0, 1e-12);
+  EXPECT_NEAR(parseGaitProfileCsv(timeFile(0.00625, 8, 8).text(), "w.csv", {}, {}).periodS(), 0.05, 1e-15);
+  EXPECT_DOUBLE_EQ(parseGaitProfileCsv(pctSine().text(), "w.csv", strideOnly(60.0), {}).periodS(), 60.0);
+  // stride= and period= in a spec, and in a mapping built in code.
+  expectSpecError("pct=p,stride=100,ankle=a",
+                  "mapping key 'stride': 100 s is longer than the longest gait cycle allowed, 60 s");
+  expectSpecError("pct=p,stride=0.01,ankle=a",
+                  "mapping key 'stride': 0.01 s is shorter than the shortest gait cycle allowed, 0.05 s");
+  expectSpecError("period=1e300", "mapping key 'period': 1e+300 s is longer than the longest");
+  EXPECT_MESSAGE_HAS(parseError(pctSine(), strideOnly(1e-300)), "walk.csv: mapping key 'stride': 1e-300 s is shorter");
+  ColumnMapping period;
+  period.period_s = 61.0;
+  EXPECT_MESSAGE_HAS(parseError(timeFile(0.1, 10, 10), period), "walk.csv: mapping key 'period': 61 s is longer");
 }
 
 TEST(ProfileCsvErrors, AngleOutsideTheJointLimits) {
