@@ -27,6 +27,9 @@ find_package(Threads REQUIRED)
 # Layers. Each has its own include root, so a header of an outer layer cannot even be named from an
 # inner one unless the inner target links it (it never does): core <- hw <- widgets <- app.
 add_subdirectory(core)
+if(RRF_BUILD_GUI)
+  add_subdirectory(widgets)
+endif()
 
 if(RRF_BUILD_TESTS OR RRF_BUILD_BENCHMARKS)
   enable_testing()

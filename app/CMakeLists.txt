@@ -15,3 +15,11 @@ rrf_set_warnings(rrf-trial)
 add_executable(rrf-bench-loop rrf-bench-loop/main.cpp)
 target_link_libraries(rrf-bench-loop PRIVATE rrf::core nlohmann_json::nlohmann_json)
 rrf_set_warnings(rrf-bench-loop)
+
+# The workbench GUI (needs widgets).
+if(TARGET rrf_widgets)
+  add_executable(rrf-workbench rrf-workbench/main.cpp)
+  target_link_libraries(rrf-workbench PRIVATE rrf::widgets)
+  target_compile_definitions(rrf-workbench PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
+  rrf_set_warnings(rrf-workbench)
+endif()

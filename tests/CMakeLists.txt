@@ -12,3 +12,20 @@ gtest_discover_tests(rrf_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 if(TARGET rrf-trial)
   add_subdirectory(app)
 endif()
+
+if(TARGET rrf_widgets)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+  file(GLOB_RECURSE RRF_WIDGET_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/widgets/*.cpp)
+  if(RRF_WIDGET_TEST_SOURCES)
+    add_executable(rrf_widget_tests ${RRF_WIDGET_TEST_SOURCES})
+    target_link_libraries(rrf_widget_tests PRIVATE rrf::widgets Qt5::Test GTest::gtest GTest::gmock)
+    target_include_directories(rrf_widget_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/widgets)
+    target_compile_definitions(rrf_widget_tests PRIVATE
+      RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources" RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+    set_target_properties(rrf_widget_tests PROPERTIES AUTOMOC ON)
+    rrf_set_warnings(rrf_widget_tests)
+    # Offscreen: the tests need no display.
+    gtest_discover_tests(rrf_widget_tests DISCOVERY_TIMEOUT 60
+                         PROPERTIES LABELS widgets ENVIRONMENT QT_QPA_PLATFORM=offscreen)
+  endif()
+endif()

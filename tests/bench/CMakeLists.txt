@@ -2,3 +2,11 @@
 add_executable(rrf-bench-core bench_core.cpp)
 target_link_libraries(rrf-bench-core PRIVATE rrf::core benchmark::benchmark benchmark::benchmark_main)
 rrf_set_warnings(rrf-bench-core)
+
+# Live-plot frame cost (refresh + paint), offscreen; needs the widgets layer.
+if(TARGET rrf_widgets)
+  find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets)  # imported targets are per directory
+  add_executable(rrf-bench-replot bench_replot.cpp)
+  target_link_libraries(rrf-bench-replot PRIVATE rrf::widgets benchmark::benchmark Qt5::Widgets)
+  rrf_set_warnings(rrf-bench-replot)
+endif()

@@ -1,0 +1,140 @@
+// Offscreen GUI tests of the workbench window over the digital twin. The engine runs on a simulated
+// clock stepped by the test (engine.runCycles) so each test is deterministic; window.frame() is what
+// the 30 Hz timer does.
+#include <gtest/gtest.h>
+
+#include <QApplication>
+#include <QComboBox>
+#include <QListWidget>
+#include <QPushButton>
+#include <QTemporaryDir>
+#include <QTest>
+#include <cmath>
+#include <fstream>
+
+#include "panels/control_panel.hpp"
+#include "panels/gains_panel.hpp"
+#include "panels/profile_panel.hpp"
+#include "panels/status_panel.hpp"
+#include "plot/qwt_cxx20.hpp"
+// (before any Qwt series header)
+#include <qwt_plot_curve.h>
+
+#include "plot/live_plot.hpp"
+#include "window/main_window.hpp"
+
+namespace rrf::gui {
+namespace {
+
+struct Bench {
+  Bench() : session(options()), window(session, QStringLiteral(RRF_RESOURCES_DIR)) {
+    window.resize(1400, 900);
+    window.show();
+  }
+  static SessionOptions options() {
+    SessionOptions o;
+    o.realtime_thread = false;
+    return o;
+  }
+  // Runs the engine for `cycles` and lets the window draw a frame after every 33 of them.
+  void run(int cycles) {
+    for (int done = 0; done < cycles; done += 33) {
+      session.engine().runCycles(33);
+      window.frame();
+    }
+  }
+  void startTrial() {
+    QTest::mouseClick(window.controlPanel()->armButton(), Qt::LeftButton);
+    run(33);
+    ASSERT_EQ(session.engine().status().state, EngineState::Armed) << window.controlPanel()->lastError().toStdString();
+    QTest::mouseClick(window.controlPanel()->startButton(), Qt::LeftButton);
+    run(33);
+    ASSERT_EQ(session.engine().status().state, EngineState::Running);
+  }
+  WorkbenchSession session;
+  MainWindow window;
+};
+
+TEST(WorkbenchWindow, StartingATrialFromTheUiFillsTheCurves) {
+  Bench b;
+  b.startTrial();
+  b.run(2000);
+  const auto& angle = b.session.data().buffer(Joint::Ankle, PlotChannel::Angle);
+  EXPECT_GE(angle.size(), 2000u);
+  for (auto* p : b.window.plots()) {
+    std::size_t points = 0;
+    for (std::size_t i = 0; i < p->curveCount(); ++i) points += p->curve(i)->dataSize();
+    EXPECT_GT(points, 0u) << p->title().text().toStdString();
+  }
+  EXPECT_NE(b.window.statusPanel()->stateText().indexOf(QStringLiteral("running")), -1);
+}
+
+TEST(WorkbenchWindow, EscapeIsTheEStopAndStopsTheTrial) {
+  Bench b;
+  b.startTrial();
+  b.run(500);
+  // The shortcut is application-wide: it fires whichever widget of the active window has the focus.
+  QApplication::setActiveWindow(&b.window);
+  ASSERT_TRUE(QTest::qWaitForWindowActive(&b.window));
+  QWidget* focus = QApplication::focusWidget() ? QApplication::focusWidget() : &b.window;
+  QTest::keyClick(focus, Qt::Key_Escape);
+  b.run(66);
+  EXPECT_EQ(b.session.engine().status().state, EngineState::Faulted);
+  ASSERT_TRUE(b.session.engine().status().last_trip.has_value());
+  EXPECT_EQ(b.session.engine().status().last_trip->cause, TripCause::EStop);
+  const auto& u = b.session.data().buffer(Joint::Ankle, PlotChannel::TorqueCmd);
+  EXPECT_EQ(u.v(u.size() - 1), 0.0);
+  EXPECT_NE(b.window.statusPanel()->tripText().indexOf(QStringLiteral("E-stop")), -1);
+  EXPECT_TRUE(b.window.controlPanel()->resetButton()->isEnabled());
+  EXPECT_FALSE(b.window.controlPanel()->armButton()->isEnabled());
+}
+
+TEST(WorkbenchWindow, ModeSwitchDuringARunIsBumpless) {
+  Bench b;
+  b.startTrial();
+  b.run(5000);
+  const auto& u = b.session.data().buffer(Joint::Ankle, PlotChannel::TorqueCmd);
+  auto maxStep = [&](std::size_t from, std::size_t to) {
+    double m = 0.0;
+    for (std::size_t i = from + 1; i < to; ++i) m = std::max(m, std::abs(u.v(i) - u.v(i - 1)));
+    return m;
+  };
+  const std::size_t before = u.size();
+  const double pid_alone = maxStep(before - 1000, before);
+  QComboBox* law = b.window.controlPanel()->lawBox();
+  law->setCurrentIndex(1);
+  Q_EMIT law->activated(1);  // as a user choosing "Robust adaptive"
+  b.run(1000);
+  EXPECT_TRUE(b.window.controlPanel()->lastError().isEmpty()) << b.window.controlPanel()->lastError().toStdString();
+  const double at_switch = maxStep(before, before + 25);
+  SCOPED_TRACE("step at the switch " + std::to_string(at_switch) + " N m, PID alone " + std::to_string(pid_alone) +
+               ", adaptive alone " + std::to_string(maxStep(before + 100, u.size())));
+  // The handover moves the command no more per cycle than the two laws do on their own.
+  EXPECT_LE(at_switch, std::max(pid_alone, maxStep(before + 100, u.size())) + 0.05);
+  EXPECT_EQ(b.session.engine().status().state, EngineState::Running);
+}
+
+TEST(WorkbenchWindow, EventsAreLogged) {
+  Bench b;
+  b.startTrial();
+  b.run(100);
+  bool running = false;
+  for (int i = 0; i < b.window.eventLog()->count(); ++i)
+    running = running || b.window.eventLog()->item(i)->text().contains(QStringLiteral("engine running"));
+  EXPECT_TRUE(running);
+}
+
+TEST(WorkbenchWindow, ScreenshotWritesAPng) {
+  Bench b;
+  b.startTrial();
+  b.run(1000);
+  QTemporaryDir dir;
+  const QString file = dir.filePath(QStringLiteral("shot.png"));
+  ASSERT_TRUE(b.window.saveScreenshot(file));
+  QImage img(file);
+  EXPECT_GT(img.width(), 100);
+  EXPECT_GT(img.height(), 100);
+}
+
+}  // namespace
+}  // namespace rrf::gui

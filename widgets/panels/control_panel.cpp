@@ -1,0 +1,86 @@
+#include "panels/control_panel.hpp"
+
+#include <QComboBox>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPushButton>
+#include <QVBoxLayout>
+
+namespace rrf::gui {
+
+ControlPanel::ControlPanel(Engine& engine, QWidget* parent) : QWidget(parent), engine_(engine) {
+  auto* layout = new QVBoxLayout(this);
+  auto* form = new QFormLayout;
+  rig_ = new QComboBox(this);
+  rig_->addItem(tr("Digital twin (in-process)"));
+  rig_->addItem(tr("CAN interface (needs the drive I/O layer)"));
+  // Only the twin exists in this build: the CAN path arrives with the drive I/O layer.
+  rig_->setItemData(1, 0, Qt::UserRole - 1);
+  rig_->setToolTip(tr("Rig: %1").arg(QString::fromUtf8(engine.io().describe())));
+  form->addRow(tr("Rig"), rig_);
+
+  law_ = new QComboBox(this);
+  law_->addItem(tr("PID (Eq. 9-10)"), static_cast<int>(PositionLaw::Pid));
+  law_->addItem(tr("Robust adaptive (Eq. 12-16)"), static_cast<int>(PositionLaw::Adaptive));
+  law_->setCurrentIndex(engine.acceptedConfig().axes[0].law == PositionLaw::Pid ? 0 : 1);
+  form->addRow(tr("Position law"), law_);
+
+  mode_ = new QComboBox(this);
+  mode_->addItem(tr("Position (swing)"), static_cast<int>(ControlMode::Position));
+  mode_->addItem(tr("Torque (contact)"), static_cast<int>(ControlMode::Torque));
+  mode_->addItem(tr("Hybrid (per gait phase)"), static_cast<int>(ControlMode::Hybrid));
+  mode_->setCurrentIndex(static_cast<int>(engine.acceptedConfig().mode));
+  form->addRow(tr("Mode"), mode_);
+  layout->addLayout(form);
+
+  auto* buttons = new QHBoxLayout;
+  arm_ = new QPushButton(tr("Arm"), this);
+  start_ = new QPushButton(tr("Start"), this);
+  stop_ = new QPushButton(tr("Stop"), this);
+  reset_ = new QPushButton(tr("Reset"), this);
+  for (auto* b : {arm_, start_, stop_, reset_}) buttons->addWidget(b);
+  layout->addLayout(buttons);
+
+  error_ = new QLabel(this);
+  error_->setWordWrap(true);
+  error_->setStyleSheet(QStringLiteral("color: #b00020;"));
+  layout->addWidget(error_);
+  layout->addStretch();
+
+  connect(arm_, &QPushButton::clicked, this, [this] { show(engine_.arm()); });
+  connect(start_, &QPushButton::clicked, this, [this] { show(engine_.start()); });
+  connect(stop_, &QPushButton::clicked, this, [this] { show(engine_.stop()); });
+  connect(reset_, &QPushButton::clicked, this, [this] { show(engine_.reset()); });
+  connect(law_, QOverload<int>::of(&QComboBox::activated), this, [this](int) {
+    const auto law = static_cast<PositionLaw>(law_->currentData().toInt());
+    for (Joint j : kAllJoints) {
+      const auto why = engine_.setPositionLaw(j, law);
+      if (why) return show(why);
+    }
+    show(std::nullopt);
+  });
+  connect(mode_, QOverload<int>::of(&QComboBox::activated), this, [this](int) {
+    const auto why = engine_.setMode(static_cast<ControlMode>(mode_->currentData().toInt()));
+    if (why) mode_->setCurrentIndex(static_cast<int>(engine_.acceptedConfig().mode));  // the old mode stays
+    show(why);
+  });
+  refresh();
+}
+
+void ControlPanel::show(const std::optional<std::string>& refusal) {
+  error_->setText(refusal ? QString::fromStdString(*refusal) : QString());
+  if (refusal) Q_EMIT errorShown(error_->text());
+}
+
+QString ControlPanel::lastError() const { return error_->text(); }
+
+void ControlPanel::refresh() {
+  const EngineState s = engine_.status().state;
+  arm_->setEnabled(s == EngineState::Idle);
+  start_->setEnabled(s == EngineState::Armed);
+  stop_->setEnabled(s == EngineState::Armed || s == EngineState::Running);
+  reset_->setEnabled(s == EngineState::Faulted);
+}
+
+}  // namespace rrf::gui

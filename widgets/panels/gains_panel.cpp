@@ -1,0 +1,593 @@
+#include "panels/gains_panel.hpp"
+
+#include <QComboBox>
+#include <QFile>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QLocale>
+#include <QPushButton>
+#include <QTabWidget>
+#include <QVBoxLayout>
+#include <QWheelEvent>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace rrf::gui {
+namespace {
+
+// The fields, in the order of fieldNames(); index into JointGainFields through fieldRef().
+constexpr std::size_t kFieldCount = 16;
+const char* const kFieldNames[kFieldCount] = {"K",
+                                              "K_I",
+                                              "K_D",
+                                              "derivative_cutoff_hz",
+                                              "output_limit_Nm",
+                                              "k",
+                                              "lambda",
+                                              "delta",
+                                              "mu",
+                                              "rho",
+                                              "gamma_1",
+                                              "gamma_2",
+                                              "gamma_3",
+                                              "sigma",
+                                              "psi_upper_factor",
+                                              "boundary_layer_deg_s"};
+
+double& fieldRef(JointGainFields& f, std::size_t i) {
+  switch (i) {
+    case 0:
+      return f.pid.K_cmd_per_deg;
+    case 1:
+      return f.pid.K_I_cmd_per_deg_s;
+    case 2:
+      return f.pid.K_D_cmd_s_per_deg;
+    case 3:
+      return f.pid.derivative_cutoff_hz;
+    case 4:
+      return f.pid.output_limit_Nm;
+    case 5:
+      return f.adaptive.k_per_s;
+    case 6:
+      return f.adaptive.lambda_per_s;
+    case 7:
+      return f.adaptive.delta;
+    case 8:
+      return f.adaptive.mu;
+    case 9:
+      return f.adaptive.rho;
+    case 10:
+      return f.adaptive.gamma[0];
+    case 11:
+      return f.adaptive.gamma[1];
+    case 12:
+      return f.adaptive.gamma[2];
+    case 13:
+      return f.adaptive.sigma_per_s;
+    case 14:
+      return f.adaptive.psi_upper_factor;
+    default:
+      return f.adaptive.boundary_layer_deg_s;
+  }
+}
+
+double fieldGet(const JointGainFields& f, std::size_t i) { return fieldRef(const_cast<JointGainFields&>(f), i); }
+
+std::size_t fieldIndex(const QString& name) {
+  for (std::size_t i = 0; i < kFieldCount; ++i)
+    if (name == QLatin1String(kFieldNames[i])) return i;
+  return kFieldCount;
+}
+
+bool close(double a, double b) {
+  if (a == b) return true;
+  return std::abs(a - b) <= 1e-11 * std::max(std::abs(a), std::abs(b));
+}
+
+// Whether the fields [from, to) of a and b hold the same gains (up to the round trip through SI).
+bool sameFields(const JointGainFields& a, const JointGainFields& b, std::size_t from, std::size_t to) {
+  for (std::size_t i = from; i < to; ++i)
+    if (!close(fieldGet(a, i), fieldGet(b, i))) return false;
+  return true;
+}
+constexpr std::size_t kFirstAdaptiveField = 5;
+
+QString qstr(std::string_view s) { return QString::fromUtf8(s.data(), static_cast<int>(s.size())); }
+QString jointLabel(Joint j) { return j == Joint::Ankle ? QObject::tr("ankle") : QObject::tr("MTP"); }
+
+std::filesystem::path toPath(const QString& p) { return std::filesystem::path(QFile::encodeName(p).toStdString()); }
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------ GainSpinBox
+
+GainSpinBox::GainSpinBox(QWidget* parent) : QDoubleSpinBox(parent) {
+  setDecimals(15);      // the value is kept to 1e-15; the text shows only the digits it needs
+  setRange(-1e9, 1e9);  // signs and magnitudes are the engine's to judge, with its reason
+  setKeyboardTracking(false);
+  setStepType(QAbstractSpinBox::AdaptiveDecimalStepType);
+  setFocusPolicy(Qt::StrongFocus);
+  setMinimumWidth(110);
+  connect(lineEdit(), &QLineEdit::textEdited, this, &GainSpinBox::userEdited);
+}
+
+QString GainSpinBox::textFromValue(double value) const {
+  QLocale loc = locale();
+  loc.setNumberOptions(loc.numberOptions() | QLocale::OmitGroupSeparator);
+  return loc.toString(value, 'g', 10);
+}
+
+bool GainSpinBox::parse(const QString& text, double& value) const {
+  const QString t = text.trimmed();
+  if (t.isEmpty()) return false;
+  bool ok = false;
+  double v = locale().toDouble(t, &ok);
+  if (!ok) v = QLocale::c().toDouble(t, &ok);  // '.' is always taken, whatever the locale
+  if (!ok || !std::isfinite(v)) return false;
+  value = v;
+  return true;
+}
+
+double GainSpinBox::valueFromText(const QString& text) const {
+  double v = value();
+  parse(text, v);
+  return v;
+}
+
+QValidator::State GainSpinBox::validate(QString& input, int& /*pos*/) const {
+  double v = 0.0;
+  if (parse(input, v)) return v >= minimum() && v <= maximum() ? QValidator::Acceptable : QValidator::Intermediate;
+  const QLocale loc = locale();
+  for (const QChar ch : input) {
+    const bool ok = ch.isDigit() || ch.isSpace() || ch == QLatin1Char('+') || ch == QLatin1Char('-') ||
+                    ch == QLatin1Char('.') || ch == QLatin1Char('e') || ch == QLatin1Char('E') ||
+                    ch == loc.decimalPoint() || ch == loc.exponential() || ch == loc.negativeSign();
+    if (!ok) return QValidator::Invalid;
+  }
+  return QValidator::Intermediate;  // "", "-", "1e", "1e-": on the way to a number
+}
+
+void GainSpinBox::fixup(QString& /*input*/) const {}  // an unfinished number falls back to the last value
+
+void GainSpinBox::wheelEvent(QWheelEvent* event) {
+  if (hasFocus())
+    QDoubleSpinBox::wheelEvent(event);
+  else
+    event->ignore();  // scroll the panel, not the gain under the mouse
+}
+
+// ------------------------------------------------------------------------------------------ GainsPanel
+
+QStringList GainsPanel::fieldNames() {
+  QStringList names;
+  for (const char* n : kFieldNames) names << QLatin1String(n);
+  return names;
+}
+
+GainsPanel::GainsPanel(Engine& engine, QWidget* parent) : QWidget(parent), engine_(engine) {
+  setObjectName(QStringLiteral("GainsPanel"));
+  for (Joint j : kAllJoints) {
+    const AxisConfig& a = engine_.acceptedConfig().axes[jointIndex(j)];
+    draft_[jointIndex(j)] = fieldsOf(a.pid, a.adaptive, units_);
+  }
+  buildUi();
+  fillEditors(draft_[jointIndex(current_)]);
+  updateStatus();
+}
+
+GainSpinBox* GainsPanel::addField(QFormLayout* form, const QString& name, const QString& label, const QString& unit,
+                                  const QString& tip) {
+  auto* box = new GainSpinBox(this);
+  box->setObjectName(QStringLiteral("gain_") + name);
+  box->setToolTip(tip);
+  auto* row = new QHBoxLayout;
+  row->addWidget(box, 1);
+  auto* u = new QLabel(unit, this);
+  u->setMinimumWidth(90);
+  row->addWidget(u);
+  form->addRow(label, row);
+  fields_[field_count_++] = Field{name, box};
+  connect(box, &GainSpinBox::userEdited, this, [this] {
+    if (!filling_) markEdited();
+  });
+  connect(box, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this](double) {
+    if (filling_) return;
+    draft_[jointIndex(current_)] = readEditors();
+    markEdited();
+  });
+  return box;
+}
+
+void GainsPanel::buildUi() {
+  auto* layout = new QVBoxLayout(this);
+
+  auto* top = new QHBoxLayout;
+  top->addWidget(new QLabel(tr("Joint"), this));
+  joint_ = new QComboBox(this);
+  joint_->setObjectName(QStringLiteral("gains_joint"));
+  for (Joint j : kAllJoints) joint_->addItem(jointLabel(j), static_cast<int>(j));
+  top->addWidget(joint_, 1);
+  auto* table2 = new QPushButton(tr("Paper Table 2 (PID)"), this);
+  table2->setToolTip(tr("Fill this joint's PID fields with the paper's Table 2: K 18, K_I 3, K_D 0.432 (then Apply)"));
+  auto* table1 = new QPushButton(tr("Paper Table 1 (adaptive)"), this);
+  table1->setToolTip(tr("Fill this joint's adaptive fields with the paper's Table 1 (then Apply)"));
+  top->addWidget(table2);
+  top->addWidget(table1);
+  layout->addLayout(top);
+
+  const QString c_unit = QLocale().toString(units_.command_unit_Nm, 'g', 6);
+  auto* tabs = new QTabWidget(this);
+  auto* pid_page = new QWidget(tabs);
+  auto* pid = new QFormLayout(pid_page);
+  addField(pid, QStringLiteral("K"), tr("K"), tr("cmd/deg"),
+           tr("Proportional gain (Eq. 9), paper units: 1 cmd = %1 N m of drive command per degree. Table 2: 18")
+               .arg(c_unit));
+  addField(pid, QStringLiteral("K_I"), tr("K_I"), tr("cmd/(deg s)"),
+           tr("Integral gain (Eq. 9), paper units. Table 2: 3"));
+  addField(pid, QStringLiteral("K_D"), tr("K_D"), tr("cmd s/deg"),
+           tr("Derivative gain (Eq. 9), paper units. Table 2: 0.432"));
+  addField(pid, QStringLiteral("derivative_cutoff_hz"), tr("Derivative cutoff"), tr("Hz"),
+           tr("Bandwidth of the joint velocity filter (at most half the control rate)"));
+  addField(pid, QStringLiteral("output_limit_Nm"), tr("Output limit"), tr("N m"), tr("|u_c| is clamped to this"));
+  tabs->addTab(pid_page, tr("PID (Eq. 9-10)"));
+
+  auto* ad_page = new QWidget(tabs);
+  auto* ad = new QFormLayout(ad_page);
+  addField(ad, QStringLiteral("k"), tr("k"), tr("1/s"), tr("Feedback gain (Eq. 15). Table 1: 300"));
+  addField(ad, QStringLiteral("lambda"), tr("λ"), tr("1/s"),
+           tr("Sliding variable z2 = z1' + λ z1 (Eq. 12). Table 1: 3.5"));
+  addField(ad, QStringLiteral("delta"), tr("δ"), tr("cmd s⁴/deg³"), tr("ψ^ adaptation (Eq. 16). Table 1: 0.0001"));
+  addField(ad, QStringLiteral("mu"), tr("μ"), tr("1/s²"), tr("H^ adaptation (Eq. 16). Table 1: 0.4"));
+  addField(ad, QStringLiteral("rho"), tr("ρ"), tr("1/deg²"), tr("b^ adaptation (Eq. 16). Table 1: 0.05"));
+  addField(ad, QStringLiteral("gamma_1"), tr("γ₁"), tr("1/(rad² s²)"),
+           tr("θ^₁ adaptation, ξ in rad (Eq. 16). Table 1: 0.1"));
+  addField(ad, QStringLiteral("gamma_2"), tr("γ₂"), tr("1/rad²"),
+           tr("θ^₂ adaptation, ξ in rad (Eq. 16). Table 1: 0.05"));
+  addField(ad, QStringLiteral("gamma_3"), tr("γ₃"), tr("s²/rad²"),
+           tr("θ^₃ adaptation, ξ in rad (Eq. 16). Table 1: 0.01"));
+  addField(ad, QStringLiteral("sigma"), tr("Leakage σ"), tr("1/s"),
+           tr("σ-modification of every estimate (\"1 %\" in the paper). Table 1: 0.01"));
+  addField(ad, QStringLiteral("psi_upper_factor"), tr("ψ^ upper bound"), tr("× ψ₀"),
+           tr("Projection bound of ψ^ as a multiple of its initial value (not in the paper; 1.2 by default: "
+              "above about 1.3 ψ₀ the inner loop limit-cycles at the torque clamp)"));
+  addField(ad, QStringLiteral("boundary_layer_deg_s"), tr("Boundary layer"), tr("deg/s"),
+           tr("sgn(z2) becomes sat(z2 / φ) when > 0 (not in the paper: 0 = the paper's sign function)"));
+  tabs->addTab(ad_page, tr("Robust adaptive (Eq. 12-16)"));
+  layout->addWidget(tabs);
+
+  auto* note = new QLabel(tr("Paper units (Tables 1-2): angles in deg, proximal ξ in rad, 1 cmd = %1 N m; the "
+                             "engine gets SI.")
+                              .arg(c_unit),
+                          this);
+  note->setWordWrap(true);
+  note->setStyleSheet(QStringLiteral("color: #555;"));
+  layout->addWidget(note);
+
+  auto* sets = new QHBoxLayout;
+  sets->addWidget(new QLabel(tr("Gain set"), this));
+  set_name_ = new QLineEdit(this);
+  set_name_->setObjectName(QStringLiteral("gain_set_name"));
+  set_name_->setPlaceholderText(tr("name"));
+  set_name_->setText(tr("paper tables"));
+  sets->addWidget(set_name_, 1);
+  auto* save = new QPushButton(tr("Save..."), this);
+  auto* load = new QPushButton(tr("Load..."), this);
+  sets->addWidget(save);
+  sets->addWidget(load);
+  layout->addLayout(sets);
+
+  status_ = new QLabel(this);
+  status_->setWordWrap(true);
+  layout->addWidget(status_);
+  error_ = new QLabel(this);
+  error_->setObjectName(QStringLiteral("gains_error"));
+  error_->setWordWrap(true);
+  error_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  error_->setStyleSheet(QStringLiteral("color: #b00020; font-weight: bold;"));
+  error_->setVisible(false);
+  layout->addWidget(error_);
+  info_ = new QLabel(this);
+  info_->setWordWrap(true);
+  info_->setStyleSheet(QStringLiteral("color: #555;"));
+  info_->setVisible(false);
+  layout->addWidget(info_);
+
+  auto* buttons = new QHBoxLayout;
+  apply_ = new QPushButton(tr("Apply"), this);
+  apply_->setToolTip(tr("Send the modified gains of every joint to the engine"));
+  revert_ = new QPushButton(tr("Revert"), this);
+  revert_->setToolTip(tr("Show the gains the engine has accepted again, dropping the edits"));
+  buttons->addStretch();
+  buttons->addWidget(revert_);
+  buttons->addWidget(apply_);
+  layout->addLayout(buttons);
+  layout->addStretch();
+
+  connect(joint_, QOverload<int>::of(&QComboBox::activated), this,
+          [this](int) { setCurrentJoint(static_cast<Joint>(joint_->currentData().toInt())); });
+  connect(table2, &QPushButton::clicked, this, [this] { loadPreset(Preset::PaperTable2Pid); });
+  connect(table1, &QPushButton::clicked, this, [this] { loadPreset(Preset::PaperTable1Adaptive); });
+  connect(save, &QPushButton::clicked, this, &GainsPanel::saveDialog);
+  connect(load, &QPushButton::clicked, this, &GainsPanel::loadDialog);
+  connect(apply_, &QPushButton::clicked, this, &GainsPanel::apply);
+  connect(revert_, &QPushButton::clicked, this, &GainsPanel::revert);
+}
+
+// ------------------------------------------------------------------------------------------ fields
+
+void GainsPanel::fillEditors(const JointGainFields& f) {
+  filling_ = true;
+  for (std::size_t i = 0; i < field_count_; ++i) {
+    // 12 significant digits: what the SI round trip adds beyond them (18.000000000000004) is noise.
+    const double v = fieldGet(f, fieldIndex(fields_[i].name));
+    fields_[i].box->setValue(std::isfinite(v) ? QString::number(v, 'g', 12).toDouble() : v);
+  }
+  filling_ = false;
+}
+
+JointGainFields GainsPanel::readEditors() const {
+  JointGainFields f = draft_[jointIndex(current_)];
+  for (std::size_t i = 0; i < field_count_; ++i) fieldRef(f, fieldIndex(fields_[i].name)) = fields_[i].box->value();
+  return f;
+}
+
+void GainsPanel::commitEditors() {
+  // Text typed but not yet committed (no Enter, focus still in the field) counts as entered.
+  for (std::size_t i = 0; i < field_count_; ++i) fields_[i].box->interpretText();
+  if (modified_[jointIndex(current_)]) draft_[jointIndex(current_)] = readEditors();
+}
+
+GainSpinBox* GainsPanel::field(const QString& name) const {
+  for (std::size_t i = 0; i < field_count_; ++i)
+    if (fields_[i].name == name) return fields_[i].box;
+  return nullptr;
+}
+
+bool GainsPanel::setFieldForTest(const QString& name, double value) {
+  GainSpinBox* box = field(name);
+  if (!box) return false;
+  box->setValue(value);  // as a user's committed entry (valueChanged marks the panel modified)
+  draft_[jointIndex(current_)] = readEditors();
+  markEdited();  // also when the value was already there: the user entered it
+  return true;
+}
+
+double GainsPanel::fieldValue(const QString& name) const {
+  const GainSpinBox* box = field(name);
+  return box ? box->value() : std::numeric_limits<double>::quiet_NaN();
+}
+
+double GainsPanel::fieldValue(Joint j, const QString& name) const {
+  if (j == current_) return fieldValue(name);
+  const std::size_t i = fieldIndex(name);
+  return i < kFieldCount ? fieldGet(draft_[jointIndex(j)], i) : std::numeric_limits<double>::quiet_NaN();
+}
+
+GainFieldsByJoint GainsPanel::fields() const {
+  GainFieldsByJoint f = draft_;
+  f[jointIndex(current_)] = readEditors();
+  return f;
+}
+
+void GainsPanel::setCurrentJoint(Joint j) {
+  if (j != current_) {
+    commitEditors();
+    current_ = j;
+    fillEditors(draft_[jointIndex(j)]);
+  }
+  const int index = joint_->findData(static_cast<int>(j));
+  if (joint_->currentIndex() != index) joint_->setCurrentIndex(index);
+  updateStatus();
+}
+
+bool GainsPanel::isModified() const noexcept {
+  return std::any_of(modified_.begin(), modified_.end(), [](bool m) { return m; });
+}
+
+QString GainsPanel::gainSetName() const { return set_name_->text(); }
+
+void GainsPanel::setModified(Joint j, bool on) {
+  const bool before = isModified();
+  modified_[jointIndex(j)] = on;
+  if (isModified() != before) Q_EMIT modifiedChanged(isModified());
+  updateStatus();
+}
+
+void GainsPanel::markEdited() { setModified(current_, true); }
+
+// ------------------------------------------------------------------------------------------ actions
+
+bool GainsPanel::apply() {
+  commitEditors();
+  const EngineConfig& accepted = engine_.acceptedConfig();
+  struct Pending {
+    Joint joint;
+    PidGains pid;
+    AdaptiveGains adaptive;
+    bool send_pid;
+    bool send_adaptive;
+  };
+  std::vector<Pending> todo;
+  // Everything is checked before anything is sent, with the engine's own checks and words, so that a
+  // refused joint does not leave the other one half applied.
+  for (Joint j : kAllJoints) {
+    const std::size_t i = jointIndex(j);
+    if (!modified_[i]) continue;
+    const AxisConfig& a = accepted.axes[i];
+    const JointGainFields now = fieldsOf(a.pid, a.adaptive, units_);
+    Pending p{j, pidGainsFromFields(draft_[i].pid, a.pid, units_),
+              adaptiveGainsFromFields(draft_[i].adaptive, a.adaptive, units_),
+              !sameFields(draft_[i], now, 0, kFirstAdaptiveField),
+              !sameFields(draft_[i], now, kFirstAdaptiveField, kFieldCount)};
+    std::optional<std::string> why;
+    if (p.send_pid) why = validate(p.pid, accepted.rate_hz);
+    if (!why && p.send_adaptive) why = validate(p.adaptive, accepted.rate_hz);
+    if (why) {
+      showError(tr("Not applied: %1. The engine keeps its previous gains.")
+                    .arg(qstr(jointName(j)) + QStringLiteral(": ") + QString::fromStdString(*why)));
+      return false;
+    }
+    todo.push_back(p);
+  }
+  QStringList applied;
+  for (const Pending& p : todo) {
+    std::optional<std::string> why;
+    if (p.send_pid) why = engine_.setPidGains(p.joint, p.pid);
+    if (!why && p.send_adaptive) why = engine_.setAdaptiveGains(p.joint, p.adaptive);
+    if (why) {
+      showError(tr("Not applied: %1. The engine keeps its previous gains.").arg(QString::fromStdString(*why)));
+      return false;
+    }
+    const std::size_t i = jointIndex(p.joint);
+    const AxisConfig& a = engine_.acceptedConfig().axes[i];
+    draft_[i] = fieldsOf(a.pid, a.adaptive, units_);  // what the engine has now
+    if (p.joint == current_) fillEditors(draft_[i]);
+    setModified(p.joint, false);
+    if (p.send_pid || p.send_adaptive) {
+      applied << jointLabel(p.joint);
+      Q_EMIT gainsApplied(p.joint);
+    }
+  }
+  clearMessages();
+  if (!applied.isEmpty()) showInfo(tr("Applied: %1.").arg(applied.join(QStringLiteral(", "))));
+  return true;
+}
+
+void GainsPanel::revert() {
+  for (Joint j : kAllJoints) {
+    const AxisConfig& a = engine_.acceptedConfig().axes[jointIndex(j)];
+    draft_[jointIndex(j)] = fieldsOf(a.pid, a.adaptive, units_);
+  }
+  fillEditors(draft_[jointIndex(current_)]);
+  for (Joint j : kAllJoints) setModified(j, false);
+  clearMessages();
+}
+
+void GainsPanel::syncFromEngine() {
+  for (Joint j : kAllJoints) {
+    const std::size_t i = jointIndex(j);
+    if (modified_[i]) continue;
+    const AxisConfig& a = engine_.acceptedConfig().axes[i];
+    const JointGainFields now = fieldsOf(a.pid, a.adaptive, units_);
+    if (sameFields(draft_[i], now, 0, kFieldCount)) continue;
+    draft_[i] = now;
+    if (j == current_) fillEditors(now);
+  }
+}
+
+void GainsPanel::loadPreset(Preset p) {
+  commitEditors();
+  JointGainFields& f = draft_[jointIndex(current_)];
+  if (p == Preset::PaperTable2Pid)
+    f.pid = paperTable2Fields();
+  else
+    f.adaptive = paperTable1Fields();
+  fillEditors(f);
+  setModified(current_, true);
+  clearMessages();
+  showInfo(tr("%1 filled in for the %2: press Apply to send it.")
+               .arg(p == Preset::PaperTable2Pid ? tr("Paper Table 2 (PID)") : tr("Paper Table 1 (adaptive)"),
+                    jointLabel(current_)));
+}
+
+bool GainsPanel::saveGainSetTo(const QString& path) {
+  commitEditors();
+  QString name = set_name_->text().trimmed();
+  if (name.isEmpty()) name = QFileInfo(path).completeBaseName();
+  try {
+    saveGainSet(toPath(path), name.toStdString(), fields(), units_);
+  } catch (const std::exception& e) {
+    showError(tr("Gain set not saved: %1").arg(QString::fromStdString(e.what())));
+    return false;
+  }
+  clearMessages();
+  showInfo(tr("Saved gain set '%1' to %2.").arg(name, path));
+  return true;
+}
+
+bool GainsPanel::loadGainSetFrom(const QString& path) {
+  GainSet set;
+  try {
+    set = loadGainSet(toPath(path));
+  } catch (const std::exception& e) {
+    showError(tr("Gain set not loaded (nothing changed): %1").arg(QString::fromStdString(e.what())));
+    return false;
+  }
+  commitEditors();
+  const bool same_units =
+      set.units.command_unit_Nm == units_.command_unit_Nm && set.units.xi_in_degrees == units_.xi_in_degrees;
+  for (Joint j : kAllJoints) {
+    const std::size_t i = jointIndex(j);
+    draft_[i] = same_units ? set.joints[i] : convertFields(set.joints[i], set.units, units_);
+  }
+  fillEditors(draft_[jointIndex(current_)]);
+  for (Joint j : kAllJoints) setModified(j, true);
+  set_name_->setText(QString::fromStdString(set.name));
+  clearMessages();
+  showInfo(tr("Loaded gain set '%1' for both joints: press Apply to send it.").arg(QString::fromStdString(set.name)));
+  return true;
+}
+
+void GainsPanel::saveDialog() {
+  QString path = QFileDialog::getSaveFileName(this, tr("Save gain set"), set_name_->text() + QStringLiteral(".json"),
+                                              tr("Gain sets (*.json);;All files (*)"));
+  if (path.isEmpty()) return;
+  if (QFileInfo(path).suffix().isEmpty()) path += QStringLiteral(".json");
+  saveGainSetTo(path);
+}
+
+void GainsPanel::loadDialog() {
+  const QString path =
+      QFileDialog::getOpenFileName(this, tr("Load gain set"), QString(), tr("Gain sets (*.json);;All files (*)"));
+  if (!path.isEmpty()) loadGainSetFrom(path);
+}
+
+// ------------------------------------------------------------------------------------------ messages
+
+void GainsPanel::showError(const QString& message) {
+  last_error_ = message;
+  error_->setText(message);
+  error_->setVisible(true);
+  info_->setVisible(false);
+  Q_EMIT errorShown(message);
+}
+
+void GainsPanel::showInfo(const QString& message) {
+  info_->setText(message);
+  info_->setVisible(!message.isEmpty());
+}
+
+void GainsPanel::clearMessages() {
+  last_error_.clear();
+  error_->clear();
+  error_->setVisible(false);
+  info_->clear();
+  info_->setVisible(false);
+}
+
+void GainsPanel::updateStatus() {
+  const bool any = isModified();
+  apply_->setEnabled(any);
+  revert_->setEnabled(any);
+  if (!any) {
+    status_->setText(tr("The fields show the gains the engine has accepted."));
+    status_->setStyleSheet(QStringLiteral("color: #2e7d32;"));
+    return;
+  }
+  QStringList which;
+  for (Joint j : kAllJoints)
+    if (modified_[jointIndex(j)]) which << jointLabel(j);
+  status_->setText(
+      tr("Modified, not applied (%1): Apply sends, Revert drops the edits.").arg(which.join(QStringLiteral(", "))));
+  status_->setStyleSheet(QStringLiteral("color: #e65100; font-weight: bold;"));
+}
+
+}  // namespace rrf::gui

@@ -1,0 +1,499 @@
+#include "panels/profile_panel.hpp"
+
+#include "plot/qwt_cxx20.hpp"  // before any Qwt header (Qwt 6.1 series headers are not C++20-clean)
+
+#include <qwt_legend.h>
+#include <qwt_plot.h>
+#include <qwt_plot_curve.h>
+#include <qwt_plot_grid.h>
+#include <qwt_plot_marker.h>
+#include <qwt_plot_zoneitem.h>
+#include <qwt_text.h>
+
+#include <QComboBox>
+#include <QDir>
+#include <QDoubleSpinBox>
+#include <QFile>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPen>
+#include <QPushButton>
+#include <QStringList>
+#include <QVBoxLayout>
+#include <QVector>
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "common/units.hpp"
+#include "reference/gait_profile.hpp"
+#include "reference/profile_csv.hpp"
+#include "reference/sine_reference.hpp"
+
+namespace rrf::gui {
+namespace {
+
+constexpr const char* kMeasuredAnkleFile = "profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv";
+constexpr const char* kMeasuredAnkleMap = "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms";
+constexpr const char* kSyntheticMtpFile = "profiles/synthetic_mtp_running_3p5ms.csv";
+constexpr const char* kSyntheticMtpMap = "pct=pct_gait_cycle,mtp=mtp_deg,contact=contact";
+constexpr int kCsvItem = -1;  // item data of the "CSV file" entry of the source box
+constexpr int kPreviewPoints = 400;
+
+const QColor kJointColour[kJointCount] = {QColor(0x1f, 0x77, 0xb4), QColor(0xd6, 0x27, 0x28)};
+
+QString jointLabel(Joint j) { return j == Joint::Ankle ? QObject::tr("ankle") : QObject::tr("MTP"); }
+std::filesystem::path toPath(const QString& p) { return std::filesystem::path(QFile::encodeName(p).toStdString()); }
+QString num(double v, int decimals) { return QString::number(v, 'f', decimals); }
+
+// Peak |velocity| and |acceleration| over one cycle: exact for the spline of a profile and for a sine,
+// sampled finely for any other reference.
+struct Peaks {
+  double min_rad;
+  double max_rad;
+  double velocity_rad_s;
+  double accel_rad_s2;
+};
+
+Peaks peaksOf(const Reference& r, double period_s) {
+  Peaks p{r.minAngleRad(), r.maxAngleRad(), 0.0, 0.0};
+  if (const auto* profile = dynamic_cast<const ProfileJointReference*>(&r)) {
+    p.velocity_rad_s = std::abs(profile->spline().maxAbsD1().value);
+    p.accel_rad_s2 = std::abs(profile->spline().maxAbsD2().value);
+  } else if (const auto* sine = dynamic_cast<const SineReference*>(&r)) {
+    const double w = 2.0 * std::numbers::pi * sine->params().frequency_hz;
+    p.velocity_rad_s = sine->params().amplitude_rad * w;
+    p.accel_rad_s2 = sine->params().amplitude_rad * w * w;
+  } else {
+    constexpr int n = 4000;
+    for (int i = 0; i < n; ++i) {
+      const ReferenceSample s = r.at(period_s * static_cast<double>(i) / n);
+      p.velocity_rad_s = std::max(p.velocity_rad_s, std::abs(s.velocity_rad_s));
+      p.accel_rad_s2 = std::max(p.accel_rad_s2, std::abs(s.accel_rad_s2));
+    }
+  }
+  return p;
+}
+
+QString hashText(std::uint64_t h) {
+  return QStringLiteral("%1").arg(static_cast<qulonglong>(h), 16, 16, QLatin1Char('0'));
+}
+
+QString jointsText(const GaitProfile& p) {
+  QStringList j;
+  for (Joint joint : kAllJoints)
+    if (p.hasJoint(joint)) j << jointLabel(joint);
+  return j.join(QStringLiteral(" + "));
+}
+
+// "fukuchi...csv [pct=...,stride=0.864,...]: ankle, cycle 0.864 s, contact phases, fnv1a64 0123..."
+QString describeProfile(const GaitProfile& p, const ColumnMapping& m) {
+  return QObject::tr("%1 [%2]: %3, cycle %4 s, %5, fnv1a64 %6")
+      .arg(QString::fromStdString(p.sourceName()), QString::fromStdString(formatColumnMapping(m)), jointsText(p),
+           QString::number(p.periodS(), 'g', 6),
+           p.hasContact() ? QObject::tr("contact phases") : QObject::tr("no contact phases"),
+           hashText(p.contentHash()));
+}
+
+// Loads a profile file; nullopt with `error` set (the loader's message, with file, line and column).
+std::optional<GaitProfile> loadProfile(const QString& path, const ColumnMapping& m, QString& error) {
+  try {
+    return loadGaitProfileCsv(toPath(path), m);
+  } catch (const ProfileError& e) {
+    error = QObject::tr("Profile not loaded: %1").arg(QString::fromStdString(e.what()));
+  } catch (const std::exception& e) {
+    error = QObject::tr("Profile not loaded: %1: %2").arg(QFileInfo(path).fileName(), QString::fromStdString(e.what()));
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+ProfilePanel::ProfilePanel(Engine& engine, const QString& resources_dir, QWidget* parent)
+    : QWidget(parent), engine_(engine), resources_dir_(resources_dir) {
+  setObjectName(QStringLiteral("ProfilePanel"));
+  buildUi();
+  selectBuiltIn(BuiltIn::PaperSine);
+}
+
+void ProfilePanel::buildUi() {
+  auto* layout = new QVBoxLayout(this);
+
+  auto* top = new QHBoxLayout;
+  top->addWidget(new QLabel(tr("Reference"), this));
+  source_ = new QComboBox(this);
+  source_->setObjectName(QStringLiteral("profile_source"));
+  source_->addItem(tr("Paper sine: 25 deg, 1.157 Hz (ankle)"), static_cast<int>(BuiltIn::PaperSine));
+  source_->addItem(tr("Measured ankle: Fukuchi 2017 RBDS001, 3.5 m/s, stride %1 s").arg(kBuiltInStrideS),
+                   static_cast<int>(BuiltIn::MeasuredAnkle));
+  source_->addItem(tr("SYNTHETIC MTP profile, stride %1 s").arg(kBuiltInStrideS),
+                   static_cast<int>(BuiltIn::SyntheticMtp));
+  source_->addItem(tr("Measured ankle + SYNTHETIC MTP, stride %1 s").arg(kBuiltInStrideS),
+                   static_cast<int>(BuiltIn::MeasuredAnkleAndSyntheticMtp));
+  source_->addItem(tr("CSV file (load it below)"), kCsvItem);
+  source_->setToolTip(tr("The shipped profiles are in %1 (see profiles/README.md for their sources)")
+                          .arg(QDir::toNativeSeparators(resources_dir_)));
+  top->addWidget(source_, 1);
+  use_ = new QPushButton(tr("Use"), this);
+  use_->setObjectName(QStringLiteral("profile_use"));
+  use_->setToolTip(tr("Give the selected reference to the engine (not during a trial)"));
+  top->addWidget(use_);
+  layout->addLayout(top);
+
+  auto* csv = new QGroupBox(tr("CSV file"), this);
+  auto* form = new QFormLayout(csv);
+  auto* file_row = new QHBoxLayout;
+  path_ = new QLineEdit(csv);
+  path_->setObjectName(QStringLiteral("profile_path"));
+  path_->setPlaceholderText(tr("profile .csv"));
+  auto* browse = new QPushButton(tr("Browse..."), csv);
+  file_row->addWidget(path_, 1);
+  file_row->addWidget(browse);
+  form->addRow(tr("File"), file_row);
+  mapping_ = new QLineEdit(csv);
+  mapping_->setObjectName(QStringLiteral("profile_mapping"));
+  mapping_->setPlaceholderText(tr("e.g. pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms"));
+  mapping_->setToolTip(
+      tr("Column mapping, key=value separated by commas. Keys: time, pct, stride (s), period (s), "
+         "ankle, mtp, contact, unit=deg|rad. Empty: the native columns (docs/profiles.md)."));
+  form->addRow(tr("Mapping"), mapping_);
+  auto* stride_row = new QHBoxLayout;
+  stride_ = new QDoubleSpinBox(csv);
+  stride_->setObjectName(QStringLiteral("profile_stride"));
+  stride_->setRange(0.0, 60.0);
+  stride_->setDecimals(3);
+  stride_->setSingleStep(0.01);
+  stride_->setSuffix(tr(" s"));
+  stride_->setSpecialValueText(tr("from the mapping"));
+  stride_->setValue(kBuiltInStrideS);
+  stride_->setToolTip(tr("Duration of one cycle of a %-of-cycle file (stride=); 0: as the mapping says"));
+  auto* load = new QPushButton(tr("Load"), csv);
+  stride_row->addWidget(stride_, 1);
+  stride_row->addWidget(load);
+  form->addRow(tr("Stride"), stride_row);
+  layout->addWidget(csv);
+
+  description_ = new QLabel(this);
+  description_->setWordWrap(true);
+  description_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  layout->addWidget(description_);
+
+  plot_ = new QwtPlot(this);
+  plot_->setObjectName(QStringLiteral("profile_preview"));
+  plot_->setCanvasBackground(Qt::white);
+  plot_->setAxisTitle(QwtPlot::xBottom, tr("% of the cycle"));
+  plot_->setAxisTitle(QwtPlot::yLeft, tr("angle (deg)"));
+  plot_->setAxisScale(QwtPlot::xBottom, 0.0, 100.0, 25.0);
+  plot_->insertLegend(new QwtLegend(plot_), QwtPlot::BottomLegend);
+  plot_->setMinimumHeight(260);
+  auto* grid = new QwtPlotGrid;
+  grid->setMajorPen(QColor(0xdd, 0xdd, 0xdd), 0.0, Qt::DotLine);
+  grid->attach(plot_);
+  layout->addWidget(plot_, 1);
+
+  peaks_label_ = new QLabel(this);
+  peaks_label_->setWordWrap(true);
+  peaks_label_->setTextFormat(Qt::RichText);
+  layout->addWidget(peaks_label_);
+
+  error_ = new QLabel(this);
+  error_->setObjectName(QStringLiteral("profile_error"));
+  error_->setWordWrap(true);
+  error_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  error_->setStyleSheet(QStringLiteral("color: #b00020; font-weight: bold;"));
+  error_->setVisible(false);
+  layout->addWidget(error_);
+
+  in_use_label_ = new QLabel(tr("In the engine: its configured reference (none chosen here yet)."), this);
+  in_use_label_->setWordWrap(true);
+  in_use_label_->setStyleSheet(QStringLiteral("color: #555;"));
+  layout->addWidget(in_use_label_);
+
+  connect(source_, QOverload<int>::of(&QComboBox::activated), this, &ProfilePanel::sourceActivated);
+  connect(browse, &QPushButton::clicked, this, &ProfilePanel::browse);
+  connect(load, &QPushButton::clicked, this, &ProfilePanel::loadFromFields);
+  connect(path_, &QLineEdit::returnPressed, this, &ProfilePanel::loadFromFields);
+  connect(mapping_, &QLineEdit::returnPressed, this, &ProfilePanel::loadFromFields);
+  connect(use_, &QPushButton::clicked, this, &ProfilePanel::useSelected);
+}
+
+// ------------------------------------------------------------------------------------------ selecting
+
+std::optional<ProfilePanel::Selection> ProfilePanel::loadBuiltIn(BuiltIn b, QString& error) const {
+  Selection s;
+  if (b == BuiltIn::PaperSine) {
+    const SineParams p = paperSine();
+    s.joints[jointIndex(Joint::Ankle)] = JointSelection{std::make_shared<SineReference>(p), 1.0 / p.frequency_hz};
+    s.description = tr("paper sine: %1 deg, %2 Hz (ankle)").arg(radToDeg(p.amplitude_rad)).arg(p.frequency_hz);
+    return s;
+  }
+  const QDir dir(resources_dir_);
+  QStringList parts;
+  auto take = [&](const char* file, const char* spec, Joint j, const QString& what) {
+    ColumnMapping m = parseColumnMapping(spec);
+    m.stride_period_s = kBuiltInStrideS;
+    auto p = loadProfile(dir.filePath(QString::fromLatin1(file)), m, error);
+    if (!p) return false;
+    s.joints[jointIndex(j)] = JointSelection{p->joint(j), p->periodS()};
+    parts << what + QStringLiteral(" ") + describeProfile(*p, m);
+    return true;
+  };
+  const bool ankle = b == BuiltIn::MeasuredAnkle || b == BuiltIn::MeasuredAnkleAndSyntheticMtp;
+  const bool mtp = b == BuiltIn::SyntheticMtp || b == BuiltIn::MeasuredAnkleAndSyntheticMtp;
+  if (ankle && !take(kMeasuredAnkleFile, kMeasuredAnkleMap, Joint::Ankle, tr("measured ankle:"))) return std::nullopt;
+  if (mtp && !take(kSyntheticMtpFile, kSyntheticMtpMap, Joint::Mtp, tr("SYNTHETIC MTP:"))) return std::nullopt;
+  s.description = parts.join(QStringLiteral("; "));
+  return s;
+}
+
+bool ProfilePanel::selectBuiltIn(BuiltIn b) {
+  QString error;
+  auto s = loadBuiltIn(b, error);
+  if (!s) {
+    showError(error);
+    if (selection_) source_->setCurrentIndex(source_->findData(source_->property("selected").toInt()));
+    return false;
+  }
+  select(std::move(*s), source_->findData(static_cast<int>(b)));
+  return true;
+}
+
+bool ProfilePanel::loadFile(const QString& path, const QString& mapping_spec, double stride_s) {
+  ColumnMapping m;
+  try {
+    m = parseColumnMapping(mapping_spec.toStdString());
+  } catch (const std::invalid_argument& e) {
+    showError(tr("Profile not loaded: the mapping '%1' is not understood: %2")
+                  .arg(mapping_spec, QString::fromStdString(e.what())));
+    return false;
+  }
+  if (stride_s > 0.0) {
+    if (m.stride_period_s > 0.0 && m.stride_period_s != stride_s) {
+      showError(tr("Profile not loaded: the stride is given twice, %1 s in the mapping and %2 s in the stride box")
+                    .arg(m.stride_period_s)
+                    .arg(stride_s));
+      return false;
+    }
+    m.stride_period_s = stride_s;
+  }
+  QString error;
+  auto p = loadProfile(path, m, error);
+  if (!p) {
+    showError(error);
+    return false;
+  }
+  Selection s;
+  for (Joint j : kAllJoints)
+    if (p->hasJoint(j)) s.joints[jointIndex(j)] = JointSelection{p->joint(j), p->periodS()};
+  s.description = describeProfile(*p, m);
+  csv_selection_ = s;
+  const int csv_index = source_->findData(kCsvItem);
+  source_->setItemText(csv_index, tr("CSV file: %1").arg(QFileInfo(path).fileName()));
+  select(std::move(s), csv_index);
+  return true;
+}
+
+void ProfilePanel::select(Selection s, int source_index) {
+  selection_ = std::move(s);
+  source_->setCurrentIndex(source_index);
+  source_->setProperty("selected", source_->itemData(source_index));
+  description_->setText(tr("Selected: %1").arg(selection_->description));
+  updatePreview();
+  clearError();
+  Q_EMIT selectionChanged(selection_->description);
+}
+
+void ProfilePanel::sourceActivated(int index) {
+  const int item = source_->itemData(index).toInt();
+  if (item != kCsvItem) {
+    selectBuiltIn(static_cast<BuiltIn>(item));
+  } else if (csv_selection_) {
+    select(*csv_selection_, index);
+  } else {  // nothing loaded yet: stay on the current selection and go to the file field
+    source_->setCurrentIndex(source_->findData(source_->property("selected").toInt()));
+    path_->setFocus();
+  }
+}
+
+void ProfilePanel::browse() {
+  const QString start =
+      path_->text().isEmpty() ? QDir(resources_dir_).filePath(QStringLiteral("profiles")) : path_->text();
+  const QString path =
+      QFileDialog::getOpenFileName(this, tr("Gait profile"), start, tr("Profiles (*.csv *.txt *.tsv);;All files (*)"));
+  if (path.isEmpty()) return;
+  path_->setText(path);
+  loadFromFields();
+}
+
+void ProfilePanel::loadFromFields() {
+  if (path_->text().trimmed().isEmpty()) {
+    showError(tr("Profile not loaded: choose a file first"));
+    return;
+  }
+  loadFile(path_->text().trimmed(), mapping_->text(), stride_->value());
+}
+
+QString ProfilePanel::selectedDescription() const { return selection_ ? selection_->description : QString(); }
+
+std::shared_ptr<const Reference> ProfilePanel::selectedReference(Joint j) const {
+  return selection_ ? selection_->joints[jointIndex(j)].reference : nullptr;
+}
+
+// ------------------------------------------------------------------------------------------ preview
+
+int ProfilePanel::previewCurveCount() const { return plot_->itemList(QwtPlotItem::Rtti_PlotCurve).size(); }
+
+QString ProfilePanel::peaksText() const { return peaks_; }
+
+void ProfilePanel::updatePreview() {
+  plot_->detachItems(QwtPlotItem::Rtti_PlotCurve, true);
+  plot_->detachItems(QwtPlotItem::Rtti_PlotMarker, true);
+  plot_->detachItems(QwtPlotItem::Rtti_PlotZone, true);
+  QStringList plain;
+  QStringList rich;
+  within_limits_ = true;
+  double lo = 0.0;
+  double hi = 0.0;
+  bool zones_done = false;
+  for (Joint j : kAllJoints) {
+    const JointSelection& js = selection_->joints[jointIndex(j)];
+    if (!js.reference) continue;
+    const Reference& r = *js.reference;
+    const QColor colour = kJointColour[jointIndex(j)];
+    QVector<QPointF> points;
+    points.reserve(kPreviewPoints + 1);
+    for (int i = 0; i <= kPreviewPoints; ++i) {
+      const double frac = static_cast<double>(i) / kPreviewPoints;
+      points.append(QPointF(100.0 * frac, radToDeg(r.at(frac * js.period_s).angle_rad)));
+    }
+    auto* curve = new QwtPlotCurve(jointLabel(j));
+    curve->setPen(colour, 2.0);
+    curve->setRenderHint(QwtPlotItem::RenderAntialiased, true);
+    curve->setSamples(points);
+    curve->attach(plot_);
+
+    const JointLimits lim = defaultJointLimits(j);
+    for (const auto& [value, word] :
+         {std::pair{lim.min_angle_rad, tr("min")}, std::pair{lim.max_angle_rad, tr("max")}}) {
+      auto* m = new QwtPlotMarker;
+      m->setLineStyle(QwtPlotMarker::HLine);
+      m->setYValue(radToDeg(value));
+      m->setLinePen(colour, 1.0, Qt::DashLine);
+      QwtText label(tr("%1 %2 %3 deg").arg(jointLabel(j), word, num(radToDeg(value), 0)));
+      label.setColor(colour);
+      m->setLabel(label);
+      m->setLabelAlignment(Qt::AlignRight | (value > 0.0 ? Qt::AlignBottom : Qt::AlignTop));  // inside the band
+      m->attach(plot_);
+    }
+    lo = std::min({lo, radToDeg(lim.min_angle_rad), radToDeg(r.minAngleRad())});
+    hi = std::max({hi, radToDeg(lim.max_angle_rad), radToDeg(r.maxAngleRad())});
+
+    // Stance shaded, from the first joint that has contact phases.
+    if (!zones_done && r.hasContactPhases()) {
+      zones_done = true;
+      constexpr int n = 1000;
+      int start = -1;
+      for (int i = 0; i <= n; ++i) {
+        const bool c = i < n && r.at(js.period_s * static_cast<double>(i) / n).in_contact;
+        if (c && start < 0) start = i;
+        if (!c && start >= 0) {
+          auto* z = new QwtPlotZoneItem;
+          z->setOrientation(Qt::Vertical);
+          z->setInterval(100.0 * start / n, 100.0 * i / n);
+          z->setBrush(QColor(0, 0, 0, 18));
+          z->setPen(QPen(Qt::NoPen));
+          z->attach(plot_);
+          start = -1;
+        }
+      }
+    }
+
+    const Peaks p = peaksOf(r, js.period_s);
+    const double v_pct = 100.0 * p.velocity_rad_s / lim.max_velocity_rad_s;
+    const double a_pct = 100.0 * p.accel_rad_s2 / lim.max_accel_rad_s2;
+    const bool angle_ok = p.min_rad >= lim.min_angle_rad && p.max_rad <= lim.max_angle_rad;
+    const bool ok = angle_ok && v_pct <= 100.0 && a_pct <= 100.0;
+    within_limits_ = within_limits_ && ok;
+    const QString line =
+        tr("%1: %2 to %3 deg (limits %4 to %5 deg); peak velocity %6 deg/s, %7 % of the limit %8 deg/s; peak "
+           "acceleration %9 deg/s², %10 % of the limit %11 deg/s²; cycle %12 s%13")
+            .arg(jointLabel(j), num(radToDeg(p.min_rad), 1), num(radToDeg(p.max_rad), 1),
+                 num(radToDeg(lim.min_angle_rad), 0), num(radToDeg(lim.max_angle_rad), 0),
+                 num(radToDeg(p.velocity_rad_s), 0), num(v_pct, 0), num(radToDeg(lim.max_velocity_rad_s), 0),
+                 num(radToDeg(p.accel_rad_s2), 0))
+            .arg(num(a_pct, 0), num(radToDeg(lim.max_accel_rad_s2), 0), QString::number(js.period_s, 'g', 6),
+                 r.hasContactPhases() ? tr(", contact phases shaded") : QString())
+            .append(ok ? QString() : tr(" - BEYOND THE LIMITS"));
+    plain << line;
+    rich << QStringLiteral("<span style=\"color:%1\">%2</span>")
+                .arg(ok ? colour.name() : QStringLiteral("#b00020"), line.toHtmlEscaped());
+  }
+  peaks_ = plain.join(QLatin1Char('\n'));
+  peaks_label_->setText(rich.join(QStringLiteral("<br>")));
+  const double margin = 0.08 * (hi - lo);
+  plot_->setAxisScale(QwtPlot::yLeft, lo - margin, hi + margin);
+  plot_->replot();
+}
+
+// ------------------------------------------------------------------------------------------ using
+
+bool ProfilePanel::useSelected() {
+  if (!selection_) {
+    showError(tr("Not used: nothing is selected"));
+    return false;
+  }
+  if (!within_limits_) {
+    showError(tr("Not used: the selection goes beyond the joint limits (see under the preview)"));
+    return false;
+  }
+  QStringList done;
+  for (Joint j : kAllJoints) {
+    const auto& ref = selection_->joints[jointIndex(j)].reference;
+    if (!ref) continue;
+    if (auto why = engine_.setReference(j, ref)) {
+      QString msg = tr("Not used: %1").arg(QString::fromStdString(*why));
+      if (!done.isEmpty())
+        msg += tr(" (the %1 reference was already set; the %2 keeps its old one)")
+                   .arg(done.join(QStringLiteral(", ")), jointLabel(j));
+      showError(msg);
+      return false;
+    }
+    done << jointLabel(j);
+  }
+  in_use_ = selection_->description;
+  QString text = tr("In the engine: %1").arg(in_use_);
+  for (Joint j : kAllJoints)
+    if (selection_->joints[jointIndex(j)].reference && !engine_.acceptedConfig().axes[jointIndex(j)].enabled)
+      text += tr(" (the %1 axis is disabled: it will not move)").arg(jointLabel(j));
+  in_use_label_->setText(text);
+  clearError();
+  Q_EMIT referenceChanged(in_use_);
+  return true;
+}
+
+// ------------------------------------------------------------------------------------------ messages
+
+void ProfilePanel::showError(const QString& message) {
+  last_error_ = message;
+  error_->setText(message);
+  error_->setVisible(true);
+  Q_EMIT errorShown(message);
+}
+
+void ProfilePanel::clearError() {
+  last_error_.clear();
+  error_->clear();
+  error_->setVisible(false);
+}
+
+}  // namespace rrf::gui

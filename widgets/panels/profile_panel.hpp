@@ -1,0 +1,119 @@
+#pragma once
+// Choosing the reference the joints follow: the paper's sine, the shipped gait profiles, or any CSV
+// file through a column mapping (docs/profiles.md). The selection is previewed (one cycle per joint
+// against the joint's angle limits, in degrees, with its velocity and acceleration peaks against the
+// limits) and only "Use" hands it to the engine, through Engine::setReference (refused during a trial,
+// with the engine's reason). A file that fails to load shows the loader's message with its file, line
+// and column; the selection made before stays.
+//
+// GUI thread only: the engine is touched through its front-end calls, never from another thread.
+#include <QString>
+#include <QWidget>
+#include <array>
+#include <memory>
+#include <optional>
+
+#include "common/joint.hpp"
+#include "engine/engine.hpp"
+#include "reference/reference.hpp"
+
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QLineEdit;
+class QPushButton;
+class QwtPlot;
+
+namespace rrf::gui {
+
+class ProfilePanel : public QWidget {
+  Q_OBJECT
+ public:
+  enum class BuiltIn {
+    PaperSine,                     // 25 deg sin(2 pi 1.157 t) on the ankle (the paper's test)
+    MeasuredAnkle,                 // Fukuchi et al. 2017, RBDS001, right ankle at 3.5 m/s
+    SyntheticMtp,                  // the shipped SYNTHETIC MTP profile
+    MeasuredAnkleAndSyntheticMtp,  // both, as one stride of the two joints
+  };
+  // The stride the shipped %-of-cycle profiles run at (the reference paper's cycle).
+  static constexpr double kBuiltInStrideS = 0.864;
+
+  // resources_dir: the folder holding profiles/ (the shipped gait profiles). Selects the paper's sine.
+  ProfilePanel(Engine& engine, const QString& resources_dir, QWidget* parent = nullptr);
+
+  // Select (and preview) a reference; nothing is sent to the engine. False with lastError() set when
+  // it cannot be loaded; the previous selection stays.
+  bool selectBuiltIn(BuiltIn b);
+  // stride_s > 0 sets the stride of a %-of-cycle file (as stride= in the spec, which it must not
+  // contradict); 0 leaves the spec as it is. An empty spec reads the native columns.
+  bool loadFile(const QString& path, const QString& mapping_spec, double stride_s);
+  // Sends the selection to the engine for each joint it has. False with lastError() set on refusal.
+  bool useSelected();
+
+  QString lastError() const { return last_error_; }
+  int previewCurveCount() const;
+  bool hasSelection() const noexcept { return selection_.has_value(); }
+  QString selectedDescription() const;
+  // The selection's reference of a joint (nullptr when it has none).
+  std::shared_ptr<const Reference> selectedReference(Joint j) const;
+  // The velocity/acceleration peaks against the limits, as shown under the plot (plain text).
+  QString peaksText() const;
+  // What the panel last sent to the engine (empty before the first Use).
+  QString inUseDescription() const { return in_use_; }
+
+  QwtPlot* previewPlot() const { return plot_; }
+  QComboBox* sourceBox() const { return source_; }
+  QLineEdit* pathEdit() const { return path_; }
+  QLineEdit* mappingEdit() const { return mapping_; }
+  QDoubleSpinBox* strideBox() const { return stride_; }
+  QPushButton* useButton() const { return use_; }
+
+ Q_SIGNALS:
+  // After Use: the engine has accepted the reference described.
+  void referenceChanged(const QString& description);
+  // A new selection is previewed (not yet in the engine).
+  void selectionChanged(const QString& description);
+  void errorShown(const QString& message);
+
+ private:
+  struct JointSelection {
+    std::shared_ptr<const Reference> reference;
+    double period_s = 0.0;
+  };
+  struct Selection {
+    QString description;
+    std::array<JointSelection, kJointCount> joints{};
+  };
+
+  void buildUi();
+  void select(Selection s, int source_index);
+  void updatePreview();
+  void showError(const QString& message);
+  void clearError();
+  void browse();
+  void loadFromFields();
+  void sourceActivated(int index);
+  std::optional<Selection> loadBuiltIn(BuiltIn b, QString& error) const;
+
+  Engine& engine_;
+  QString resources_dir_;
+  std::optional<Selection> selection_;
+  std::optional<Selection> csv_selection_;  // the last CSV file loaded, to switch back to it
+  QString last_error_;
+  QString in_use_;
+  QString peaks_;
+  bool within_limits_ = true;
+
+  QComboBox* source_ = nullptr;
+  QLineEdit* path_ = nullptr;
+  QLineEdit* mapping_ = nullptr;
+  QDoubleSpinBox* stride_ = nullptr;
+  QwtPlot* plot_ = nullptr;
+  QLabel* description_ = nullptr;
+  QLabel* peaks_label_ = nullptr;
+  QLabel* error_ = nullptr;
+  QLabel* in_use_label_ = nullptr;
+  QPushButton* use_ = nullptr;
+};
+
+}  // namespace rrf::gui

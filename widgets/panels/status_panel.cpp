@@ -1,0 +1,80 @@
+#include "panels/status_panel.hpp"
+
+#include <QFormLayout>
+#include <QLabel>
+
+#include "common/units.hpp"
+
+namespace rrf::gui {
+
+QString describeTrip(const TripRecord& t) {
+  const QString where = QString::fromUtf8(jointName(t.joint).data(), static_cast<int>(jointName(t.joint).size()));
+  QString values;
+  switch (t.cause) {
+    case TripCause::JointAngleLimit:
+    case TripCause::TrackingError:
+    case TripCause::SensorJump:
+      values = QObject::tr("%1 deg (limit %2 deg)").arg(radToDeg(t.value), 0, 'f', 2).arg(radToDeg(t.limit), 0, 'f', 2);
+      break;
+    case TripCause::MotorSpeedLimit:
+      values = QObject::tr("%1 rad/s (limit %2 rad/s)").arg(t.value, 0, 'f', 1).arg(t.limit, 0, 'f', 1);
+      break;
+    case TripCause::TorqueLimit:
+      values = QObject::tr("%1 N m (limit %2 N m)").arg(t.value, 0, 'f', 2).arg(t.limit, 0, 'f', 2);
+      break;
+    case TripCause::SensorStuck:
+      values = QObject::tr("stuck for %1 s (limit %2 s)").arg(t.value, 0, 'f', 2).arg(t.limit, 0, 'f', 2);
+      break;
+    case TripCause::OverrunBurst:
+      values = QObject::tr("%1 missed deadlines (limit %2)").arg(t.value, 0, 'f', 0).arg(t.limit, 0, 'f', 0);
+      break;
+    case TripCause::EStop:
+    case TripCause::IoFault:
+    case TripCause::None:
+      break;
+  }
+  return QObject::tr("%1 on the %2 at t = %3 s (cycle %4)%5")
+      .arg(QString::fromUtf8(tripName(t.cause)), where)
+      .arg(t.t_s, 0, 'f', 3)
+      .arg(t.cycle)
+      .arg(values.isEmpty() ? QString() : QStringLiteral(": ") + values);
+}
+
+StatusPanel::StatusPanel(Engine& engine, QWidget* parent) : QWidget(parent), engine_(engine) {
+  auto* form = new QFormLayout(this);
+  state_ = new QLabel(this);
+  trip_ = new QLabel(this);
+  trip_->setWordWrap(true);
+  loop_ = new QLabel(this);
+  drops_ = new QLabel(this);
+  rt_ = new QLabel(this);
+  rt_->setWordWrap(true);
+  form->addRow(tr("Engine"), state_);
+  form->addRow(tr("Last trip"), trip_);
+  form->addRow(tr("Loop"), loop_);
+  form->addRow(tr("Dropped"), drops_);
+  form->addRow(tr("Real-time"), rt_);
+  refresh();
+}
+
+QString StatusPanel::stateText() const { return state_->text(); }
+QString StatusPanel::tripText() const { return trip_->text(); }
+
+void StatusPanel::refresh() {
+  const EngineStatus s = engine_.status();
+  state_->setText(QStringLiteral("%1, %2 mode").arg(QString::fromUtf8(stateName(s.state)), QString::fromUtf8(modeName(s.mode))));
+  state_->setStyleSheet(s.state == EngineState::Faulted ? QStringLiteral("color: #b00020; font-weight: bold;") : QString());
+  trip_->setText(s.last_trip ? describeTrip(*s.last_trip) : tr("none"));
+  const CycleStatsSnapshot c = engine_.cycleStats();
+  loop_->setText(tr("%1 Hz, latency p99 %2 us, compute p99 %3 us, overruns %4")
+                     .arg(1.0 / engine_.periodS(), 0, 'f', 0)
+                     .arg(static_cast<double>(c.latency.p99_ns) / 1000.0, 0, 'f', 1)
+                     .arg(static_cast<double>(c.compute.p99_ns) / 1000.0, 0, 'f', 1)
+                     .arg(c.overruns));
+  drops_->setText(tr("%1 samples, %2 events").arg(s.samples_dropped).arg(s.events_dropped));
+  const auto& rt = engine_.realtimeReport();
+  rt_->setText(rt.warning.empty() ? (rt.fifo_ok ? tr("SCHED_FIFO") : tr("not running")) : QString::fromStdString(rt.warning));
+  rt_->setStyleSheet(rt.warning.empty() ? QString() : QStringLiteral("color: #a05a00;"));
+}
+
+}  // namespace rrf::gui

@@ -1,0 +1,187 @@
+#include "window/main_window.hpp"
+
+#include <QAction>
+#include <QCloseEvent>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QLabel>
+#include <QListWidget>
+#include <QSettings>
+#include <QShortcut>
+#include <QSplitter>
+#include <QToolBar>
+
+#include "common/version.hpp"
+#include "panels/control_panel.hpp"
+#include "panels/gains_panel.hpp"
+#include "panels/profile_panel.hpp"
+#include "panels/status_panel.hpp"
+#include "plot/live_plot.hpp"
+
+namespace rrf::gui {
+namespace {
+
+const QColor kAnkle(0x1f, 0x77, 0xb4), kAnkleRef(0x9e, 0xc6, 0xe8), kMtp(0xd6, 0x27, 0x28), kMtpRef(0xf2, 0xa6, 0xa6);
+
+QString eventText(const EngineEvent& e) {
+  const QString joint = QString::fromUtf8(jointName(e.joint).data(), static_cast<int>(jointName(e.joint).size()));
+  switch (e.kind) {
+    case EventKind::StateChanged:
+      return QObject::tr("engine %1").arg(QString::fromUtf8(stateName(static_cast<EngineState>(e.a))));
+    case EventKind::ParamsApplied: return QObject::tr("parameters applied (%1, kind %2)").arg(joint).arg(e.a);
+    case EventKind::ParamsRejected: return QObject::tr("parameters rejected (%1)").arg(joint);
+    case EventKind::ModeSwitched:
+      return QObject::tr("mode: %1").arg(QString::fromUtf8(modeName(static_cast<ControlMode>(e.a))));
+    case EventKind::GaitPhaseSwitch: return QObject::tr("%1: %2 phase").arg(joint, e.a ? QObject::tr("contact") : QObject::tr("swing"));
+    case EventKind::Trip: return QObject::tr("TRIP: %1").arg(describeTrip(e.trip));
+    case EventKind::OverrunsDropped: return QObject::tr("%1 samples dropped").arg(e.value);
+  }
+  return {};
+}
+
+}  // namespace
+
+MainWindow::MainWindow(WorkbenchSession& session, const QString& resources_dir, QWidget* parent)
+    : QMainWindow(parent), session_(session) {
+  setObjectName(QStringLiteral("RrfWorkbenchMainWindow"));
+  setWindowTitle(tr("RRF Workbench %1 - %2").arg(QString::fromUtf8(kVersion), QString::fromUtf8(session.engine().io().describe())));
+  buildPlots();
+  buildDocks(resources_dir);
+  buildToolBar();
+  restoreSettings();
+  timer_.setInterval(33);  // 30 frames per second
+  connect(&timer_, &QTimer::timeout, this, &MainWindow::frame);
+  timer_.start();
+}
+
+MainWindow::~MainWindow() = default;
+
+void MainWindow::buildPlots() {
+  auto* split = new QSplitter(Qt::Vertical, this);
+  const PlotDataModel& model = session_.data();
+  for (auto& p : plots_) {
+    p = new LivePlot(model, split);
+    split->addWidget(p);
+  }
+  plots_[0]->setTitle(tr("Angle: reference vs feedback (deg)"));
+  plots_[0]->addCurve(Joint::Ankle, PlotChannel::RefAngle, tr("ankle ref"), kAnkleRef);
+  plots_[0]->addCurve(Joint::Ankle, PlotChannel::Angle, tr("ankle"), kAnkle);
+  plots_[0]->addCurve(Joint::Mtp, PlotChannel::RefAngle, tr("MTP ref"), kMtpRef);
+  plots_[0]->addCurve(Joint::Mtp, PlotChannel::Angle, tr("MTP"), kMtp);
+  plots_[1]->setTitle(tr("Tracking error (deg)"));
+  plots_[1]->addCurve(Joint::Ankle, PlotChannel::Error, tr("ankle"), kAnkle);
+  plots_[1]->addCurve(Joint::Mtp, PlotChannel::Error, tr("MTP"), kMtp);
+  plots_[2]->setTitle(tr("Torque command u_c (N m)"));
+  plots_[2]->addCurve(Joint::Ankle, PlotChannel::TorqueCmd, tr("ankle"), kAnkle);
+  plots_[2]->addCurve(Joint::Mtp, PlotChannel::TorqueCmd, tr("MTP"), kMtp);
+  plots_[3]->setTitle(tr("Speed limit u_V (motor rad/s)"));
+  plots_[3]->addCurve(Joint::Ankle, PlotChannel::SpeedLimit, tr("ankle"), kAnkle);
+  plots_[3]->addCurve(Joint::Mtp, PlotChannel::SpeedLimit, tr("MTP"), kMtp);
+  plots_[4]->setTitle(tr("Adaptive estimates (ankle, SI)"));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::H, tr("H^ (rad/s^2)"), QColor(0x2c, 0xa0, 0x2c));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::B, tr("b^ (1/s)"), QColor(0x94, 0x67, 0xbd));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Psi, tr("psi^ (N m s^2/rad)"), QColor(0x8c, 0x56, 0x4b));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta1, tr("theta1^"), QColor(0xe3, 0x77, 0xc2));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta2, tr("theta2^"), QColor(0x7f, 0x7f, 0x7f));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta3, tr("theta3^"), QColor(0xbc, 0xbd, 0x22));
+  setCentralWidget(split);
+}
+
+void MainWindow::buildDocks(const QString& resources_dir) {
+  auto dock = [this](QWidget* w, const QString& title, const char* name, Qt::DockWidgetArea area) {
+    auto* d = new QDockWidget(title, this);
+    d->setObjectName(QString::fromUtf8(name));
+    d->setWidget(w);
+    addDockWidget(area, d);
+    return d;
+  };
+  control_ = new ControlPanel(session_.engine(), this);
+  gains_ = new GainsPanel(session_.engine(), this);
+  profile_ = new ProfilePanel(session_.engine(), resources_dir, this);
+  status_ = new StatusPanel(session_.engine(), this);
+  events_ = new QListWidget(this);
+  dock(control_, tr("Operate"), "dock-operate", Qt::LeftDockWidgetArea);
+  dock(status_, tr("Status"), "dock-status", Qt::LeftDockWidgetArea);
+  dock(profile_, tr("Profile"), "dock-profile", Qt::RightDockWidgetArea);
+  dock(gains_, tr("Gains"), "dock-gains", Qt::RightDockWidgetArea);
+  dock(events_, tr("Events"), "dock-events", Qt::BottomDockWidgetArea);
+}
+
+void MainWindow::buildToolBar() {
+  auto* tb = addToolBar(tr("Trial"));
+  tb->setObjectName(QStringLiteral("toolbar-trial"));
+  estop_ = tb->addAction(tr("E-STOP (Esc)"));
+  estop_->setToolTip(tr("Software emergency stop: torque off at once; a reset is needed before the next arm"));
+  if (auto* w = tb->widgetForAction(estop_))
+    w->setStyleSheet(QStringLiteral("background: #c62828; color: white; font-weight: bold; padding: 6px 14px;"));
+  connect(estop_, &QAction::triggered, this, &MainWindow::eStop);
+  // Bound to Esc everywhere in the application, whichever widget has the focus.
+  auto* sc = new QShortcut(QKeySequence(Qt::Key_Escape), this);
+  sc->setContext(Qt::ApplicationShortcut);
+  connect(sc, &QShortcut::activated, this, &MainWindow::eStop);
+
+  tb->addSeparator();
+  pause_ = tb->addAction(tr("Pause plots"));
+  pause_->setCheckable(true);
+  connect(pause_, &QAction::toggled, this, [this](bool on) {
+    for (auto* p : plots_) p->setPaused(on);
+    pause_->setText(on ? tr("Resume plots") : tr("Pause plots"));
+  });
+  tb->addWidget(new QLabel(tr(" Window "), this));
+  window_s_ = new QDoubleSpinBox(this);
+  window_s_->setRange(2.0, 60.0);
+  window_s_->setSuffix(tr(" s"));
+  window_s_->setValue(10.0);
+  connect(window_s_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this](double s) {
+    for (auto* p : plots_) p->setWindowSeconds(s);
+  });
+  tb->addWidget(window_s_);
+  for (auto* p : plots_) p->setWindowSeconds(window_s_->value());
+}
+
+void MainWindow::eStop() {
+  session_.engine().eStop();
+  events_->addItem(tr("E-stop pressed"));
+}
+
+void MainWindow::logEvents() {
+  EngineEvent e;
+  int n = 0;
+  while (session_.engine().events().tryPop(e)) {
+    events_->addItem(QStringLiteral("[%1] %2").arg(e.cycle).arg(eventText(e)));
+    ++n;
+  }
+  while (events_->count() > 2000) delete events_->takeItem(0);
+  if (n) events_->scrollToBottom();
+}
+
+void MainWindow::frame() {
+  session_.pump();
+  for (auto* p : plots_) p->refresh();
+  control_->refresh();
+  status_->refresh();
+  logEvents();
+}
+
+bool MainWindow::saveScreenshot(const QString& png_path) { return grab().save(png_path, "PNG"); }
+
+void MainWindow::restoreSettings() {
+  QSettings s;
+  restoreGeometry(s.value(QStringLiteral("window/geometry")).toByteArray());
+  restoreState(s.value(QStringLiteral("window/state")).toByteArray());
+  window_s_->setValue(s.value(QStringLiteral("plots/window_s"), 10.0).toDouble());
+}
+
+void MainWindow::saveSettings() {
+  QSettings s;
+  s.setValue(QStringLiteral("window/geometry"), saveGeometry());
+  s.setValue(QStringLiteral("window/state"), saveState());
+  s.setValue(QStringLiteral("plots/window_s"), window_s_->value());
+}
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+  saveSettings();
+  QMainWindow::closeEvent(e);
+}
+
+}  // namespace rrf::gui

@@ -1,0 +1,39 @@
+#include "window/workbench_session.hpp"
+
+#include "control/paper_presets.hpp"
+#include "engine/twin_rig_io.hpp"
+#include "reference/sine_reference.hpp"
+#include "reference/torque_reference.hpp"
+
+namespace rrf::gui {
+
+WorkbenchSession::WorkbenchSession(const SessionOptions& o) {
+  EngineConfig c;
+  c.rate_hz = o.rate_hz;
+  // The paper's experiment by default: its sine on the ankle, Table 2 PID. The MTP is enabled with a
+  // gentler sine so both joints show; the torque reference is a synthetic constant plantarflexion
+  // moment of 3 N m (torque mode on the twin's ground load) until a profile with contact phases brings
+  // its own.
+  c.axes[0].enabled = true;
+  c.axes[0].reference = std::make_shared<SineReference>(paperSine());
+  c.axes[1].enabled = true;
+  c.axes[1].reference = std::make_shared<SineReference>(SineParams{degToRad(15.0), 1.157, degToRad(10.0)});
+  for (auto& a : c.axes) a.torque_reference = std::make_shared<ConstantTorque>(-3.0);
+  std::unique_ptr<CycleClock> clock;
+  if (o.realtime_thread)
+    clock = std::make_unique<RealTimeClock>();
+  else
+    clock = std::make_unique<SimulatedClock>();
+  engine_ = std::make_unique<Engine>(c, std::make_unique<TwinRigIo>(o.twin, o.seed, 1.0 / o.rate_hz), std::move(clock));
+  hub_ = std::make_unique<SampleHub>(engine_->samples());
+  data_ = std::make_unique<PlotDataModel>(o.rate_hz);
+  hub_->addSink(data_.get());
+  if (o.realtime_thread) engine_->startThread();
+}
+
+WorkbenchSession::~WorkbenchSession() {
+  engine_->stopThread();
+  hub_->removeSink(data_.get());
+}
+
+}  // namespace rrf::gui
