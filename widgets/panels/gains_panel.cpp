@@ -110,6 +110,11 @@ std::filesystem::path toPath(const QString& p) { return std::filesystem::path(QF
 // ------------------------------------------------------------------------------------------ GainSpinBox
 
 GainSpinBox::GainSpinBox(QWidget* parent) : QDoubleSpinBox(parent) {
+  // '.' as the decimal point whatever the desktop's locale, as in the paper, the gain set files and the
+  // profile files: "0.432" must never read as 432.
+  QLocale c = QLocale::c();
+  c.setNumberOptions(QLocale::OmitGroupSeparator | QLocale::RejectGroupSeparator);  // "1,5" is not 15
+  setLocale(c);
   setDecimals(15);      // the value is kept to 1e-15; the text shows only the digits it needs
   setRange(-1e9, 1e9);  // signs and magnitudes are the engine's to judge, with its reason
   setKeyboardTracking(false);
@@ -129,8 +134,7 @@ bool GainSpinBox::parse(const QString& text, double& value) const {
   const QString t = text.trimmed();
   if (t.isEmpty()) return false;
   bool ok = false;
-  double v = locale().toDouble(t, &ok);
-  if (!ok) v = QLocale::c().toDouble(t, &ok);  // '.' is always taken, whatever the locale
+  const double v = locale().toDouble(t, &ok);
   if (!ok || !std::isfinite(v)) return false;
   value = v;
   return true;

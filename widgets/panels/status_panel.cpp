@@ -62,8 +62,10 @@ QString StatusPanel::tripText() const { return trip_->text(); }
 
 void StatusPanel::refresh() {
   const EngineStatus s = engine_.status();
-  state_->setText(QStringLiteral("%1, %2 mode").arg(QString::fromUtf8(stateName(s.state)), QString::fromUtf8(modeName(s.mode))));
-  state_->setStyleSheet(s.state == EngineState::Faulted ? QStringLiteral("color: #b00020; font-weight: bold;") : QString());
+  state_->setText(
+      QStringLiteral("%1, %2 mode").arg(QString::fromUtf8(stateName(s.state)), QString::fromUtf8(modeName(s.mode))));
+  state_->setStyleSheet(s.state == EngineState::Faulted ? QStringLiteral("color: #b00020; font-weight: bold;")
+                                                        : QString());
   trip_->setText(s.last_trip ? describeTrip(*s.last_trip) : tr("none"));
   const CycleStatsSnapshot c = engine_.cycleStats();
   loop_->setText(tr("%1 Hz, latency p99 %2 us, compute p99 %3 us, overruns %4")
@@ -73,7 +75,8 @@ void StatusPanel::refresh() {
                      .arg(c.overruns));
   drops_->setText(tr("%1 samples, %2 events").arg(s.samples_dropped).arg(s.events_dropped));
   const auto& rt = engine_.realtimeReport();
-  rt_->setText(rt.warning.empty() ? (rt.fifo_ok ? tr("SCHED_FIFO") : tr("not running")) : QString::fromStdString(rt.warning));
+  rt_->setText(rt.warning.empty() ? (rt.fifo_ok ? tr("SCHED_FIFO") : tr("not running"))
+                                  : QString::fromStdString(rt.warning));
   rt_->setStyleSheet(rt.warning.empty() ? QString() : QStringLiteral("color: #a05a00;"));
 }
 

@@ -28,13 +28,18 @@ QString eventText(const EngineEvent& e) {
   switch (e.kind) {
     case EventKind::StateChanged:
       return QObject::tr("engine %1").arg(QString::fromUtf8(stateName(static_cast<EngineState>(e.a))));
-    case EventKind::ParamsApplied: return QObject::tr("parameters applied (%1, kind %2)").arg(joint).arg(e.a);
-    case EventKind::ParamsRejected: return QObject::tr("parameters rejected (%1)").arg(joint);
+    case EventKind::ParamsApplied:
+      return QObject::tr("parameters applied (%1, kind %2)").arg(joint).arg(e.a);
+    case EventKind::ParamsRejected:
+      return QObject::tr("parameters rejected (%1)").arg(joint);
     case EventKind::ModeSwitched:
       return QObject::tr("mode: %1").arg(QString::fromUtf8(modeName(static_cast<ControlMode>(e.a))));
-    case EventKind::GaitPhaseSwitch: return QObject::tr("%1: %2 phase").arg(joint, e.a ? QObject::tr("contact") : QObject::tr("swing"));
-    case EventKind::Trip: return QObject::tr("TRIP: %1").arg(describeTrip(e.trip));
-    case EventKind::OverrunsDropped: return QObject::tr("%1 samples dropped").arg(e.value);
+    case EventKind::GaitPhaseSwitch:
+      return QObject::tr("%1: %2 phase").arg(joint, e.a ? QObject::tr("contact") : QObject::tr("swing"));
+    case EventKind::Trip:
+      return QObject::tr("TRIP: %1").arg(describeTrip(e.trip));
+    case EventKind::OverrunsDropped:
+      return QObject::tr("%1 samples dropped").arg(e.value);
   }
   return {};
 }
@@ -44,12 +49,13 @@ QString eventText(const EngineEvent& e) {
 MainWindow::MainWindow(WorkbenchSession& session, const QString& resources_dir, QWidget* parent)
     : QMainWindow(parent), session_(session) {
   setObjectName(QStringLiteral("RrfWorkbenchMainWindow"));
-  setWindowTitle(tr("RRF Workbench %1 - %2").arg(QString::fromUtf8(kVersion), QString::fromUtf8(session.engine().io().describe())));
+  setWindowTitle(tr("RRF Workbench %1 - %2")
+                     .arg(QString::fromUtf8(kVersion), QString::fromUtf8(session.engine().io().describe())));
   buildPlots();
   buildDocks(resources_dir);
   buildToolBar();
   restoreSettings();
-  timer_.setInterval(33);  // 30 frames per second
+  timer_.setInterval(30);  // 33 frames per second: the issue asks for 30 or more
   connect(&timer_, &QTimer::timeout, this, &MainWindow::frame);
   timer_.start();
 }
@@ -156,6 +162,7 @@ void MainWindow::logEvents() {
 }
 
 void MainWindow::frame() {
+  ++frames_;
   session_.pump();
   for (auto* p : plots_) p->refresh();
   control_->refresh();

@@ -31,6 +31,7 @@ class MainWindow : public QMainWindow {
   // One frame: pump samples, replot, refresh panels, log events. Called by the 30 Hz timer (and tests).
   void frame();
   void eStop();
+  std::uint64_t framesDrawn() const noexcept { return frames_; }
   bool saveScreenshot(const QString& png_path);
 
   ControlPanel* controlPanel() const { return control_; }
@@ -63,6 +64,7 @@ class MainWindow : public QMainWindow {
   QAction* estop_ = nullptr;
   QAction* pause_ = nullptr;
   QDoubleSpinBox* window_s_ = nullptr;
+  std::uint64_t frames_ = 0;
 };
 
 }  // namespace rrf::gui

@@ -1,8 +1,8 @@
 #pragma once
 // What one workbench window runs: the engine on its real-time thread over a rig (the digital twin by
 // default), the hub that serves its samples, and the plot data model all plots read.
-#include <memory>
 #include <QString>
+#include <memory>
 
 #include "engine/engine.hpp"
 #include "engine/sample_hub.hpp"

@@ -4,7 +4,6 @@
 
 #include <QFile>
 #include <QLabel>
-#include <QLocale>
 #include <QPushButton>
 #include <QTest>
 #include <cmath>
@@ -44,7 +43,7 @@ TEST(GainsPanel, ShowsTheEngineGainsInPaperUnits) {
   EXPECT_NEAR(panel.fieldValue(QStringLiteral("psi_upper_factor")), 1.2, 1e-12);
   EXPECT_FALSE(panel.isModified());
   EXPECT_EQ(panel.field(QStringLiteral("K"))->text(), QStringLiteral("18"));
-  EXPECT_EQ(panel.field(QStringLiteral("delta"))->text(), QLocale().toString(0.0001, 'g', 10));
+  EXPECT_EQ(panel.field(QStringLiteral("delta"))->text(), QStringLiteral("0.0001"));
   EXPECT_EQ(GainsPanel::fieldNames().size(), 16);
   for (const QString& n : GainsPanel::fieldNames()) EXPECT_NE(panel.field(n), nullptr) << n.toStdString();
 }
@@ -97,6 +96,12 @@ TEST(GainsPanel, TypingMarksModifiedAndNothingIsSentUntilApply) {
   const PidGains want = pidFromPaper(PaperPidTable{25.0, 3.0, 0.5});
   EXPECT_DOUBLE_EQ(engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad, want.kp_Nm_per_rad);
   EXPECT_DOUBLE_EQ(engine->acceptedConfig().axes[0].pid.kd_Nm_s_per_rad, want.kd_Nm_s_per_rad);
+
+  // A comma is not a decimal point, nor a thousands separator: "1,5" falls back to the last value.
+  k->selectAll();
+  QTest::keyClicks(k, QStringLiteral("1,5"));
+  QTest::keyClick(k, Qt::Key_Return);
+  EXPECT_EQ(k->value(), 25.0);
 
   // Letters are not taken at all.
   k->selectAll();

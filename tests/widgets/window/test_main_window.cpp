@@ -11,6 +11,7 @@
 #include <QTest>
 #include <cmath>
 #include <fstream>
+#include <numbers>
 
 #include "panels/control_panel.hpp"
 #include "panels/gains_panel.hpp"
@@ -112,6 +113,32 @@ TEST(WorkbenchWindow, ModeSwitchDuringARunIsBumpless) {
   // The handover moves the command no more per cycle than the two laws do on their own.
   EXPECT_LE(at_switch, std::max(pid_alone, maxStep(before + 100, u.size())) + 0.05);
   EXPECT_EQ(b.session.engine().status().state, EngineState::Running);
+}
+
+TEST(WorkbenchWindow, GainChangedLiveIsAppliedByTheEngine) {
+  Bench b;
+  b.startTrial();
+  b.run(500);
+  GainsPanel* g = b.window.gainsPanel();
+  g->setCurrentJoint(Joint::Ankle);
+  ASSERT_TRUE(g->setFieldForTest(QStringLiteral("K"), 20.0));  // Table 2's 18 -> 20 command units/deg
+  ASSERT_TRUE(g->apply()) << g->lastError().toStdString();
+  b.run(33);
+  // The engine took it (0.1 N m per unit x 57.3 deg/rad x 20) and logged it at a cycle boundary.
+  EXPECT_NEAR(b.session.engine().acceptedConfig().axes[0].pid.kp_Nm_per_rad, 0.1 * 180.0 / std::numbers::pi * 20.0,
+              1e-9);
+  bool logged = false;
+  for (int i = 0; i < b.window.eventLog()->count(); ++i)
+    logged =
+        logged || b.window.eventLog()->item(i)->text().contains(QStringLiteral("parameters applied (ankle, kind 0)"));
+  EXPECT_TRUE(logged);
+  EXPECT_EQ(b.session.engine().status().state, EngineState::Running);  // the run went on
+  // A rejected value says why and leaves the applied gains alone.
+  ASSERT_TRUE(g->setFieldForTest(QStringLiteral("K"), -1.0));
+  EXPECT_FALSE(g->apply());
+  EXPECT_FALSE(g->lastError().isEmpty());
+  EXPECT_NEAR(b.session.engine().acceptedConfig().axes[0].pid.kp_Nm_per_rad, 0.1 * 180.0 / std::numbers::pi * 20.0,
+              1e-9);
 }
 
 TEST(WorkbenchWindow, EventsAreLogged) {
