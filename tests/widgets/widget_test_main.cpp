@@ -8,5 +8,7 @@ int main(int argc, char** argv) {
   if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
   ::testing::InitGoogleTest(&argc, argv);
   QApplication app(argc, argv);
+  QApplication::setOrganizationName(QStringLiteral("RRF-tests"));  // never the operator's own settings
+  QApplication::setApplicationName(QStringLiteral("WorkbenchTests"));
   return RUN_ALL_TESTS();
 }

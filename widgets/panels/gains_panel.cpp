@@ -110,10 +110,10 @@ std::filesystem::path toPath(const QString& p) { return std::filesystem::path(QF
 // ------------------------------------------------------------------------------------------ GainSpinBox
 
 GainSpinBox::GainSpinBox(QWidget* parent) : QDoubleSpinBox(parent) {
-  // '.' as the decimal point whatever the desktop's locale, as in the paper, the gain set files and the
-  // profile files: "0.432" must never read as 432.
+  // '.' shown as the decimal point whatever the desktop's locale (as in the paper, the gain set files and
+  // the profile files), a typed ',' taken as one, and no thousands separators: "0,432" is 0.432, never 432.
   QLocale c = QLocale::c();
-  c.setNumberOptions(QLocale::OmitGroupSeparator | QLocale::RejectGroupSeparator);  // "1,5" is not 15
+  c.setNumberOptions(QLocale::OmitGroupSeparator | QLocale::RejectGroupSeparator);
   setLocale(c);
   setDecimals(15);      // the value is kept to 1e-15; the text shows only the digits it needs
   setRange(-1e9, 1e9);  // signs and magnitudes are the engine's to judge, with its reason
@@ -131,7 +131,8 @@ QString GainSpinBox::textFromValue(double value) const {
 }
 
 bool GainSpinBox::parse(const QString& text, double& value) const {
-  const QString t = text.trimmed();
+  // A decimal comma is taken as the decimal point (gains have no thousands separators).
+  const QString t = text.trimmed().replace(QLatin1Char(','), QLatin1Char('.'));
   if (t.isEmpty()) return false;
   bool ok = false;
   const double v = locale().toDouble(t, &ok);
@@ -152,8 +153,9 @@ QValidator::State GainSpinBox::validate(QString& input, int& /*pos*/) const {
   const QLocale loc = locale();
   for (const QChar ch : input) {
     const bool ok = ch.isDigit() || ch.isSpace() || ch == QLatin1Char('+') || ch == QLatin1Char('-') ||
-                    ch == QLatin1Char('.') || ch == QLatin1Char('e') || ch == QLatin1Char('E') ||
-                    ch == loc.decimalPoint() || ch == loc.exponential() || ch == loc.negativeSign();
+                    ch == QLatin1Char('.') || ch == QLatin1Char(',') || ch == QLatin1Char('e') ||
+                    ch == QLatin1Char('E') || ch == loc.decimalPoint() || ch == loc.exponential() ||
+                    ch == loc.negativeSign();
     if (!ok) return QValidator::Invalid;
   }
   return QValidator::Intermediate;  // "", "-", "1e", "1e-": on the way to a number

@@ -29,8 +29,9 @@ class QPushButton;
 
 namespace rrf::gui {
 
-// A gain field: shows as many significant digits as the value needs (18, 0.432, 0.0001, 1e-05), takes
-// exponents, and reports typing (userEdited) without committing each keystroke.
+// A gain field: shows as many significant digits as the value needs (18, 0.432, 0.0001, 1e-05) with '.'
+// as the decimal point, takes exponents and a decimal comma, reports typing (userEdited) without
+// committing each keystroke, and ignores the mouse wheel unless it has the focus.
 class GainSpinBox : public QDoubleSpinBox {
   Q_OBJECT
  public:

@@ -83,13 +83,16 @@ void MainWindow::buildPlots() {
   plots_[3]->setTitle(tr("Speed limit u_V (motor rad/s)"));
   plots_[3]->addCurve(Joint::Ankle, PlotChannel::SpeedLimit, tr("ankle"), kAnkle);
   plots_[3]->addCurve(Joint::Mtp, PlotChannel::SpeedLimit, tr("MTP"), kMtp);
-  plots_[4]->setTitle(tr("Adaptive estimates (ankle, SI)"));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::H, tr("H^ (rad/s^2)"), QColor(0x2c, 0xa0, 0x2c));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::B, tr("b^ (1/s)"), QColor(0x94, 0x67, 0xbd));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Psi, tr("psi^ (N m s^2/rad)"), QColor(0x8c, 0x56, 0x4b));
+  plots_[4]->setTitle(tr("Adaptive estimates (SI)"));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::H, tr("ankle H^ (rad/s^2)"), QColor(0x2c, 0xa0, 0x2c));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::B, tr("ankle b^ (1/s)"), QColor(0x94, 0x67, 0xbd));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Psi, tr("ankle psi^ (N m s^2/rad)"), QColor(0x8c, 0x56, 0x4b));
   plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta1, tr("theta1^"), QColor(0xe3, 0x77, 0xc2));
   plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta2, tr("theta2^"), QColor(0x7f, 0x7f, 0x7f));
   plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta3, tr("theta3^"), QColor(0xbc, 0xbd, 0x22));
+  plots_[4]->addCurve(Joint::Mtp, PlotChannel::H, tr("MTP H^ (rad/s^2)"), QColor(0x98, 0xdf, 0x8a));
+  plots_[4]->addCurve(Joint::Mtp, PlotChannel::B, tr("MTP b^ (1/s)"), QColor(0xc5, 0xb0, 0xd5));
+  plots_[4]->addCurve(Joint::Mtp, PlotChannel::Psi, tr("MTP psi^ (N m s^2/rad)"), QColor(0xc4, 0x9c, 0x94));
   setCentralWidget(split);
 }
 
@@ -135,6 +138,7 @@ void MainWindow::buildToolBar() {
   });
   tb->addWidget(new QLabel(tr(" Window "), this));
   window_s_ = new QDoubleSpinBox(this);
+  window_s_->setObjectName(QStringLiteral("plot-window-seconds"));
   window_s_->setRange(2.0, 60.0);
   window_s_->setSuffix(tr(" s"));
   window_s_->setValue(10.0);

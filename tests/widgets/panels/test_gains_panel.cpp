@@ -97,11 +97,13 @@ TEST(GainsPanel, TypingMarksModifiedAndNothingIsSentUntilApply) {
   EXPECT_DOUBLE_EQ(engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad, want.kp_Nm_per_rad);
   EXPECT_DOUBLE_EQ(engine->acceptedConfig().axes[0].pid.kd_Nm_s_per_rad, want.kd_Nm_s_per_rad);
 
-  // A comma is not a decimal point, nor a thousands separator: "1,5" falls back to the last value.
+  // A decimal comma is a decimal point, never a thousands separator.
   k->selectAll();
-  QTest::keyClicks(k, QStringLiteral("1,5"));
+  QTest::keyClicks(k, QStringLiteral("2,5"));
   QTest::keyClick(k, Qt::Key_Return);
-  EXPECT_EQ(k->value(), 25.0);
+  EXPECT_EQ(k->value(), 2.5);
+  EXPECT_EQ(k->text(), QStringLiteral("2.5"));
+  k->setValue(25.0);
 
   // Letters are not taken at all.
   k->selectAll();

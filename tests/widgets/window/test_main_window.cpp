@@ -5,8 +5,10 @@
 
 #include <QApplication>
 #include <QComboBox>
+#include <QDoubleSpinBox>
 #include <QListWidget>
 #include <QPushButton>
+#include <QSettings>
 #include <QTemporaryDir>
 #include <QTest>
 #include <cmath>
@@ -149,6 +151,20 @@ TEST(WorkbenchWindow, EventsAreLogged) {
   for (int i = 0; i < b.window.eventLog()->count(); ++i)
     running = running || b.window.eventLog()->item(i)->text().contains(QStringLiteral("engine running"));
   EXPECT_TRUE(running);
+}
+
+TEST(WorkbenchWindow, SettingsAndLayoutPersist) {
+  QTemporaryDir dir;
+  QSettings::setPath(QSettings::NativeFormat, QSettings::UserScope, dir.path());  // not the user's own settings
+  {
+    Bench b;
+    auto* spin = b.window.findChild<QDoubleSpinBox*>(QStringLiteral("plot-window-seconds"));
+    ASSERT_NE(spin, nullptr);
+    spin->setValue(25.0);
+    b.window.close();  // saves geometry, dock layout and the plot window
+  }
+  Bench again;
+  EXPECT_DOUBLE_EQ(again.window.plots()[0]->windowSeconds(), 25.0);
 }
 
 TEST(WorkbenchWindow, ScreenshotWritesAPng) {
