@@ -1,5 +1,7 @@
 #include "engine/engine.hpp"
 
+#include "reference/ramp_in.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <future>
@@ -46,6 +48,8 @@ std::optional<std::string> validate(const EngineConfig& c) {
   if (!(std::isfinite(c.rate_hz) && c.rate_hz >= 100.0 && c.rate_hz <= 5000.0))
     return "control rate must be within 100-5000 Hz";
   if (!(std::isfinite(c.blend_s) && c.blend_s >= 0.0 && c.blend_s <= 1.0)) return "blend time must be within 0-1 s";
+  if (!(std::isfinite(c.ramp_in_s) && c.ramp_in_s >= 0.0 && c.ramp_in_s <= 60.0))
+    return "ramp-in time must be within 0-60 s";
   bool any = false;
   for (Joint j : kAllJoints) {
     const AxisConfig& a = c.axes[jointIndex(j)];
@@ -70,6 +74,7 @@ Engine::Engine(EngineConfig config, std::unique_ptr<RigIo> io, std::unique_ptr<C
       clock_(std::move(clock)),
       period_s_(1.0 / shadow_.rate_hz),
       period_ns_(std::llround(1e9 / shadow_.rate_hz)),
+      ramp_in_s_(shadow_.ramp_in_s),
       mode_(shadow_.mode),
       supervisor_(shadow_.supervisor) {
   if (auto why = validate(shadow_)) throw std::invalid_argument("engine: " + *why);
@@ -354,6 +359,7 @@ void Engine::apply(const ParamChange& c) noexcept {
             case OperatorCommand::Start:
               if (state_ != EngineState::Armed) return;
               trial_start_cycle_ = cycle_;
+              for (std::size_t i = 0; i < kJointCount; ++i) axes_[i].hold_angle_rad = reading_.axes[i].joint_angle_rad;
               setState(EngineState::Running);
               break;
             case OperatorCommand::Stop:
@@ -439,7 +445,7 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::uint64_t missed_deadlines)
     const Axis& ax = axes_[i];
     const AxisReading& r = reading_.axes[i];
     if (state_ == EngineState::Running && ax.enabled) {
-      ref[i] = ax.reference->at(t);
+      ref[i] = rampBlend(ax.reference->at(t), t, ramp_in_s_, ax.hold_angle_rad);
       torque_ref[i] = ax.torque_reference ? ax.torque_reference->torqueAtNm(t) : 0.0;
       ground_contact =
           ground_contact || mode_ == ControlMode::Torque || (mode_ == ControlMode::Hybrid && ref[i].in_contact);

@@ -52,6 +52,9 @@ struct EngineConfig {
   std::array<AxisConfig, kJointCount> axes{};
   SupervisorConfig supervisor;  // its per-axis limits are taken from axes[].limits
   double blend_s = 0.02;        // bumpless handover blend between laws
+  // Each trial starts from wherever the joints stand: the references are blended in from the angle
+  // measured at the start over this time (C2 quintic blend, ramp_in.hpp). 0: no ramp.
+  double ramp_in_s = 1.0;
   int fifo_priority = 80;
   bool lock_memory = true;
 };
@@ -161,6 +164,7 @@ class Engine {
   std::unique_ptr<CycleClock> clock_;
   double period_s_;
   std::int64_t period_ns_;
+  double ramp_in_s_;  // the loop's copy (fixed for the engine's life)
   EngineState state_ = EngineState::Idle;
   ControlMode mode_;
   struct Axis {
@@ -170,6 +174,7 @@ class Engine {
     const TorqueReference* torque_reference = nullptr;
     std::unique_ptr<AxisController> control;
     bool last_contact = false;
+    double hold_angle_rad = 0.0;  // measured when the trial started, for the ramp-in
   };
   std::array<Axis, kJointCount> axes_;
   SafetySupervisor supervisor_;

@@ -11,20 +11,23 @@ RampIn::RampIn(std::shared_ptr<const Reference> inner, double ramp_s, double hol
   if (!(ramp_s_ >= 0.0)) throw std::invalid_argument("RampIn: ramp duration must be >= 0 s");
 }
 
-ReferenceSample RampIn::at(double t_s) const noexcept {
-  ReferenceSample r = inner_->at(t_s);
-  if (ramp_s_ <= 0.0 || t_s >= ramp_s_) return r;
-  const double tau = std::max(0.0, t_s) / ramp_s_;
+ReferenceSample rampBlend(const ReferenceSample& r, double t_s, double ramp_s, double hold_angle_rad) noexcept {
+  if (ramp_s <= 0.0 || t_s >= ramp_s) return r;
+  const double tau = std::max(0.0, t_s) / ramp_s;
   const double s = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
-  const double ds = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / ramp_s_;
-  const double dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (ramp_s_ * ramp_s_);
+  const double ds = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / ramp_s;
+  const double dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (ramp_s * ramp_s);
   // phi = hold + s (inner - hold): product rule for the derivatives.
-  const double d = r.angle_rad - hold_angle_rad_;
+  const double d = r.angle_rad - hold_angle_rad;
   ReferenceSample out = r;
-  out.angle_rad = hold_angle_rad_ + s * d;
+  out.angle_rad = hold_angle_rad + s * d;
   out.velocity_rad_s = ds * d + s * r.velocity_rad_s;
   out.accel_rad_s2 = dds * d + 2.0 * ds * r.velocity_rad_s + s * r.accel_rad_s2;
   return out;
+}
+
+ReferenceSample RampIn::at(double t_s) const noexcept {
+  return rampBlend(inner_->at(t_s), t_s, ramp_s_, hold_angle_rad_);
 }
 
 double RampIn::minAngleRad() const noexcept { return std::min(inner_->minAngleRad(), hold_angle_rad_); }

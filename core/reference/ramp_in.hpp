@@ -8,6 +8,11 @@
 
 namespace rrf {
 
+// The blend itself, for a reference sample r taken at t_s: what RampIn::at returns, as a pure function
+// so the engine can ramp in from wherever the joint stands at the start of a trial without allocating.
+// Real-time safe.
+ReferenceSample rampBlend(const ReferenceSample& r, double t_s, double ramp_s, double hold_angle_rad) noexcept;
+
 class RampIn final : public Reference {
  public:
   // hold_angle_rad is where the joint rests before the trial (usually 0 or the measured start angle).

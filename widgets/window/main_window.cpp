@@ -17,6 +17,7 @@
 #include "panels/profile_panel.hpp"
 #include "panels/status_panel.hpp"
 #include "plot/live_plot.hpp"
+#include "reference/contact_torque.hpp"
 
 namespace rrf::gui {
 namespace {
@@ -114,6 +115,20 @@ void MainWindow::buildDocks(const QString& resources_dir) {
   dock(profile_, tr("Profile"), "dock-profile", Qt::RightDockWidgetArea);
   dock(gains_, tr("Gains"), "dock-gains", Qt::RightDockWidgetArea);
   dock(events_, tr("Events"), "dock-events", Qt::BottomDockWidgetArea);
+  // A profile with contact phases brings its own torque reference for torque and hybrid modes: the
+  // synthetic half-sine plantarflexion moment over its contact phases (peak 5 N m, scaled to the rig).
+  connect(profile_, &ProfilePanel::referenceChanged, this, [this](const QString&) {
+    for (Joint j : kAllJoints) {
+      const auto ref = std::dynamic_pointer_cast<const ProfileJointReference>(profile_->selectedReference(j));
+      if (!ref) continue;
+      if (auto tq = syntheticContactTorque(*ref, 5.0)) {
+        const auto why = session_.engine().setTorqueReference(j, tq);
+        events_->addItem(why ? tr("torque reference not changed: %1").arg(QString::fromStdString(*why))
+                             : tr("%1 torque reference: SYNTHETIC half-sine, 5 N m over the profile's contact phases")
+                                   .arg(QString::fromUtf8(jointName(j).data(), static_cast<int>(jointName(j).size()))));
+      }
+    }
+  });
 }
 
 void MainWindow::buildToolBar() {

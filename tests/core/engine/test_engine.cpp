@@ -115,6 +115,26 @@ TEST(Engine, ModeNeedingATorqueReferenceIsRejected) {
   EXPECT_EQ(t.engine->acceptedConfig().mode, ControlMode::Position);
 }
 
+TEST(Engine, TrialRampsInFromWhereTheJointStands) {
+  EngineConfig c = sineAnkleConfig();
+  c.axes[0].reference = std::make_shared<SineReference>(SineParams{degToRad(20.0), 1.0, degToRad(-10.0)});
+  auto t = makeTwinEngine(c);  // the twin's joint rests at 0; the reference starts at -10 deg
+  Engine& e = *t.engine;
+  armAndStart(e);
+  e.runCycles(2000);
+  std::vector<EngineSample> run;
+  for (const auto& s : drainSamples(e))
+    if (s.state == EngineState::Running) run.push_back(s);
+  ASSERT_GT(run.size(), 1500u);
+  // At the start the set-point is where the joint is, at rest: no step for the controller to chase.
+  EXPECT_NEAR(run.front().axes[0].ref_angle_rad, 0.0, 1e-3);
+  EXPECT_NEAR(run.front().axes[0].ref_velocity_rad_s, 0.0, 1e-9);
+  // After the 1 s ramp it is the reference itself.
+  const auto& late = run[1500].axes[0];
+  EXPECT_NEAR(late.ref_angle_rad, degToRad(20.0) * std::sin(2.0 * M_PI * 1.0 * run[1500].t_s) + degToRad(-10.0), 1e-9);
+  EXPECT_EQ(e.status().state, EngineState::Running);
+}
+
 TEST(Engine, CycleNeverAllocates) {
   EngineConfig c = sineAnkleConfig(PositionLaw::Adaptive);
   c.axes[1].enabled = true;
