@@ -110,11 +110,17 @@ void MainWindow::buildDocks(const QString& resources_dir) {
   profile_ = new ProfilePanel(session_.engine(), resources_dir, this);
   status_ = new StatusPanel(session_.engine(), this);
   events_ = new QListWidget(this);
-  dock(control_, tr("Operate"), "dock-operate", Qt::LeftDockWidgetArea);
-  dock(status_, tr("Status"), "dock-status", Qt::LeftDockWidgetArea);
-  dock(profile_, tr("Profile"), "dock-profile", Qt::RightDockWidgetArea);
-  dock(gains_, tr("Gains"), "dock-gains", Qt::RightDockWidgetArea);
+  auto* operate = dock(control_, tr("Operate"), "dock-operate", Qt::LeftDockWidgetArea);
+  auto* status = dock(status_, tr("Status"), "dock-status", Qt::LeftDockWidgetArea);
+  auto* profile = dock(profile_, tr("Profile"), "dock-profile", Qt::RightDockWidgetArea);
+  auto* gains = dock(gains_, tr("Gains"), "dock-gains", Qt::RightDockWidgetArea);
   dock(events_, tr("Events"), "dock-events", Qt::BottomDockWidgetArea);
+  // The plots get the room: profile and gains share the right side as tabs (gains in front, the panel
+  // operators touch during a run); the default widths leave the centre about half the window.
+  tabifyDockWidget(profile, gains);
+  gains->raise();
+  resizeDocks({operate, profile}, {330, 430}, Qt::Horizontal);
+  (void)status;
   // A profile with contact phases brings its own torque reference for torque and hybrid modes: the
   // synthetic half-sine plantarflexion moment over its contact phases (peak 5 N m, scaled to the rig).
   connect(profile_, &ProfilePanel::referenceChanged, this, [this](const QString&) {
