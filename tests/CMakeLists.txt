@@ -19,7 +19,7 @@ if(TARGET rrf_widgets)
   if(RRF_WIDGET_TEST_SOURCES)
     add_executable(rrf_widget_tests ${RRF_WIDGET_TEST_SOURCES})
     target_link_libraries(rrf_widget_tests PRIVATE rrf::widgets Qt5::Test GTest::gtest GTest::gmock)
-    target_include_directories(rrf_widget_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/widgets)
+    target_include_directories(rrf_widget_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/widgets ${CMAKE_CURRENT_SOURCE_DIR}/core)
     target_compile_definitions(rrf_widget_tests PRIVATE
       RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources" RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
     set_target_properties(rrf_widget_tests PROPERTIES AUTOMOC ON)

@@ -1,7 +1,7 @@
 #pragma once
-// An engine over the digital twin for the panel tests, as tests/core/support/engine_fixture.hpp builds
-// one (TwinRigIo + SimulatedClock, stepped by the test with runCycles), and a temporary folder for
-// files the tests write.
+// An engine over the digital twin for the panel tests (tests/core/support/engine_fixture.hpp:
+// TwinRigIo + SimulatedClock, stepped by the test with runCycles), and a temporary folder for files the
+// tests write.
 #include <gtest/gtest.h>
 
 #include <QDir>
@@ -12,31 +12,15 @@
 #include <string>
 #include <vector>
 
-#include "engine/engine.hpp"
-#include "engine/twin_rig_io.hpp"
-#include "reference/sine_reference.hpp"
+#include "support/engine_fixture.hpp"
 
 namespace rrf::gui::test {
 
-// The paper's sine on the ankle, PID (Table 2, the engine's default gains); the MTP axis off.
-inline EngineConfig sineAnkleConfig() {
-  EngineConfig c;
-  c.axes[0].enabled = true;
-  c.axes[0].reference = std::make_shared<SineReference>(paperSine());
-  c.lock_memory = false;
-  return c;
-}
+using rrf::test::drainEvents;
+using rrf::test::sineAnkleConfig;
 
 inline std::unique_ptr<Engine> makeTwinEngine(const EngineConfig& c = sineAnkleConfig(), std::uint64_t seed = 1) {
-  auto io = std::make_unique<TwinRigIo>(RigTwinParams{}, seed, 1.0 / c.rate_hz);
-  return std::make_unique<Engine>(c, std::move(io), std::make_unique<SimulatedClock>());
-}
-
-inline std::vector<EngineEvent> drainEvents(Engine& e) {
-  std::vector<EngineEvent> out;
-  EngineEvent ev;
-  while (e.events().tryPop(ev)) out.push_back(ev);
-  return out;
+  return std::move(rrf::test::makeTwinEngine(c, seed).engine);
 }
 
 inline bool hasParamsApplied(const std::vector<EngineEvent>& events, ParamKind kind, Joint j) {
