@@ -8,6 +8,7 @@
 #include <QListWidget>
 #include <QSettings>
 #include <QShortcut>
+#include <QSignalBlocker>
 #include <QSplitter>
 #include <QToolBar>
 
@@ -157,6 +158,14 @@ void MainWindow::buildToolBar() {
     for (auto* p : plots_) p->setPaused(on);
     pause_->setText(on ? tr("Resume plots") : tr("Pause plots"));
   });
+  // A plot paused by zoom or pan shows in the action too, so "Resume plots" brings them all back.
+  for (auto* p : plots_)
+    connect(p, &LivePlot::pausedChanged, this, [this](bool on) {
+      if (!on || pause_->isChecked()) return;
+      const QSignalBlocker block(pause_);
+      pause_->setChecked(true);
+      pause_->setText(tr("Resume plots"));
+    });
   tb->addWidget(new QLabel(tr(" Window "), this));
   window_s_ = new QDoubleSpinBox(this);
   window_s_->setObjectName(QStringLiteral("plot-window-seconds"));

@@ -3,6 +3,7 @@
 // the 30 Hz timer does.
 #include <gtest/gtest.h>
 
+#include <QAction>
 #include <QApplication>
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -165,6 +166,21 @@ TEST(WorkbenchWindow, SettingsAndLayoutPersist) {
   }
   Bench again;
   EXPECT_DOUBLE_EQ(again.window.plots()[0]->windowSeconds(), 25.0);
+}
+
+TEST(WorkbenchWindow, PauseActionFollowsAPlotPausedByZoomAndResumesAll) {
+  Bench b;
+  b.startTrial();
+  b.run(500);
+  b.window.plots()[2]->setPaused(true);  // as a wheel zoom does
+  EXPECT_TRUE(b.window.findChild<QAction*>() != nullptr);
+  QAction* pause = nullptr;
+  for (QAction* a : b.window.findChildren<QAction*>())
+    if (a->isCheckable()) pause = a;
+  ASSERT_NE(pause, nullptr);
+  EXPECT_TRUE(pause->isChecked());
+  pause->setChecked(false);  // "Resume plots"
+  for (auto* p : b.window.plots()) EXPECT_FALSE(p->isPaused());
 }
 
 TEST(WorkbenchWindow, ScreenshotWritesAPng) {
