@@ -23,6 +23,7 @@ include(cmake/RrfSanitizers.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 # Layers. Each has its own include root, so a header of an outer layer cannot even be named from an
 # inner one unless the inner target links it (it never does): core <- hw <- widgets <- app.

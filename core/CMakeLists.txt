@@ -14,6 +14,6 @@ configure_file(common/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/commo
 add_library(rrf_core STATIC ${RRF_CORE_SOURCES})
 add_library(rrf::core ALIAS rrf_core)
 target_include_directories(rrf_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(rrf_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(rrf_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
 target_compile_definitions(rrf_core PUBLIC EIGEN_MPL2_ONLY)
 rrf_set_warnings(rrf_core)

@@ -1,7 +1,7 @@
 # One test executable per layer; gtest_discover_tests makes every TEST its own ctest case.
 file(GLOB_RECURSE RRF_CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 add_executable(rrf_core_tests ${RRF_CORE_TEST_SOURCES})
-target_link_libraries(rrf_core_tests PRIVATE rrf::core GTest::gtest GTest::gtest_main GTest::gmock)
+target_link_libraries(rrf_core_tests PRIVATE rrf::core SQLite::SQLite3 GTest::gtest GTest::gtest_main GTest::gmock)
 target_compile_definitions(rrf_core_tests PRIVATE
   RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
   RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

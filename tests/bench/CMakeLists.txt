@@ -10,3 +10,8 @@ if(TARGET rrf_widgets)
   target_link_libraries(rrf-bench-replot PRIVATE rrf::widgets benchmark::benchmark Qt5::Widgets)
   rrf_set_warnings(rrf-bench-replot)
 endif()
+
+# Trial store: save and load a 60 s, 2-joint, 1 kHz trial in a temporary workspace.
+add_executable(rrf-bench-store bench_trial_store.cpp)
+target_link_libraries(rrf-bench-store PRIVATE rrf::core benchmark::benchmark benchmark::benchmark_main)
+rrf_set_warnings(rrf-bench-store)

@@ -1,0 +1,170 @@
+#pragma once
+// TrialStore: one SQLite workspace file holding many trials - their metadata, every engine sample
+// (all channels of both joints, in compact batches) and every engine event. See
+// core/trial/store/README.md for the file format (tables, sample BLOB, versions, durability).
+//
+// Opening never harms a file that is not ours: a file that is not SQLite, an SQLite file of another
+// application, or a workspace of a newer schema than this build knows is rejected with a
+// TrialStoreError before anything is written to it. An older workspace is migrated in one transaction.
+//
+// Durability: samples are buffered and written in batches of at most one second of samples (at the
+// trial's rate), each batch its own transaction (WAL, synchronous=NORMAL). A process killed at any
+// moment leaves a valid workspace holding every committed batch; on the next open its trial reads
+// 'incomplete'. Write failures (disk full, I/O error) throw and leave what was committed intact.
+//
+// Thread safety: all methods may be called from any thread (one mutex inside); none is real-time safe.
+// One process at a time should record into a workspace: opening it marks every trial still
+// 'recording' as 'incomplete'.
+#include <chrono>
+#include <compare>
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/engine_types.hpp"
+
+namespace rrf {
+
+class TrialStoreError : public std::runtime_error {
+ public:
+  enum class Kind {
+    NotSqlite,        // the file is not an SQLite database (or is damaged beyond its header)
+    ForeignDatabase,  // an SQLite database, but not an RRF workspace
+    NewerSchema,      // a workspace written by a newer build
+    Corrupt,          // SQLite reports corruption, or a stored value is malformed
+    DiskFull,         // SQLITE_FULL: the disk, or the workspace's size limit
+    Io,               // SQLITE_IOERR and other failures to read or write the file
+    Busy,             // another connection holds the lock
+    CannotOpen,       // missing directory, no permission, not a regular file
+    NotFound,         // no such trial
+    InvalidArgument,  // bad metadata, or the trial is not recording in this store
+    Sql,              // any other SQLite error (a bug)
+  };
+  TrialStoreError(Kind kind, const std::string& message, int sqlite_code = 0)
+      : std::runtime_error(message), kind_(kind), sqlite_code_(sqlite_code) {}
+  Kind kind() const noexcept { return kind_; }
+  int sqliteCode() const noexcept { return sqlite_code_; }  // extended result code; 0 if not SQLite's
+
+ private:
+  Kind kind_;
+  int sqlite_code_;
+};
+
+struct TrialId {
+  std::int64_t value = 0;
+  friend auto operator<=>(const TrialId&, const TrialId&) = default;
+};
+
+enum class TrialStatus { Recording, Complete, Incomplete };
+std::string_view trialStatusName(TrialStatus s) noexcept;  // "recording" | "complete" | "incomplete"
+
+// What a trial was. beginTrial() stores every field except status and ended_utc, which the store
+// keeps; it fills started_utc (now) and software_version (this build) when they are empty.
+struct TrialMeta {
+  std::string started_utc;  // ISO 8601 UTC, "2025-01-31T14:05:09.123Z"
+  std::string ended_utc;    // set by finishTrial; empty while recording or when the process died
+  TrialStatus status = TrialStatus::Recording;
+  std::string controller;   // "pid" | "adaptive" | ...
+  std::string mode;         // "position" | "torque" | "hybrid"
+  double rate_hz = 1000.0;  // control rate; sets the batch size (one second of samples)
+  std::string profile_name;
+  std::string profile_hash;      // of the profile file's bytes, as the caller computes it
+  std::string twin_params_json;  // digital twin parameters, when run on the twin
+  std::string drive_identity;    // drive vendor/serial/firmware, when run on the rig
+  std::string software_version;
+  std::string operator_name;
+  std::string footwear_id;
+  std::string notes;
+  std::string config_json;        // the engine configuration (gains, limits, references)
+  std::vector<std::string> tags;  // sorted, without duplicates, when read back
+};
+
+// One row of the trial list: what a browser shows without loading samples.
+struct TrialSummary {
+  TrialId id;
+  std::string started_utc;
+  std::string ended_utc;
+  TrialStatus status = TrialStatus::Recording;
+  std::string controller;
+  std::string mode;
+  double rate_hz = 0.0;
+  std::string profile_name;
+  std::string operator_name;
+  std::string footwear_id;
+  std::vector<std::string> tags;
+  std::uint64_t sample_count = 0;                              // committed samples (not those still buffered)
+  double last_t_s = std::numeric_limits<double>::quiet_NaN();  // trial time of the last committed sample
+  std::uint64_t event_count = 0;
+};
+
+struct TrialStoreOptions {
+  // Samples per batch; 0: one second of samples at the trial's rate_hz. A batch is also closed when
+  // it would span more than max_batch_span_s of trial time, or (checked on each append) when its first
+  // sample was appended max_batch_age ago.
+  std::size_t max_batch_samples = 0;
+  double max_batch_span_s = 1.0;
+  std::chrono::milliseconds max_batch_age{1000};
+  // Upper bound of the workspace file size (PRAGMA max_page_count); 0: none. Beyond it a write fails
+  // as on a full disk (TrialStoreError::Kind::DiskFull): a way to keep a disk reserve.
+  std::uint64_t max_workspace_bytes = 0;
+  // How long to wait for another connection's lock before failing with Kind::Busy.
+  std::chrono::milliseconds busy_timeout{2000};
+};
+
+class TrialStore {
+ public:
+  // The workspace schema this build writes (PRAGMA user_version) and the application_id that marks
+  // an RRF workspace ("RRFW").
+  static constexpr int kSchemaVersion = 1;
+  static constexpr std::int32_t kApplicationId = 0x52524657;
+
+  // Opens the workspace, creating it when the file is missing (or empty). Throws TrialStoreError.
+  static TrialStore open(const std::filesystem::path& file, const TrialStoreOptions& options = {});
+
+  // A moved-from store may only be destroyed or assigned to.
+  TrialStore(TrialStore&&) noexcept;
+  TrialStore& operator=(TrialStore&&) noexcept;
+  // Writes what is still buffered and marks trials not finished 'incomplete' (errors are swallowed:
+  // what was committed stays).
+  ~TrialStore();
+
+  const std::filesystem::path& file() const noexcept;
+
+  // Starts a trial ('recording') and returns its id.
+  TrialId beginTrial(const TrialMeta& meta);
+  // Buffers the samples and writes every batch that is due, each in its own transaction. On a write
+  // failure it throws and keeps the unwritten samples buffered (a later append, flush or finishTrial
+  // tries again).
+  void appendSamples(TrialId id, const EngineSample* samples, std::size_t n);
+  // Written at once, in one transaction.
+  void appendEvents(TrialId id, const EngineEvent* events, std::size_t n);
+  // Writes the buffered samples now.
+  void flush(TrialId id);
+  // Writes the buffered samples, sets the status 'complete' and ended_utc.
+  void finishTrial(TrialId id);
+
+  std::vector<TrialSummary> listTrials() const;
+  TrialMeta meta(TrialId id) const;
+  // Committed samples, in append order (bit for bit as appended).
+  std::vector<EngineSample> loadSamples(TrialId id) const;
+  // In append order, bit for bit as appended.
+  std::vector<EngineEvent> loadEvents(TrialId id) const;
+  void setNotes(TrialId id, std::string_view notes);
+  void setTags(TrialId id, const std::vector<std::string>& tags);
+
+  // PRAGMA integrity_check: "ok", or SQLite's findings.
+  std::string checkIntegrity() const;
+
+ private:
+  struct Impl;
+  explicit TrialStore(std::unique_ptr<Impl> impl) noexcept;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rrf

@@ -1,0 +1,226 @@
+#include "trial/store/workspace_schema.hpp"
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+namespace rrf::store_detail {
+namespace {
+
+using Kind = TrialStoreError::Kind;
+
+// PRAGMA arguments cannot be bound: the header values are literals below, checked here against the
+// constants the rest of the store uses.
+static_assert(TrialStore::kApplicationId == 1381123671, "update the PRAGMA application_id literals");
+static_assert(TrialStore::kSchemaVersion == 1, "add a migration step and update the schema literals");
+
+// The current schema (version 1), as a new workspace gets it.
+//
+// STRICT tables: SQLite enforces the column types. The event doubles are ANY, not REAL, so SQLite
+// keeps them as IEEE doubles bit for bit (a REAL column stores an integral value such as -0.0 as the
+// integer 0); a NaN, which SQLite cannot hold as a number, is stored as its 8 bytes (big-endian) in a
+// BLOB. Samples live in sample_batches.data (format: sample_batch_codec.hpp).
+constexpr const char* kSchemaV1 = R"sql(
+CREATE TABLE trials (
+  id INTEGER PRIMARY KEY,
+  started_utc TEXT NOT NULL,
+  ended_utc TEXT,
+  status TEXT NOT NULL CHECK (status IN ('recording', 'complete', 'incomplete')),
+  controller TEXT NOT NULL,
+  mode TEXT NOT NULL,
+  rate_hz REAL NOT NULL,
+  profile_name TEXT NOT NULL,
+  profile_hash TEXT NOT NULL,
+  twin_params_json TEXT NOT NULL,
+  drive_identity TEXT NOT NULL,
+  software_version TEXT NOT NULL,
+  operator TEXT NOT NULL,
+  footwear_id TEXT NOT NULL,
+  notes TEXT NOT NULL,
+  config_json TEXT NOT NULL
+) STRICT;
+CREATE TABLE trial_tags (
+  trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+  tag TEXT NOT NULL,
+  PRIMARY KEY (trial_id, tag)
+) STRICT, WITHOUT ROWID;
+CREATE TABLE sample_batches (
+  trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL,
+  first_cycle INTEGER NOT NULL,
+  last_cycle INTEGER NOT NULL,
+  first_t_s REAL,
+  last_t_s REAL,
+  sample_count INTEGER NOT NULL,
+  data BLOB NOT NULL,
+  PRIMARY KEY (trial_id, seq)
+) STRICT;
+CREATE TABLE events (
+  id INTEGER PRIMARY KEY,
+  trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+  cycle INTEGER NOT NULL,
+  t_s ANY,
+  kind INTEGER NOT NULL,
+  joint INTEGER NOT NULL,
+  a INTEGER NOT NULL,
+  value_si ANY,
+  trip_cause INTEGER NOT NULL,
+  trip_cycle INTEGER NOT NULL,
+  trip_t_s ANY,
+  trip_joint INTEGER NOT NULL,
+  trip_value_si ANY,
+  trip_limit_si ANY
+) STRICT;
+CREATE INDEX events_by_trial ON events (trial_id, id);
+PRAGMA application_id = 1381123671;
+PRAGMA user_version = 1;
+)sql";
+
+// Version 0 -> 1. Version 0 was the prototype recorder's layout: trials without the provenance
+// columns (profile hash, twin parameters, drive, software version, operator, footwear), untyped and
+// nullable; events with REAL doubles (which lost the sign of -0.0) and only the cause, value and limit
+// of a trip; no tags. Its sample_batches table is already version 1's.
+//
+// trials and events are rebuilt as SQLite recommends for a change it cannot make in place (create the
+// new table, copy, drop the old one, rename), so a migrated workspace has the schema of a new one.
+// This step is frozen: it writes version 1 whatever the current schema is.
+constexpr const char* kMigrate0To1 = R"sql(
+CREATE TABLE trials_v1 (
+  id INTEGER PRIMARY KEY,
+  started_utc TEXT NOT NULL,
+  ended_utc TEXT,
+  status TEXT NOT NULL CHECK (status IN ('recording', 'complete', 'incomplete')),
+  controller TEXT NOT NULL,
+  mode TEXT NOT NULL,
+  rate_hz REAL NOT NULL,
+  profile_name TEXT NOT NULL,
+  profile_hash TEXT NOT NULL,
+  twin_params_json TEXT NOT NULL,
+  drive_identity TEXT NOT NULL,
+  software_version TEXT NOT NULL,
+  operator TEXT NOT NULL,
+  footwear_id TEXT NOT NULL,
+  notes TEXT NOT NULL,
+  config_json TEXT NOT NULL
+) STRICT;
+INSERT INTO trials_v1 (id, started_utc, ended_utc, status, controller, mode, rate_hz, profile_name, profile_hash,
+                       twin_params_json, drive_identity, software_version, operator, footwear_id, notes, config_json)
+  SELECT id, started_utc, ended_utc,
+         CASE WHEN status IN ('recording', 'complete', 'incomplete') THEN status ELSE 'incomplete' END,
+         COALESCE(controller, ''), COALESCE(mode, ''), COALESCE(rate_hz, 1000.0), COALESCE(profile_name, ''),
+         '', '', '', '', '', '', COALESCE(notes, ''), COALESCE(config_json, '')
+  FROM trials;
+DROP TABLE trials;
+ALTER TABLE trials_v1 RENAME TO trials;
+CREATE TABLE events_v1 (
+  id INTEGER PRIMARY KEY,
+  trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+  cycle INTEGER NOT NULL,
+  t_s ANY,
+  kind INTEGER NOT NULL,
+  joint INTEGER NOT NULL,
+  a INTEGER NOT NULL,
+  value_si ANY,
+  trip_cause INTEGER NOT NULL,
+  trip_cycle INTEGER NOT NULL,
+  trip_t_s ANY,
+  trip_joint INTEGER NOT NULL,
+  trip_value_si ANY,
+  trip_limit_si ANY
+) STRICT;
+INSERT INTO events_v1 (id, trial_id, cycle, t_s, kind, joint, a, value_si, trip_cause, trip_cycle, trip_t_s, trip_joint,
+                       trip_value_si, trip_limit_si)
+  SELECT id, trial_id, COALESCE(cycle, 0), t_s, COALESCE(kind, 0), COALESCE(joint, 0), COALESCE(a, 0), value_si,
+         COALESCE(trip_cause, 0),
+         CASE WHEN COALESCE(trip_cause, 0) <> 0 THEN COALESCE(cycle, 0) ELSE 0 END,
+         CASE WHEN COALESCE(trip_cause, 0) <> 0 THEN t_s ELSE 0.0 END,
+         CASE WHEN COALESCE(trip_cause, 0) <> 0 THEN COALESCE(joint, 0) ELSE 0 END,
+         COALESCE(trip_value_si, 0.0), COALESCE(trip_limit_si, 0.0)
+  FROM events;
+DROP TABLE events;
+ALTER TABLE events_v1 RENAME TO events;
+CREATE TABLE trial_tags (
+  trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+  tag TEXT NOT NULL,
+  PRIMARY KEY (trial_id, tag)
+) STRICT, WITHOUT ROWID;
+CREATE INDEX events_by_trial ON events (trial_id, id);
+PRAGMA user_version = 1;
+)sql";
+
+void migrate0to1(const Db& db) { db.script(kMigrate0To1, "migrating the workspace from schema 0 to 1"); }
+
+// kMigrationSteps[v] upgrades version v to v + 1.
+using MigrationStep = void (*)(const Db&);
+constexpr std::array<MigrationStep, TrialStore::kSchemaVersion> kMigrationSteps{&migrate0to1};
+
+std::int64_t pragmaInt(const Db& db, const char* sql, const char* what) {
+  Stmt st(db, sql);
+  if (!st.step(what)) db.fail(Kind::Corrupt, std::string(what) + ": no result");
+  return st.int64(0);
+}
+
+}  // namespace
+
+WorkspaceHeader readHeader(const Db& db) {
+  WorkspaceHeader h;
+  try {
+    h.application_id = pragmaInt(db, "PRAGMA application_id", "reading the application id");
+    h.schema_version = pragmaInt(db, "PRAGMA user_version", "reading the schema version");
+    h.schema_objects = pragmaInt(db, "SELECT count(*) FROM sqlite_schema", "reading the schema");
+  } catch (const TrialStoreError& e) {
+    if (e.kind() == Kind::NotSqlite)
+      throw TrialStoreError(
+          Kind::NotSqlite,
+          "trial store " + db.path() + ": not an RRF workspace: the file is not an SQLite database (left unchanged)",
+          e.sqliteCode());
+    if (e.kind() == Kind::Corrupt)
+      throw TrialStoreError(Kind::Corrupt, std::string(e.what()) + " - the SQLite file is damaged (left unchanged)",
+                            e.sqliteCode());
+    throw;
+  }
+  return h;
+}
+
+void checkHeader(const Db& db, const WorkspaceHeader& h) {
+  if (h.empty()) return;
+  if (h.application_id != TrialStore::kApplicationId) {
+    char id[16];
+    std::snprintf(id, sizeof id, "0x%08llx",
+                  static_cast<unsigned long long>(static_cast<std::uint32_t>(h.application_id)));
+    db.fail(Kind::ForeignDatabase, h.application_id == 0
+                                       ? "not an RRF workspace: an SQLite database without an application id (another "
+                                         "program's file; left unchanged)"
+                                       : std::string("not an RRF workspace: an SQLite database of another application "
+                                                     "(application id ") +
+                                             id + "; left unchanged)");
+  }
+  if (h.schema_version > TrialStore::kSchemaVersion)
+    db.fail(Kind::NewerSchema, "workspace schema version " + std::to_string(h.schema_version) +
+                                   " is newer than this build reads (" + std::to_string(TrialStore::kSchemaVersion) +
+                                   "); open it with a newer RRF Workbench (left unchanged)");
+  if (h.schema_version < 0)
+    db.fail(Kind::Corrupt, "invalid workspace schema version " + std::to_string(h.schema_version));
+}
+
+void createSchema(const Db& db) {
+  db.script(kSchemaV1, "creating the workspace schema");
+  const WorkspaceHeader h = readHeader(db);
+  if (h.application_id != TrialStore::kApplicationId || h.schema_version != TrialStore::kSchemaVersion)
+    db.fail(Kind::Sql, "creating the workspace schema: the header did not read back");
+}
+
+void migrate(const Db& db, std::int64_t from) {
+  for (std::int64_t v = from; v < TrialStore::kSchemaVersion; ++v) {
+    kMigrationSteps[static_cast<std::size_t>(v)](db);
+    if (readHeader(db).schema_version != v + 1)
+      db.fail(Kind::Sql, "migration step " + std::to_string(v) + " -> " + std::to_string(v + 1) +
+                             " did not set the schema version");
+  }
+  // Table rebuilds run with foreign keys off: check what they would have enforced.
+  Stmt fk(db, "PRAGMA foreign_key_check");
+  if (fk.step("checking foreign keys after the migration"))
+    db.fail(Kind::Corrupt, "migrating the workspace: rows refer to missing trials (table " + fk.text(0) + ")");
+}
+
+}  // namespace rrf::store_detail
