@@ -33,10 +33,9 @@ std::optional<std::string> validate(const AdaptiveGains& g, double control_rate_
   for (std::size_t i = 0; i < 3; ++i)
     if (auto e = checkBounds("theta", g.lower.theta[i], g.initial.theta[i], g.upper.theta[i])) return e;
   if (!finiteNonNeg(g.boundary_layer_rad_s)) return "adaptive boundary layer must be finite and >= 0 rad/s";
-  const double max_cutoff_hz = control_rate_hz / 2.0;
   for (double f : {g.joint_velocity_cutoff_hz, g.proximal_cutoff_hz})
-    if (!(std::isfinite(f) && f > 0.0 && f <= max_cutoff_hz))
-      return "adaptive derivative filter cutoffs must be in (0, " + std::to_string(max_cutoff_hz) + "] Hz";
+    if (auto why = DerivativeEstimator::checkCutoff(f, control_rate_hz))
+      return "adaptive derivative filter cutoffs " + *why;
   if (!(std::isfinite(g.output_limit_Nm) && g.output_limit_Nm > 0.0)) return "adaptive output limit must be > 0 N m";
   if (auto s = validate(g.speed)) return s;
   return std::nullopt;

@@ -5,6 +5,13 @@
 
 namespace rrf {
 
+std::optional<std::string> DerivativeEstimator::checkCutoff(double cutoff_hz, double control_rate_hz) {
+  const double nyquist_hz = control_rate_hz / 2.0;
+  if (std::isfinite(cutoff_hz) && cutoff_hz > 0.0 && cutoff_hz <= nyquist_hz) return std::nullopt;
+  return "must be in (0, " + std::to_string(nyquist_hz) + "] Hz at " + std::to_string(control_rate_hz) +
+         " Hz control rate";
+}
+
 DerivativeEstimator::DerivativeEstimator(double cutoff_hz) noexcept : cutoff_hz_(cutoff_hz), w_(0.0) {
   setCutoffHz(cutoff_hz);
 }

@@ -16,10 +16,17 @@
 // v and acceleration a = w^2 (y - p) - 2 w v at the new sample. Transfer from y to v is
 // s w^2 / (s + w)^2: the phase lag at frequency f is about 2 f / f_c rad, i.e. 1.3 deg at the paper's
 // 1.157 Hz for f_c = 100 Hz.
+#include <optional>
+#include <string>
+
 namespace rrf {
 
 class DerivativeEstimator {
  public:
+  // Why a cutoff is unusable at this control rate, or nothing. The filter is stable at any cutoff, but
+  // one above Nyquist only passes aliased noise. (Non-real-time side: validation of gains.)
+  static std::optional<std::string> checkCutoff(double cutoff_hz, double control_rate_hz);
+
   explicit DerivativeEstimator(double cutoff_hz = 100.0) noexcept;
 
   void setCutoffHz(double cutoff_hz) noexcept;

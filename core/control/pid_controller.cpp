@@ -13,12 +13,8 @@ std::optional<std::string> validate(const PidGains& g, double control_rate_hz) {
   if (bad(g.kd_Nm_s_per_rad)) return "PID K_D must be finite and >= 0 N m s/rad";
   if (!(std::isfinite(g.output_limit_Nm) && g.output_limit_Nm > 0.0)) return "PID output limit must be > 0 N m";
   if (bad(g.integral_limit_Nm)) return "PID integral limit must be finite and >= 0 N m";
-  // The SVF is exact at any cutoff, but a cutoff above Nyquist only passes aliased noise.
-  const double nyquist_margin_hz = control_rate_hz / 2.0;
-  if (!(std::isfinite(g.derivative_cutoff_hz) && g.derivative_cutoff_hz > 0.0 &&
-        g.derivative_cutoff_hz <= nyquist_margin_hz))
-    return "PID derivative filter cutoff must be in (0, " + std::to_string(nyquist_margin_hz) + "] Hz at " +
-           std::to_string(control_rate_hz) + " Hz control rate";
+  if (auto why = DerivativeEstimator::checkCutoff(g.derivative_cutoff_hz, control_rate_hz))
+    return "PID derivative filter cutoff " + *why;
   if (auto s = validate(g.speed)) return s;
   return std::nullopt;
 }

@@ -468,6 +468,7 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::uint64_t missed_deadlines)
     Axis& ax = axes_[i];
     const AxisReading& r = reading_.axes[i];
     AxisSample& as = s.axes[i];
+    const double joint_torque_est_Nm = io_->transmissionRatio(j) * r.actuator_torque_Nm;  // n x torque sensor
     AxisDrive drive{};  // safe command: zero torque, speed limit 0 (the drive brakes to standstill)
     if (state_ == EngineState::Running && ax.enabled) {
       ControlInput in;
@@ -475,7 +476,7 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::uint64_t missed_deadlines)
       in.proximal_angle_rad = r.proximal_angle_rad;
       in.dt_s = dt;
       in.ref = ref[i];
-      in.joint_torque_Nm = io_->transmissionRatio(j) * r.actuator_torque_Nm;
+      in.joint_torque_Nm = joint_torque_est_Nm;
       in.torque_ref_Nm = torque_ref[i];
       const AxisStepResult res = ax.control->step(in, mode_, ax.law);
       if (auto tr = supervisor_.checkCommand(cycle_, t, j, res.out.torque_cmd_Nm)) {
@@ -505,7 +506,7 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::uint64_t missed_deadlines)
     as.joint_angle_rad = r.joint_angle_rad;
     as.proximal_angle_rad = r.proximal_angle_rad;
     as.motor_velocity_rad_s = r.motor_velocity_rad_s;
-    as.joint_torque_est_Nm = io_->transmissionRatio(j) * r.actuator_torque_Nm;
+    as.joint_torque_est_Nm = joint_torque_est_Nm;
     as.torque_cmd_Nm = drive.torque_cmd_Nm;
     as.speed_limit_motor_rad_s = drive.speed_limit_motor_rad_s;
     as.error_rad = sup[i].error_rad;

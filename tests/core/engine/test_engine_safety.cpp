@@ -150,34 +150,36 @@ TEST(EngineSafety, TrackingErrorWatchdogTrips) {
   EXPECT_GT(std::abs(trip->value), degToRad(10.0));
 }
 
-TEST(EngineSafety, MotorSpeedLimitTrips) {
+// Runs the paper's sine with one limit set below what the sine needs; the trial must trip on it, end
+// faulted with a safe command from the trip on, and record the value that crossed the limit.
+TripRecord runIntoLimit(AxisSafetyLimits& (*limits)(EngineConfig&), void (*tighten)(AxisSafetyLimits&)) {
   EngineConfig c = sineAnkleConfig();
-  c.axes[0].limits.max_motor_speed_rad_s = 40.0;  // the sine needs about 76 motor rad/s at its peak
+  tighten(limits(c));
   auto t = makeTwinEngine(c);
   Engine& e = *t.engine;
   armAndStart(e);
-  const auto after = runUntilTrip(e, 2000);
-  expectSafeFromTheTripOn(after);
-  const auto trip = e.status().last_trip;
-  ASSERT_TRUE(trip.has_value());
-  EXPECT_EQ(trip->cause, TripCause::MotorSpeedLimit);
-  EXPECT_GT(std::abs(trip->value), 40.0);
+  expectSafeFromTheTripOn(runUntilTrip(e, 2000));
   EXPECT_EQ(e.status().state, EngineState::Faulted);
+  const auto trip = e.status().last_trip;
+  EXPECT_TRUE(trip.has_value());
+  return trip.value_or(TripRecord{});
+}
+
+AxisSafetyLimits& ankleLimits(EngineConfig& c) { return c.axes[0].limits; }
+
+TEST(EngineSafety, MotorSpeedLimitTrips) {
+  // The sine needs about 76 motor rad/s at its peak.
+  const TripRecord trip = runIntoLimit(ankleLimits, [](AxisSafetyLimits& l) { l.max_motor_speed_rad_s = 40.0; });
+  EXPECT_EQ(trip.cause, TripCause::MotorSpeedLimit);
+  EXPECT_GT(std::abs(trip.value), 40.0);
 }
 
 TEST(EngineSafety, TorqueCommandLimitTrips) {
-  EngineConfig c = sineAnkleConfig();
-  c.axes[0].limits.max_torque_cmd_Nm = 0.5;  // the sine needs about 1.6 N m rms
-  auto t = makeTwinEngine(c);
-  Engine& e = *t.engine;
-  armAndStart(e);
-  const auto after = runUntilTrip(e, 2000);
-  expectSafeFromTheTripOn(after);
-  const auto trip = e.status().last_trip;
-  ASSERT_TRUE(trip.has_value());
-  EXPECT_EQ(trip->cause, TripCause::TorqueLimit);
-  EXPECT_GT(std::abs(trip->value), 0.5);
-  EXPECT_DOUBLE_EQ(trip->limit, 0.5);
+  // The sine needs about 1.6 N m rms.
+  const TripRecord trip = runIntoLimit(ankleLimits, [](AxisSafetyLimits& l) { l.max_torque_cmd_Nm = 0.5; });
+  EXPECT_EQ(trip.cause, TripCause::TorqueLimit);
+  EXPECT_GT(std::abs(trip.value), 0.5);
+  EXPECT_DOUBLE_EQ(trip.limit, 0.5);
 }
 
 TEST(EngineSafety, NormalStopEndsIdleNotFaulted) {
