@@ -28,6 +28,7 @@ find_package(SQLite3 REQUIRED)
 # Layers. Each has its own include root, so a header of an outer layer cannot even be named from an
 # inner one unless the inner target links it (it never does): core <- hw <- widgets <- app.
 add_subdirectory(core)
+add_subdirectory(hw)
 if(RRF_BUILD_GUI)
   add_subdirectory(widgets)
 endif()
@@ -47,4 +48,10 @@ endif()
 if(RRF_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests/bench)
+endif()
+
+# libFuzzer targets for the frame and log decoders (clang only; scripts/test.sh runs them briefly).
+option(RRF_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+if(RRF_BUILD_FUZZERS AND EXISTS ${PROJECT_SOURCE_DIR}/tests/fuzz/CMakeLists.txt)
+  add_subdirectory(tests/fuzz)
 endif()

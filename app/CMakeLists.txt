@@ -3,7 +3,7 @@ add_library(rrf_trial_cli STATIC
   rrf-trial/trial_cli.cpp
   rrf-trial/trial_report.cpp)
 target_include_directories(rrf_trial_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rrf-trial)
-target_link_libraries(rrf_trial_cli PUBLIC rrf::core PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(rrf_trial_cli PUBLIC rrf::core rrf::hw PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(rrf_trial_cli PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
 rrf_set_warnings(rrf_trial_cli)
 
@@ -22,4 +22,9 @@ if(TARGET rrf_widgets)
   target_link_libraries(rrf-workbench PRIVATE rrf::widgets)
   target_compile_definitions(rrf-workbench PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
   rrf_set_warnings(rrf-workbench)
+endif()
+
+# The simulated CiA 402 drive as its own process on a SocketCAN interface (issue: drive I/O).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/rrf-simdrive/CMakeLists.txt)
+  add_subdirectory(rrf-simdrive)
 endif()

@@ -9,6 +9,19 @@ target_include_directories(rrf_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/co
 rrf_set_warnings(rrf_core_tests)
 gtest_discover_tests(rrf_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
+# hw: buses, CANopen, CiA 402, simulated drive. Tests that need AF_CAN skip with a reason when it is missing.
+file(GLOB_RECURSE RRF_HW_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hw/*.cpp)
+if(RRF_HW_TEST_SOURCES)
+  add_executable(rrf_hw_tests ${RRF_HW_TEST_SOURCES})
+  target_link_libraries(rrf_hw_tests PRIVATE rrf::hw GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(rrf_hw_tests PRIVATE
+    RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
+    RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  target_include_directories(rrf_hw_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/hw ${CMAKE_CURRENT_SOURCE_DIR}/core)
+  rrf_set_warnings(rrf_hw_tests)
+  gtest_discover_tests(rrf_hw_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS hw)
+endif()
+
 if(TARGET rrf-trial)
   add_subdirectory(app)
 endif()
