@@ -452,6 +452,7 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::uint64_t missed_deadlines)
     }
     sup[i].enabled = ax.enabled;
     sup[i].io_ok = r.ok;
+    sup[i].io_fault_detail = r.ok ? 0u : r.fault_detail;
     sup[i].joint_angle_rad = r.joint_angle_rad;
     sup[i].motor_velocity_rad_s = r.motor_velocity_rad_s;
     sup[i].error_rad = state_ == EngineState::Running ? r.joint_angle_rad - ref[i].angle_rad : 0.0;
@@ -470,6 +471,8 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::uint64_t missed_deadlines)
     AxisSample& as = s.axes[i];
     const double joint_torque_est_Nm = io_->transmissionRatio(j) * r.actuator_torque_Nm;  // n x torque sensor
     AxisDrive drive{};  // safe command: zero torque, speed limit 0 (the drive brakes to standstill)
+    drive.power_enabled = ax.enabled && (state_ == EngineState::Armed || state_ == EngineState::Running ||
+                                         state_ == EngineState::Stopping);
     if (state_ == EngineState::Running && ax.enabled) {
       ControlInput in;
       in.joint_angle_rad = r.joint_angle_rad;

@@ -78,6 +78,7 @@ struct TripRecord {
   Joint joint = Joint::Ankle;
   double value = 0.0;  // the value that tripped (SI)
   double limit = 0.0;  // the limit it crossed (SI)
+  std::uint32_t detail = 0;  // IoFault: why (engine/io_fault.hpp); 0 otherwise
 };
 
 enum class EventKind : std::uint8_t {

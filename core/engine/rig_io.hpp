@@ -4,6 +4,7 @@
 // drives on a CAN bus. The engine never knows which. Rig-level rather than per-axis because a CAN
 // master reads and writes all drives on one SYNC.
 #include <array>
+#include <cstdint>
 
 #include "common/joint.hpp"
 
@@ -15,11 +16,15 @@ struct AxisReading {
   double motor_velocity_rad_s = 0.0;
   double actuator_torque_Nm = 0.0;  // torque sensor between gearbox and proximal pulley
   bool ok = true;                   // false: this axis's I/O failed this cycle (the supervisor trips)
+  std::uint32_t fault_detail = 0;   // when !ok: why (engine/io_fault.hpp packIoFault)
 };
 
 struct AxisDrive {
   double torque_cmd_Nm = 0.0;
   double speed_limit_motor_rad_s = 0.0;
+  // The axis is armed, running or stopping: a drive should be (or become) operation-enabled. When
+  // false a drive is brought to a non-powered state; the twin ignores it.
+  bool power_enabled = false;
 };
 
 struct RigReading {

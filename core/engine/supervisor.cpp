@@ -49,7 +49,11 @@ std::optional<TripRecord> SafetySupervisor::checkInputs(std::uint64_t cycle, dou
     const AxisSafetyLimits& l = c_.axes[jointIndex(j)];
     History& h = h_[jointIndex(j)];
     if (!a.enabled) continue;
-    if (!a.io_ok) return trip(TripCause::IoFault, j, 0.0, 0.0);
+    if (!a.io_ok) {
+      TripRecord r{TripCause::IoFault, cycle, t_s, j, 0.0, 0.0};
+      r.detail = a.io_fault_detail;
+      return std::optional<TripRecord>(r);
+    }
     if (!std::isfinite(a.joint_angle_rad)) return trip(TripCause::IoFault, j, a.joint_angle_rad, 0.0);
     if (h.have_last && std::abs(a.joint_angle_rad - h.last_angle_rad) > l.max_angle_step_rad)
       return trip(TripCause::SensorJump, j, a.joint_angle_rad - h.last_angle_rad, l.max_angle_step_rad);

@@ -47,6 +47,7 @@ std::optional<std::string> validate(const AxisSafetyLimits& l);
 struct SupervisedAxis {
   bool enabled = false;
   bool io_ok = true;
+  std::uint32_t io_fault_detail = 0;  // when !io_ok (engine/io_fault.hpp)
   double joint_angle_rad = 0.0;
   double motor_velocity_rad_s = 0.0;
   double error_rad = 0.0;
