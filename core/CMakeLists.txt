@@ -16,4 +16,7 @@ add_library(rrf::core ALIAS rrf_core)
 target_include_directories(rrf_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(rrf_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
 target_compile_definitions(rrf_core PUBLIC EIGEN_MPL2_ONLY)
+# The source tree's resources, the last place common/resource_paths.cpp looks (running from a build tree).
+set_source_files_properties(common/resource_paths.cpp PROPERTIES
+  COMPILE_DEFINITIONS RRF_SOURCE_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
 rrf_set_warnings(rrf_core)
