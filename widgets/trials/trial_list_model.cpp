@@ -1,0 +1,151 @@
+#include "trials/trial_list_model.hpp"
+
+#include <QBrush>
+#include <QColor>
+#include <QFont>
+#include <QStringList>
+#include <cmath>
+
+#include "trial/trial_comparison.hpp"
+
+namespace rrf::gui {
+namespace {
+
+QString qs(const std::string& s) { return QString::fromStdString(s); }
+QString qs(std::string_view s) { return QString::fromUtf8(s.data(), static_cast<int>(s.size())); }
+
+QString tagsText(const std::vector<std::string>& tags) {
+  QStringList l;
+  for (const auto& t : tags)
+    if (t != kGoldenTag) l.push_back(qs(t));  // the Golden column shows that one
+  return l.join(QStringLiteral(", "));
+}
+
+}  // namespace
+
+TrialListModel::TrialListModel(QObject* parent) : QAbstractTableModel(parent) {}
+
+void TrialListModel::setTrials(std::vector<TrialSummary> trials, std::optional<TrialId> golden) {
+  beginResetModel();
+  trials_ = std::move(trials);
+  golden_ = golden;
+  endResetModel();
+}
+
+void TrialListModel::setGolden(std::optional<TrialId> golden) {
+  golden_ = golden;
+  if (!trials_.empty()) Q_EMIT dataChanged(index(0, 0), index(static_cast<int>(trials_.size()) - 1, kColumns - 1));
+}
+
+const TrialSummary* TrialListModel::trialAt(int row) const {
+  if (row < 0 || static_cast<std::size_t>(row) >= trials_.size()) return nullptr;
+  return &trials_[static_cast<std::size_t>(row)];
+}
+
+int TrialListModel::rowOf(TrialId id) const {
+  for (std::size_t i = 0; i < trials_.size(); ++i)
+    if (trials_[i].id == id) return static_cast<int>(i);
+  return -1;
+}
+
+int TrialListModel::rowCount(const QModelIndex& parent) const {
+  return parent.isValid() ? 0 : static_cast<int>(trials_.size());
+}
+
+int TrialListModel::columnCount(const QModelIndex& parent) const { return parent.isValid() ? 0 : kColumns; }
+
+QString TrialListModel::durationText(const TrialSummary& t) {
+  if (t.sample_count == 0 || !std::isfinite(t.last_t_s)) return QStringLiteral("-");
+  return QStringLiteral("%1 s").arg(t.last_t_s, 0, 'f', 3);
+}
+
+QString TrialListModel::startedText(const std::string& iso_utc) {
+  QString s = qs(iso_utc);
+  s.replace(QLatin1Char('T'), QLatin1Char(' '));
+  const int dot = s.indexOf(QLatin1Char('.'));
+  if (dot > 0) s.truncate(dot);
+  if (s.endsWith(QLatin1Char('Z'))) s.chop(1);
+  return s;
+}
+
+QVariant TrialListModel::data(const QModelIndex& index, int role) const {
+  const TrialSummary* t = trialAt(index.row());
+  if (t == nullptr || index.column() < 0 || index.column() >= kColumns) return {};
+  const bool golden = golden_ && *golden_ == t->id;
+  if (role == kTrialIdRole) return QVariant::fromValue<qlonglong>(t->id.value);
+  if (role == Qt::ForegroundRole && index.column() == Status && t->status == TrialStatus::Incomplete)
+    return QBrush(QColor(0xb7, 0x1c, 0x1c));
+  if (role == Qt::FontRole && golden) {
+    QFont f;
+    f.setBold(true);
+    return f;
+  }
+  if (role == Qt::ToolTipRole && index.column() == Status && t->status == TrialStatus::Incomplete)
+    return tr(
+        "The recording stopped without finishing (the process ended or the disk was full); the samples "
+        "committed before are kept.");
+  if (role == Qt::TextAlignmentRole && (index.column() == Id || index.column() == Duration))
+    return QVariant(Qt::AlignRight | Qt::AlignVCenter);
+  if (role != Qt::DisplayRole) return {};
+  switch (static_cast<Column>(index.column())) {
+    case Id:
+      return QVariant::fromValue<qlonglong>(t->id.value);
+    case Started:
+      return startedText(t->started_utc);
+    case Status:
+      return qs(trialStatusName(t->status));
+    case Controller:
+      return qs(t->controller);
+    case Mode:
+      return qs(t->mode);
+    case Profile:
+      return qs(t->profile_name);
+    case Operator:
+      return qs(t->operator_name);
+    case Footwear:
+      return qs(t->footwear_id);
+    case Tags:
+      return tagsText(t->tags);
+    case Duration:
+      return durationText(*t);
+    case Golden:
+      return golden ? tr("golden") : QString();
+    case kColumns:
+      break;
+  }
+  return {};
+}
+
+QVariant TrialListModel::headerData(int section, Qt::Orientation orientation, int role) const {
+  if (orientation != Qt::Horizontal || role != Qt::DisplayRole)
+    return QAbstractTableModel::headerData(section, orientation, role);
+  switch (static_cast<Column>(section)) {
+    case Id:
+      return tr("Id");
+    case Started:
+      return tr("Started (UTC)");
+    case Status:
+      return tr("Status");
+    case Controller:
+      return tr("Controller");
+    case Mode:
+      return tr("Mode");
+    case Profile:
+      return tr("Profile");
+    case Operator:
+      return tr("Operator");
+    case Footwear:
+      return tr("Footwear");
+    case Tags:
+      return tr("Tags");
+    case Duration:
+      return tr("Duration");
+    case Golden:
+      return tr("Golden");
+    case kColumns:
+      break;
+  }
+  return {};
+}
+
+}  // namespace rrf::gui

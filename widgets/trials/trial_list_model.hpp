@@ -1,0 +1,47 @@
+#pragma once
+// The workspace's trials as a table (one row per trial, newest last): id, start time, status (with
+// 'incomplete' for a trial whose process died), controller, mode, profile, operator, footwear, tags,
+// duration, golden mark. Reads TrialStore::listTrials() - no samples are loaded.
+#include <QAbstractTableModel>
+#include <optional>
+#include <vector>
+
+#include "trial/store/trial_store.hpp"
+
+namespace rrf::gui {
+
+class TrialListModel : public QAbstractTableModel {
+  Q_OBJECT
+ public:
+  enum Column { Id, Started, Status, Controller, Mode, Profile, Operator, Footwear, Tags, Duration, Golden, kColumns };
+  // The trial id of a row, for Qt::UserRole.
+  static constexpr int kTrialIdRole = Qt::UserRole + 1;
+
+  explicit TrialListModel(QObject* parent = nullptr);
+
+  // Replaces the rows (from listTrials) and the golden mark.
+  void setTrials(std::vector<TrialSummary> trials, std::optional<TrialId> golden);
+  void setGolden(std::optional<TrialId> golden);
+  std::optional<TrialId> golden() const noexcept { return golden_; }
+
+  const std::vector<TrialSummary>& trials() const noexcept { return trials_; }
+  const TrialSummary* trialAt(int row) const;
+  // The row of a trial; -1 when it is not listed.
+  int rowOf(TrialId id) const;
+
+  int rowCount(const QModelIndex& parent = {}) const override;
+  int columnCount(const QModelIndex& parent = {}) const override;
+  QVariant data(const QModelIndex& index, int role = Qt::DisplayRole) const override;
+  QVariant headerData(int section, Qt::Orientation orientation, int role = Qt::DisplayRole) const override;
+
+  // "12.345 s" from the last committed sample's time; "-" without samples.
+  static QString durationText(const TrialSummary& t);
+  // "2025-01-31 14:05:09" (UTC, no milliseconds) from the store's ISO 8601 text.
+  static QString startedText(const std::string& iso_utc);
+
+ private:
+  std::vector<TrialSummary> trials_;
+  std::optional<TrialId> golden_;
+};
+
+}  // namespace rrf::gui

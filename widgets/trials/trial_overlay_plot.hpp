@@ -1,0 +1,54 @@
+#pragma once
+// The selected trials drawn over each other against trial time: one joint's angle (each trial's
+// feedback, with the first trial's reference dashed) or its tracking error, in degrees. Curves are
+// DecimatedCurves: min/max-decimated at paint time for the canvas width, so 60 s x 1 kHz x several
+// trials redraws at once while zoom (wheel) and pan (drag) still reach every sample.
+#include <QString>
+#include <memory>
+#include <vector>
+
+#include "plot/qwt_cxx20.hpp"  // before any Qwt series header
+
+#include <qwt_plot.h>
+
+#include "common/joint.hpp"
+#include "trials/cached_trial.hpp"
+
+class QwtPlotMagnifier;
+class QwtPlotPanner;
+
+namespace rrf::gui {
+
+class DecimatedCurve;
+
+class TrialOverlayPlot : public QwtPlot {
+  Q_OBJECT
+ public:
+  enum class Quantity { Angle, Error };
+
+  explicit TrialOverlayPlot(QWidget* parent = nullptr);
+  ~TrialOverlayPlot() override;
+
+  void setTrials(std::vector<std::shared_ptr<const CachedTrial>> trials);
+  void setJoint(Joint joint);
+  void setQuantity(Quantity q);
+  Joint joint() const noexcept { return joint_; }
+  Quantity quantity() const noexcept { return quantity_; }
+
+  // The curves drawn (one per trial, plus the reference in Angle view).
+  const std::vector<DecimatedCurve*>& curves() const noexcept { return curves_; }
+  // Back to the whole time range of the trials, autoscaled.
+  void resetView();
+
+ private:
+  void rebuild();
+
+  std::vector<std::shared_ptr<const CachedTrial>> trials_;
+  std::vector<DecimatedCurve*> curves_;  // owned by the plot
+  Joint joint_ = Joint::Ankle;
+  Quantity quantity_ = Quantity::Angle;
+  QwtPlotMagnifier* magnifier_ = nullptr;
+  QwtPlotPanner* panner_ = nullptr;
+};
+
+}  // namespace rrf::gui

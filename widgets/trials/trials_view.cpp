@@ -1,0 +1,534 @@
+#include "trials/trials_view.hpp"
+
+#include <QBuffer>
+#include <QComboBox>
+#include <QDir>
+#include <QElapsedTimer>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QImage>
+#include <QItemSelectionModel>
+#include <QLabel>
+#include <QLineEdit>
+#include <QMenu>
+#include <QPdfWriter>
+#include <QPushButton>
+#include <QSignalBlocker>
+#include <QSplitter>
+#include <QTableView>
+#include <QTextDocument>
+#include <QToolButton>
+#include <QUrl>
+#include <QVBoxLayout>
+#include <algorithm>
+#include <sstream>
+
+#include "trial/trial_export.hpp"
+#include "trials/comparison_table.hpp"
+#include "trials/gait_cycle_plot.hpp"
+#include "trials/rmse_bar_chart.hpp"
+#include "trials/trial_info_panel.hpp"
+#include "trials/trial_list_model.hpp"
+#include "trials/trial_overlay_plot.hpp"
+
+namespace rrf::gui {
+namespace {
+
+QByteArray bytesOf(const std::ostringstream& out) {
+  const std::string s = out.str();
+  return QByteArray(s.data(), static_cast<int>(s.size()));
+}
+
+QWidget* titled(const QString& title, QWidget* content, QWidget* controls, QWidget* parent) {
+  auto* box = new QWidget(parent);
+  auto* v = new QVBoxLayout(box);
+  v->setContentsMargins(0, 0, 0, 0);
+  auto* h = new QHBoxLayout;
+  auto* label = new QLabel(QStringLiteral("<b>%1</b>").arg(title), box);
+  h->addWidget(label);
+  h->addStretch(1);
+  if (controls) h->addWidget(controls);
+  v->addLayout(h);
+  v->addWidget(content, 1);
+  return box;
+}
+
+QComboBox* jointBox(QWidget* parent) {
+  auto* b = new QComboBox(parent);
+  for (Joint j : kAllJoints) {
+    const std::string_view n = jointName(j);
+    b->addItem(QString::fromUtf8(n.data(), static_cast<int>(n.size())), static_cast<int>(jointIndex(j)));
+  }
+  return b;
+}
+
+}  // namespace
+
+TrialsView::TrialsView(Workspace& workspace, QWidget* parent) : QWidget(parent), workspace_(workspace) {
+  setObjectName(QStringLiteral("trials-view"));
+  buildUi();
+  connect(&workspace_, &Workspace::trialsChanged, this, &TrialsView::reload);
+  connect(&workspace_, &Workspace::opened, this, [this] { cache_.clear(); });
+  reload();
+}
+
+TrialsView::~TrialsView() = default;
+
+void TrialsView::buildUi() {
+  auto* layout = new QVBoxLayout(this);
+
+  // --- the bar: grouping, golden, export, messages
+  auto* bar = new QHBoxLayout;
+  bar->addWidget(new QLabel(tr("Group by"), this));
+  group_box_ = new QComboBox(this);
+  group_box_->setObjectName(QStringLiteral("trials-group-by"));
+  group_box_->addItem(tr("controller"), static_cast<int>(GroupBy::Controller));
+  group_box_->addItem(tr("footwear"), static_cast<int>(GroupBy::Footwear));
+  group_box_->addItem(tr("tag"), static_cast<int>(GroupBy::Tag));
+  group_box_->addItem(tr("none (all trials)"), static_cast<int>(GroupBy::None));
+  connect(group_box_, QOverload<int>::of(&QComboBox::activated), this,
+          [this](int i) { setGroupBy(static_cast<GroupBy>(group_box_->itemData(i).toInt())); });
+  bar->addWidget(group_box_);
+  golden_button_ = new QPushButton(tr("Mark golden"), this);
+  golden_button_->setObjectName(QStringLiteral("trials-mark-golden"));
+  golden_button_->setToolTip(tr("Make the current trial the golden baseline every other trial is compared with"));
+  connect(golden_button_, &QPushButton::clicked, this, [this] {
+    const TrialSummary* t = model_->trialAt(table_->currentIndex().row());
+    if (!t) return;
+    const bool is_golden = model_->golden() && *model_->golden() == t->id;
+    if (auto err = setGolden(is_golden ? std::nullopt : std::optional<TrialId>(t->id))) showMessage(*err, true);
+  });
+  bar->addWidget(golden_button_);
+  export_button_ = new QToolButton(this);
+  export_button_->setText(tr("Export"));
+  export_button_->setPopupMode(QToolButton::InstantPopup);
+  auto* menu = new QMenu(export_button_);
+  const auto report = [this](const std::optional<QString>& err, const QString& what) {
+    if (err)
+      showMessage(*err, true);
+    else
+      showMessage(tr("Exported %1.").arg(what), false);
+  };
+  menu->addAction(tr("Comparison table as CSV..."), this, [this, report] {
+    const QString f =
+        QFileDialog::getSaveFileName(this, tr("Comparison CSV"), QStringLiteral("comparison.csv"), tr("CSV (*.csv)"));
+    if (!f.isEmpty()) report(exportComparisonCsv(f), f);
+  });
+  menu->addAction(tr("Selected trials' samples as CSV..."), this, [this, report] {
+    const QString d = QFileDialog::getExistingDirectory(this, tr("Folder for trial-<id>.csv"));
+    if (!d.isEmpty()) report(exportSelectedSamplesCsv(d), d);
+  });
+  for (PlotFileFormat f : {PlotFileFormat::Png, PlotFileFormat::Svg, PlotFileFormat::Pdf})
+    menu->addAction(tr("Plots as %1...").arg(plotFileSuffix(f).toUpper()), this, [this, report, f] {
+      const QString d = QFileDialog::getExistingDirectory(this, tr("Folder for the plots"));
+      if (!d.isEmpty()) report(exportPlots(d, f), d);
+    });
+  menu->addAction(tr("Report as HTML..."), this, [this, report] {
+    const QString f =
+        QFileDialog::getSaveFileName(this, tr("HTML report"), QStringLiteral("report.html"), tr("HTML (*.html)"));
+    if (!f.isEmpty()) report(exportHtmlReport(f), f);
+  });
+  menu->addAction(tr("Report as PDF..."), this, [this, report] {
+    const QString f =
+        QFileDialog::getSaveFileName(this, tr("PDF report"), QStringLiteral("report.pdf"), tr("PDF (*.pdf)"));
+    if (!f.isEmpty()) report(exportPdfReport(f), f);
+  });
+  export_button_->setMenu(menu);
+  bar->addWidget(export_button_);
+  message_ = new QLabel(this);
+  message_->setObjectName(QStringLiteral("trials-message"));
+  message_->setWordWrap(true);
+  bar->addWidget(message_, 1);
+  layout->addLayout(bar);
+
+  // --- trials (left) and comparison (right) above, the plots below
+  auto* vsplit = new QSplitter(Qt::Vertical, this);
+  auto* top = new QSplitter(Qt::Horizontal, vsplit);
+  auto* list_box = new QWidget(top);
+  auto* list_layout = new QVBoxLayout(list_box);
+  list_layout->setContentsMargins(0, 0, 0, 0);
+  model_ = new TrialListModel(this);
+  table_ = new QTableView(list_box);
+  table_->setObjectName(QStringLiteral("trials-table"));
+  table_->setModel(model_);
+  table_->setSelectionBehavior(QAbstractItemView::SelectRows);
+  table_->setSelectionMode(QAbstractItemView::ExtendedSelection);
+  table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  table_->verticalHeader()->setVisible(false);
+  table_->verticalHeader()->setDefaultSectionSize(fontMetrics().height() + 6);
+  table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  table_->horizontalHeader()->setStretchLastSection(true);
+  list_layout->addWidget(table_, 1);
+  auto* edit = new QHBoxLayout;
+  edit->addWidget(new QLabel(tr("Notes"), list_box));
+  notes_edit_ = new QLineEdit(list_box);
+  notes_edit_->setObjectName(QStringLiteral("trials-notes"));
+  edit->addWidget(notes_edit_, 2);
+  edit->addWidget(new QLabel(tr("Tags"), list_box));
+  tags_edit_ = new QLineEdit(list_box);
+  tags_edit_->setObjectName(QStringLiteral("trials-tags"));
+  tags_edit_->setPlaceholderText(tr("comma separated"));
+  edit->addWidget(tags_edit_, 1);
+  save_edit_ = new QPushButton(tr("Save"), list_box);
+  connect(save_edit_, &QPushButton::clicked, this, [this] {
+    const TrialSummary* t = model_->trialAt(table_->currentIndex().row());
+    if (!t) return;
+    if (auto err = editTrial(t->id, notes_edit_->text(), parseTags(tags_edit_->text()))) showMessage(*err, true);
+  });
+  edit->addWidget(save_edit_);
+  list_layout->addLayout(edit);
+  top->addWidget(titled(tr("Trials in the workspace"), list_box, nullptr, top));
+  comparison_table_ = new ComparisonTable(top);
+  top->addWidget(titled(tr("Comparison (paper's Table 3 form)"), comparison_table_, nullptr, top));
+  top->setStretchFactor(0, 1);
+  top->setStretchFactor(1, 1);
+
+  auto* plots = new QSplitter(Qt::Horizontal, vsplit);
+  overlay_ = new TrialOverlayPlot(plots);
+  auto* overlay_controls = new QWidget(plots);
+  auto* oc = new QHBoxLayout(overlay_controls);
+  oc->setContentsMargins(0, 0, 0, 0);
+  overlay_joint_ = jointBox(overlay_controls);
+  overlay_quantity_ = new QComboBox(overlay_controls);
+  overlay_quantity_->addItem(tr("angle"), static_cast<int>(TrialOverlayPlot::Quantity::Angle));
+  overlay_quantity_->addItem(tr("error"), static_cast<int>(TrialOverlayPlot::Quantity::Error));
+  oc->addWidget(overlay_joint_);
+  oc->addWidget(overlay_quantity_);
+  connect(overlay_joint_, QOverload<int>::of(&QComboBox::activated), this, [this](int i) {
+    overlay_->setJoint(kAllJoints[static_cast<std::size_t>(overlay_joint_->itemData(i).toInt())]);
+  });
+  connect(overlay_quantity_, QOverload<int>::of(&QComboBox::activated), this, [this](int i) {
+    overlay_->setQuantity(static_cast<TrialOverlayPlot::Quantity>(overlay_quantity_->itemData(i).toInt()));
+  });
+  plots->addWidget(titled(tr("Overlay"), overlay_, overlay_controls, plots));
+
+  cycles_ = new GaitCyclePlot(plots);
+  auto* cycle_controls = new QWidget(plots);
+  auto* cc = new QHBoxLayout(cycle_controls);
+  cc->setContentsMargins(0, 0, 0, 0);
+  cycle_trial_box_ = new QComboBox(cycle_controls);
+  cycle_trial_box_->setObjectName(QStringLiteral("trials-cycle-trial"));
+  cycle_joint_ = jointBox(cycle_controls);
+  cc->addWidget(cycle_trial_box_);
+  cc->addWidget(cycle_joint_);
+  connect(cycle_trial_box_, QOverload<int>::of(&QComboBox::activated), this, [this](int) { updateGaitCycleView(); });
+  connect(cycle_joint_, QOverload<int>::of(&QComboBox::activated), this, [this](int) { updateGaitCycleView(); });
+  plots->addWidget(titled(tr("Gait cycles"), cycles_, cycle_controls, plots));
+
+  bars_ = new RmseBarChart(plots);
+  plots->addWidget(titled(tr("RMSE per trial"), bars_, nullptr, plots));
+  plots->setStretchFactor(0, 3);
+  plots->setStretchFactor(1, 2);
+  plots->setStretchFactor(2, 2);
+  vsplit->addWidget(top);
+  vsplit->addWidget(plots);
+  vsplit->setStretchFactor(0, 2);
+  vsplit->setStretchFactor(1, 3);
+  layout->addWidget(vsplit, 1);
+
+  connect(table_->selectionModel(), &QItemSelectionModel::selectionChanged, this, &TrialsView::updateSelection);
+  connect(table_->selectionModel(), &QItemSelectionModel::currentRowChanged, this, &TrialsView::updateEditor);
+}
+
+void TrialsView::showMessage(const QString& text, bool error) {
+  message_->setText(text);
+  message_->setStyleSheet(error ? QStringLiteral("color: #b71c1c;") : QStringLiteral("color: #2e7d32;"));
+  if (error) Q_EMIT errorShown(text);
+}
+
+void TrialsView::reload() {
+  const std::vector<TrialId> keep = selectedTrials();
+  const auto store = workspace_.store();
+  std::vector<TrialSummary> trials;
+  std::optional<TrialId> golden;
+  if (store) {
+    try {
+      trials = store->listTrials();
+      golden = goldenTrial(*store);
+    } catch (const std::exception& e) {
+      showMessage(QString::fromStdString(e.what()), true);
+    }
+  }
+  // A trial still recording, or one whose samples changed, is read again when it is selected next.
+  for (const TrialSummary& t : trials)
+    if (t.status == TrialStatus::Recording) cache_.forget(t.id);
+  {
+    const QSignalBlocker block(table_->selectionModel());
+    model_->setTrials(std::move(trials), golden);
+  }
+  selectTrials(keep);
+}
+
+void TrialsView::selectTrials(const std::vector<TrialId>& ids) {
+  QItemSelection sel;
+  int current = -1;
+  for (TrialId id : ids) {
+    const int row = model_->rowOf(id);
+    if (row < 0) continue;
+    sel.select(model_->index(row, 0), model_->index(row, TrialListModel::kColumns - 1));
+    if (current < 0) current = row;
+  }
+  {
+    const QSignalBlocker block(table_->selectionModel());
+    table_->selectionModel()->select(sel, QItemSelectionModel::ClearAndSelect);
+    if (current >= 0)
+      table_->selectionModel()->setCurrentIndex(model_->index(current, 0), QItemSelectionModel::NoUpdate);
+  }
+  updateEditor();
+  updateSelection();
+}
+
+std::vector<TrialId> TrialsView::selectedTrials() const {
+  std::vector<TrialId> ids;
+  if (!table_ || !table_->selectionModel()) return ids;
+  QModelIndexList rows = table_->selectionModel()->selectedRows();
+  std::sort(rows.begin(), rows.end(), [](const QModelIndex& a, const QModelIndex& b) { return a.row() < b.row(); });
+  for (const QModelIndex& i : rows)
+    if (const TrialSummary* t = model_->trialAt(i.row())) ids.push_back(t->id);
+  return ids;
+}
+
+void TrialsView::setGroupBy(GroupBy g) {
+  group_by_ = g;
+  const int i = group_box_->findData(static_cast<int>(g));
+  if (i >= 0) group_box_->setCurrentIndex(i);
+  updateSelection();
+}
+
+std::optional<QString> TrialsView::setGolden(std::optional<TrialId> id) {
+  const auto store = workspace_.store();
+  if (!store) return tr("no workspace is open");
+  try {
+    if (id)
+      setGoldenTrial(*store, *id);
+    else
+      clearGoldenTrial(*store);
+  } catch (const std::exception& e) {
+    return QString::fromStdString(e.what());
+  }
+  for (const TrialSummary& t : model_->trials()) cache_.forget(t.id);  // the tags are part of the summaries
+  workspace_.notifyTrialsChanged();
+  return std::nullopt;
+}
+
+std::optional<QString> TrialsView::editTrial(TrialId id, const QString& notes, const QStringList& tags) {
+  const auto store = workspace_.store();
+  if (!store) return tr("no workspace is open");
+  try {
+    std::vector<std::string> t;
+    for (const QString& s : tags)
+      if (s.toStdString() != kGoldenTag) t.push_back(s.toStdString());
+    // The golden mark is a tag: editing the tags keeps it.
+    if (model_->golden() && *model_->golden() == id) t.emplace_back(kGoldenTag);
+    store->setNotes(id, notes.toStdString());
+    store->setTags(id, t);
+  } catch (const std::exception& e) {
+    return QString::fromStdString(e.what());
+  }
+  cache_.forget(id);
+  workspace_.notifyTrialsChanged();
+  showMessage(tr("Trial #%1 saved.").arg(id.value), false);
+  return std::nullopt;
+}
+
+void TrialsView::updateEditor() {
+  const TrialSummary* t = model_->trialAt(table_->currentIndex().row());
+  const auto store = workspace_.store();
+  notes_edit_->setEnabled(t != nullptr);
+  tags_edit_->setEnabled(t != nullptr);
+  save_edit_->setEnabled(t != nullptr);
+  if (!t || !store) {
+    notes_edit_->clear();
+    tags_edit_->clear();
+    return;
+  }
+  QStringList tags;
+  for (const auto& s : t->tags)
+    if (s != kGoldenTag) tags << QString::fromStdString(s);
+  tags_edit_->setText(tags.join(QStringLiteral(", ")));
+  try {
+    notes_edit_->setText(QString::fromStdString(store->meta(t->id).notes));
+  } catch (const std::exception& e) {
+    showMessage(QString::fromStdString(e.what()), true);
+  }
+  const bool golden = model_->golden() && *model_->golden() == t->id;
+  golden_button_->setText(golden ? tr("Clear golden") : tr("Mark golden"));
+}
+
+void TrialsView::updateSelection() {
+  QElapsedTimer clock;
+  clock.start();
+  const auto store = workspace_.store();
+  const std::vector<TrialId> ids = selectedTrials();
+  selected_.clear();
+  comparison_.reset();
+  if (store && !ids.empty()) {
+    try {
+      for (TrialId id : ids) selected_.push_back(cache_.get(*store, id));
+      // hrec's comparison over the trials in memory (the same figures compareTrials gives from the store).
+      std::vector<rrf::LoadedTrial> loaded;
+      loaded.reserve(selected_.size());
+      for (const auto& t : selected_) loaded.push_back(t->data());
+      const rrf::LoadedTrial* baseline = nullptr;
+      rrf::LoadedTrial golden_copy;
+      if (const auto g = model_->golden()) {
+        const auto it = std::find_if(loaded.begin(), loaded.end(), [&](const auto& l) { return l.summary.id == *g; });
+        if (it != loaded.end()) {
+          baseline = &*it;
+        } else {
+          golden_copy = cache_.get(*store, *g)->data();
+          baseline = &golden_copy;
+        }
+      }
+      ComparisonOptions options;
+      options.group_by = group_by_;
+      comparison_ = compareLoadedTrials(loaded, options, baseline);
+    } catch (const std::exception& e) {
+      selected_.clear();
+      comparison_.reset();
+      showMessage(tr("The selection cannot be compared: %1").arg(QString::fromStdString(e.what())), true);
+    }
+  }
+  if (comparison_) {
+    comparison_table_->setComparison(*comparison_);
+    bars_->setComparison(*comparison_);
+  } else {
+    comparison_table_->clearComparison();
+    bars_->clearComparison();
+  }
+  overlay_->setTrials(selected_);
+  {
+    const QSignalBlocker block(cycle_trial_box_);
+    const QVariant keep = cycle_trial_box_->currentData();
+    cycle_trial_box_->clear();
+    for (const auto& t : selected_)
+      cycle_trial_box_->addItem(t->label(), QVariant::fromValue<qlonglong>(t->id().value));
+    const int i = cycle_trial_box_->findData(keep);
+    cycle_trial_box_->setCurrentIndex(i >= 0 ? i : 0);
+  }
+  updateGaitCycleView();
+  // Painted now, so the time below is the whole way from the selection to the pixels.
+  for (QWidget* w : std::initializer_list<QWidget*>{comparison_table_->viewport(), overlay_, cycles_, bars_})
+    if (w->isVisible()) w->repaint();
+  last_update_ = std::chrono::microseconds(clock.nsecsElapsed() / 1000);
+  Q_EMIT selectionUpdated();
+}
+
+void TrialsView::updateGaitCycleView() {
+  const int i = cycle_trial_box_->currentIndex();
+  const std::size_t idx = i < 0 ? 0 : static_cast<std::size_t>(i);
+  cycles_->setJoint(kAllJoints[static_cast<std::size_t>(cycle_joint_->currentData().toInt())]);
+  cycles_->setTrial(idx < selected_.size() ? selected_[idx] : nullptr, idx);
+}
+
+// ------------------------------------------------------------------------------------------ export
+
+std::optional<QString> TrialsView::exportComparisonCsv(const QString& path) const {
+  if (!comparison_) return tr("could not write '%1': no trials are selected").arg(path);
+  std::ostringstream out;
+  writeComparisonCsv(out, *comparison_, AngleUnit::Degrees);
+  return writeFileBytes(path, bytesOf(out));
+}
+
+std::optional<QString> TrialsView::exportSelectedSamplesCsv(const QString& path, QStringList* written) const {
+  if (selected_.empty()) return tr("could not write '%1': no trials are selected").arg(path);
+  const bool single_file = selected_.size() == 1 && path.endsWith(QStringLiteral(".csv"), Qt::CaseInsensitive);
+  for (const auto& t : selected_) {
+    const QString file = single_file ? path : QDir(path).filePath(QStringLiteral("trial-%1.csv").arg(t->id().value));
+    std::ostringstream out;
+    writeSamplesCsv(out, t->samples(), AngleUnit::Si);
+    if (auto err = writeFileBytes(file, bytesOf(out))) return err;
+    if (written) written->push_back(file);
+  }
+  return std::nullopt;
+}
+
+std::optional<QString> TrialsView::exportPlots(const QString& folder, PlotFileFormat format,
+                                               QStringList* written) const {
+  const std::pair<const QwtPlot*, const char*> plots[] = {
+      {overlay_, "overlay"}, {cycles_, "gait-cycles"}, {bars_, "rmse-bars"}};
+  for (const auto& [plot, name] : plots) {
+    const QString file =
+        QDir(folder).filePath(QStringLiteral("%1.%2").arg(QString::fromLatin1(name), plotFileSuffix(format)));
+    if (auto err = exportPlot(*plot, file, format, QSize(900, 520))) return err;
+    if (written) written->push_back(file);
+  }
+  return std::nullopt;
+}
+
+std::vector<TrialsView::RenderedPlot> TrialsView::renderPlots() const {
+  return {
+      {QStringLiteral("overlay.png"), overlay_->title().text(),
+       renderPlot(*overlay_, PlotFileFormat::Png, QSize(900, 480))},
+      {QStringLiteral("gait-cycles.png"), cycles_->title().text(),
+       renderPlot(*cycles_, PlotFileFormat::Png, QSize(900, 480))},
+      {QStringLiteral("rmse-bars.png"), bars_->title().text(),
+       renderPlot(*bars_, PlotFileFormat::Png, QSize(900, 420))},
+  };
+}
+
+std::optional<QString> TrialsView::exportHtmlReport(const QString& html_path) const {
+  if (!comparison_) return tr("could not write '%1': no trials are selected").arg(html_path);
+  const QFileInfo info(html_path);
+  // The plots go beside the report in <name>_files/, referenced relatively.
+  const QString files_name = info.completeBaseName() + QStringLiteral("_files");
+  const QDir files_dir(info.absoluteDir().filePath(files_name));
+  if (!files_dir.exists() && !QDir().mkpath(files_dir.absolutePath()))
+    return tr("could not write '%1': cannot create the folder '%2'").arg(html_path, files_dir.absolutePath());
+  HtmlReportOptions options;
+  options.workspace = workspace_.path().toStdString();
+  for (const RenderedPlot& p : renderPlots()) {
+    if (auto err = writeFileBytes(files_dir.filePath(p.name), p.png)) return err;
+    options.images.push_back(
+        ReportImage{(files_name + QLatin1Char('/') + p.name).toStdString(), p.caption.toStdString()});
+  }
+  for (const auto& t : selected_)
+    options.gait_cycles.push_back(ReportTrialCycles{t->id(), t->label().toStdString(), t->gaitCycles()});
+  std::ostringstream out;
+  try {
+    writeHtmlReport(out, *comparison_, options);
+  } catch (const std::exception& e) {
+    return tr("could not write '%1': %2").arg(html_path, QString::fromStdString(e.what()));
+  }
+  return writeFileBytes(html_path, bytesOf(out));
+}
+
+std::optional<QString> TrialsView::exportPdfReport(const QString& pdf_path) const {
+  if (!comparison_) return tr("could not write '%1': no trials are selected").arg(pdf_path);
+  // The same report, laid out by QTextDocument: the plots as image resources (it draws no inline SVG,
+  // so the report's own SVG charts are left out; the bar chart is one of the plots).
+  HtmlReportOptions options;
+  options.workspace = workspace_.path().toStdString();
+  options.rmse_bar_chart = false;
+  QTextDocument doc;
+  for (const RenderedPlot& p : renderPlots()) {
+    QImage image;
+    image.loadFromData(p.png, "PNG");
+    // 640 px wide: the text width of an A4 page at the document's 96 dpi with the default margins.
+    doc.addResource(QTextDocument::ImageResource, QUrl(p.name), image.scaledToWidth(640, Qt::SmoothTransformation));
+    options.images.push_back(ReportImage{p.name.toStdString(), p.caption.toStdString()});
+  }
+  std::ostringstream out;
+  try {
+    writeHtmlReport(out, *comparison_, options);
+  } catch (const std::exception& e) {
+    return tr("could not write '%1': %2").arg(pdf_path, QString::fromStdString(e.what()));
+  }
+  doc.setHtml(QString::fromStdString(out.str()));
+  QByteArray bytes;
+  {
+    QBuffer buffer(&bytes);
+    buffer.open(QIODevice::WriteOnly);
+    QPdfWriter pdf(&buffer);
+    pdf.setPageSize(QPageSize(QPageSize::A4));
+    pdf.setPageOrientation(QPageLayout::Landscape);
+    pdf.setTitle(QString::fromStdString(options.title));
+    pdf.setCreator(QStringLiteral("RRF Workbench"));
+    doc.print(&pdf);
+  }
+  return writeFileBytes(pdf_path, bytes);
+}
+
+}  // namespace rrf::gui

@@ -1,0 +1,126 @@
+#pragma once
+// The Trials view: the workspace's trials in a table (multi-select; notes and tags editable; one trial
+// can be marked the golden baseline), and for the selection, all computed by hrec's comparison API:
+// the comparison table in the paper's Table 3 form (grouped by controller, footwear or tag), an overlay
+// plot of the selected trials, a gait-cycle-locked view of one of them, and RMSE per trial as bars.
+// Exports: the comparison as CSV, the selected trials' samples as CSV, each plot as PNG/SVG/PDF, and a
+// report as HTML (with the plots as PNG files beside it) or PDF.
+//
+// Every export returns the error (naming the file and why) or nothing; the menu actions show it.
+// GUI thread only.
+#include <QString>
+#include <QWidget>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "trial/trial_comparison.hpp"
+#include "trials/cached_trial.hpp"
+#include "trials/plot_export.hpp"
+#include "trials/workspace.hpp"
+
+class QComboBox;
+class QLabel;
+class QLineEdit;
+class QPushButton;
+class QTableView;
+class QToolButton;
+
+namespace rrf::gui {
+
+class ComparisonTable;
+class GaitCyclePlot;
+class RmseBarChart;
+class TrialListModel;
+class TrialOverlayPlot;
+
+class TrialsView : public QWidget {
+  Q_OBJECT
+ public:
+  explicit TrialsView(Workspace& workspace, QWidget* parent = nullptr);
+  ~TrialsView() override;
+
+  // Re-reads the trial list (keeps the selection where the trials are still there).
+  void reload();
+  // Selects these trials in the table (the comparison follows at once).
+  void selectTrials(const std::vector<TrialId>& ids);
+  std::vector<TrialId> selectedTrials() const;
+
+  void setGroupBy(GroupBy g);
+  GroupBy groupBy() const noexcept { return group_by_; }
+  // Marks a trial golden (store tag), or clears the mark. Returns the error.
+  std::optional<QString> setGolden(std::optional<TrialId> id);
+  // Sets notes and tags of a trial in the store. Returns the error.
+  std::optional<QString> editTrial(TrialId id, const QString& notes, const QStringList& tags);
+
+  // The comparison last shown (of the selection), as hrec's API computed it.
+  const std::optional<TrialComparison>& comparison() const noexcept { return comparison_; }
+  // How long the last selection took from the change to the painted view (load, compare, fill, repaint).
+  std::chrono::microseconds lastUpdateTime() const noexcept { return last_update_; }
+
+  // Exports. Each returns the error message (naming the file) or nothing.
+  std::optional<QString> exportComparisonCsv(const QString& path) const;
+  // One file per selected trial in `folder`, trial-<id>.csv; or, for one trial, exactly `path` when it
+  // ends in .csv. Returns the files written in written (when given).
+  std::optional<QString> exportSelectedSamplesCsv(const QString& path, QStringList* written = nullptr) const;
+  std::optional<QString> exportPlots(const QString& folder, PlotFileFormat format,
+                                     QStringList* written = nullptr) const;
+  std::optional<QString> exportHtmlReport(const QString& html_path) const;
+  std::optional<QString> exportPdfReport(const QString& pdf_path) const;
+
+  TrialListModel* listModel() const { return model_; }
+  QTableView* trialTable() const { return table_; }
+  ComparisonTable* comparisonTable() const { return comparison_table_; }
+  TrialOverlayPlot* overlayPlot() const { return overlay_; }
+  GaitCyclePlot* gaitCyclePlot() const { return cycles_; }
+  RmseBarChart* barChart() const { return bars_; }
+  QComboBox* groupByBox() const { return group_box_; }
+  QComboBox* cycleTrialBox() const { return cycle_trial_box_; }
+  QLabel* messageLabel() const { return message_; }
+
+ Q_SIGNALS:
+  void errorShown(const QString& message);
+  void selectionUpdated();
+
+ private:
+  void buildUi();
+  void updateSelection();
+  void updateEditor();
+  void updateGaitCycleView();
+  void showMessage(const QString& text, bool error);
+  // Renders the three plots to PNG bytes for a report.
+  struct RenderedPlot {
+    QString name;
+    QString caption;
+    QByteArray png;
+  };
+  std::vector<RenderedPlot> renderPlots() const;
+
+  Workspace& workspace_;
+  TrialCache cache_;
+  std::vector<std::shared_ptr<const CachedTrial>> selected_;
+  std::optional<TrialComparison> comparison_;
+  GroupBy group_by_ = GroupBy::Controller;
+  std::chrono::microseconds last_update_{0};
+
+  TrialListModel* model_ = nullptr;
+  QTableView* table_ = nullptr;
+  QLineEdit* notes_edit_ = nullptr;
+  QLineEdit* tags_edit_ = nullptr;
+  QPushButton* save_edit_ = nullptr;
+  QPushButton* golden_button_ = nullptr;
+  QToolButton* export_button_ = nullptr;
+  QComboBox* group_box_ = nullptr;
+  QComboBox* overlay_joint_ = nullptr;
+  QComboBox* overlay_quantity_ = nullptr;
+  QComboBox* cycle_trial_box_ = nullptr;
+  QComboBox* cycle_joint_ = nullptr;
+  QLabel* message_ = nullptr;
+  ComparisonTable* comparison_table_ = nullptr;
+  TrialOverlayPlot* overlay_ = nullptr;
+  GaitCyclePlot* cycles_ = nullptr;
+  RmseBarChart* bars_ = nullptr;
+};
+
+}  // namespace rrf::gui
