@@ -67,7 +67,8 @@ struct RecorderStatus {
   std::uint64_t events_recorded = 0;
   std::uint64_t events_dropped = 0;
   std::uint64_t discarded_after_failure = 0;  // samples and events offered after a failure
-  bool stop_requested = false;                // the trial must be stopped (after a failure)
+  std::uint64_t committed = 0;  // samples of the trial in the workspace: known after finish() or a failure
+  bool stop_requested = false;  // the trial must be stopped (after a failure)
   std::optional<TrialStoreError::Kind> error_kind;
   std::string error;  // the store's message (names the file and SQLite's reason); empty unless Failed
 };
@@ -135,14 +136,17 @@ class TrialRecorder final : public SampleSink {
   std::atomic<std::int64_t> trial_id_{0};
   std::atomic<std::uint64_t> recorded_{0}, dropped_{0}, events_recorded_{0}, events_dropped_{0}, discarded_{0};
 
+  // Taken by onSamples/onEvents once per batch and by begin/finish while they change the state, so no
+  // sample of an old trial can slip into the ring after finish() has drained it. Never held long.
+  std::mutex gate_;
   mutable std::mutex mutex_;  // error text, callback, writer wake-ups (never taken by onSamples)
   std::condition_variable wake_;
   std::condition_variable room_;
   std::optional<TrialStoreError::Kind> error_kind_;
   std::string error_;
   std::function<void(const RecorderStatus&)> on_failure_;
-  bool quit_writer_ = false;
   bool finishing_ = false;
+  std::uint64_t committed_ = 0;
   std::thread writer_;
 };
 

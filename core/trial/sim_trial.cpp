@@ -44,7 +44,8 @@ SimTrialResult runSimTrial(const SimTrialConfig& cfg) {
     if (!setup) continue;
     if (!setup->reference) throw std::invalid_argument(std::string(jointName(j)) + ": no reference");
     AxisTwinParams tp = cfg.twin.axis(j);
-    if (auto why = validateForRate(tp, cfg.control_rate_hz)) throw std::invalid_argument(std::string(jointName(j)) + ": " + *why);
+    if (auto why = validateForRate(tp, cfg.control_rate_hz))
+      throw std::invalid_argument(std::string(jointName(j)) + ": " + *why);
     tp.initial_angle_rad = setup->reference->at(0.0).angle_rad;
     AxisRun run{j,       &*setup, AxisTwin(tp, axisSeed(cfg.seed, j)),
                 nullptr, nullptr, TrackingMetricsAccumulator(cfg.steady_start_s, setup->reference->hasContactPhases()),

@@ -375,6 +375,15 @@ void TrialStore::finishTrial(TrialId id) {
   impl_->recordings.erase(id.value);
 }
 
+void TrialStore::abandonTrial(TrialId id) {
+  std::lock_guard lock(impl_->mutex);
+  impl_->recording(id);
+  impl_->recordings.erase(id.value);  // first: the recording ends even when the update below fails
+  const std::string now = utcNow();
+  Stmt st(*impl_->db, "UPDATE trials SET status = 'incomplete', ended_utc = ?1 WHERE id = ?2");
+  st.bind(1, now).bind(2, id.value).run("marking " + trialName(id) + " incomplete");
+}
+
 std::vector<TrialSummary> TrialStore::listTrials() const {
   std::lock_guard lock(impl_->mutex);
   const Db& db = *impl_->db;

@@ -148,6 +148,11 @@ class TrialStore {
   void flush(TrialId id);
   // Writes the buffered samples, sets the status 'complete' and ended_utc.
   void finishTrial(TrialId id);
+  // Ends a trial that cannot go on (the recorder calls it after a failed write): drops the samples still
+  // buffered, sets the status 'incomplete' and ended_utc, and ends its recording. Committed batches stay.
+  // Throws TrialStoreError when the status cannot be written (the recording has ended all the same; the
+  // next open marks the trial 'incomplete').
+  void abandonTrial(TrialId id);
 
   std::vector<TrialSummary> listTrials() const;
   TrialMeta meta(TrialId id) const;
