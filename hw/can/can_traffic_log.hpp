@@ -18,6 +18,7 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "can/can_bus.hpp"
 #include "engine/cycle_clock.hpp"
@@ -30,6 +31,9 @@ class CanTrafficLogger {
   static constexpr std::size_t kQueueCapacity = 8192;  // frames; 8 frames per 1 ms cycle -> about 1 s of slack
 
   struct Options {
+    Options() = default;
+    Options(std::string file_path, std::string iface_name) : path(std::move(file_path)), iface(std::move(iface_name)) {}
+
     std::string path;
     std::string iface = "can0";            // the interface name written on every line
     std::int64_t timestamp_offset_ns = 0;  // added to each frame's t_ns (e.g. wall clock - monotonic)

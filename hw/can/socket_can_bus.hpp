@@ -13,6 +13,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "can/can_bus.hpp"
@@ -42,6 +43,9 @@ std::vector<RawCanFilter> buildRawFilters(std::span<const CanIdFilter> filters);
 bool rawFilterPasses(const RawCanFilter& raw, const CanFrame& frame) noexcept;
 
 struct SocketCanOptions {
+  SocketCanOptions() = default;
+  explicit SocketCanOptions(std::string iface) : interface(std::move(iface)) {}
+
   std::string interface;                             // e.g. "can0", "vcan0"
   std::vector<CanIdFilter> filters;                  // empty: receive every frame
   std::uint32_t error_mask = can_err::kDefaultMask;  // error classes to receive (0: none)
