@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages RRF Workbench builds with, if any is missing. Safe to run again.
+# clang + libclang-rt-14-dev: the libFuzzer targets (fuzz preset). can-utils, qemu-system-x86,
+# busybox-static, cpio, file: the real-SocketCAN stage (scripts/vcan-qemu) and the can-utils round trips.
 set -euo pipefail
 
 packages=(
@@ -8,6 +10,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   qtbase5-dev libqwt-qt5-dev libqt5svg5-dev
   libsqlite3-dev
+  clang libclang-rt-14-dev
+  can-utils qemu-system-x86 busybox-static cpio file
 )
 
 missing=()

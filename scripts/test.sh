@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Sets up, builds and passes every test: the full suite in the optimised build, then the core tests
-# again under AddressSanitizer + UndefinedBehaviorSanitizer and under ThreadSanitizer (the engine's
-# threads hammer its queues and mailbox there).
+# Sets up, builds and passes every test: the full suite in the optimised build, then the core and hw
+# tests again under AddressSanitizer + UndefinedBehaviorSanitizer and under ThreadSanitizer (the engine's
+# threads hammer its queues and mailbox there), the libFuzzer targets for a bounded time, and the
+# SocketCAN tests on a real kernel with vcan inside qemu.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,13 +15,19 @@ cmake --build --preset dev
 echo "== tests (dev preset)"
 ctest --preset dev
 
-echo "== core tests under ASan + UBSan (asan preset)"
+echo "== core and hw tests under ASan + UBSan (asan preset)"
 cmake --preset asan >/dev/null
-cmake --build --preset asan --target rrf_core_tests
+cmake --build --preset asan --target rrf_core_tests rrf_hw_tests
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --preset asan -L core
+  ctest --preset asan -L 'core|hw'
 
-echo "== core tests under ThreadSanitizer (tsan preset)"
+echo "== core and hw tests under ThreadSanitizer (tsan preset)"
 cmake --preset tsan >/dev/null
-cmake --build --preset tsan --target rrf_core_tests
-TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --preset tsan -L core
+cmake --build --preset tsan --target rrf_core_tests rrf_hw_tests
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --preset tsan -L 'core|hw'
+
+echo "== fuzz targets, about 20 s each (fuzz preset)"
+bash tests/fuzz/run-fuzzers.sh 20
+
+echo "== SocketCAN on a real kernel with vcan, in qemu (scripts/vcan-qemu)"
+bash scripts/vcan-qemu/run.sh build/dev

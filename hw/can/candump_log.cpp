@@ -128,6 +128,8 @@ bool parseCandumpLine(std::string_view line, CandumpEntry& out, std::size_t& col
   const std::size_t if_start = i;
   while (i < n && !isBlank(line[i])) {
     if (i - if_start >= 15) return failAt(if_start, "interface name longer than 15 characters");
+    const auto uc = static_cast<unsigned char>(line[i]);
+    if (uc < 0x20 || uc == 0x7F) return failAt(i, "control character in the interface name");
     e.iface[i - if_start] = line[i];
     ++i;
   }
