@@ -104,6 +104,15 @@ std::string describeIoFault(std::uint32_t detail) {
       std::snprintf(buf, sizeof buf, "drive in Fault state, error code 0x%04X: %s", code, emergencyCodeText(code));
       return buf;
     case IoFaultKind::BusDown: return "CAN interface down or frames cannot be sent";
+    case IoFaultKind::DriveNotReady:
+      std::snprintf(buf, sizeof buf, "drive node %u is not configured yet (bring-up in progress)", code);
+      return buf;
+    case IoFaultKind::BringUpFailed:
+      std::snprintf(buf, sizeof buf,
+                    "drive node %u was refused at bring-up (no torque mode or configuration rejected; see the rig "
+                    "status for the reason)",
+                    code);
+      return buf;
   }
   std::snprintf(buf, sizeof buf, "unknown I/O fault 0x%08X", detail);
   return buf;

@@ -21,6 +21,8 @@ enum class IoFaultKind : std::uint8_t {
   StaleFeedback = 8,  // no fresh process data (TPDO) for too many cycles; code = node id
   DriveFault = 9,     // the drive's state machine reports Fault; code = the drive's error code
   BusDown = 10,       // the bus interface is down or sends fail; code = 0
+  DriveNotReady = 11,  // the drive's bring-up has not finished yet; code = node id
+  BringUpFailed = 12,  // refused at bring-up (no torque mode, configuration rejected); code = node id
 };
 
 constexpr std::uint32_t packIoFault(IoFaultKind kind, std::uint16_t code = 0) noexcept {

@@ -1,0 +1,154 @@
+#include "cia402/can_rig_io.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace rrf::hw::cia402 {
+
+CanRigIoConfig defaultCanRigConfig(double rate_hz) {
+  CanRigIoConfig c;
+  c.master.cycle_period_s = 1.0 / rate_hz;
+  c.master.master_node = 1;
+  c.master.drive_count = 2;
+  c.master.drives[0].node = 2;
+  c.master.drives[1].node = 3;
+  // The twin's drives (twin_params.hpp): ankle gear 8, MTP gear 12; encoders 10000 counts per proximal
+  // turn, 30000 (ankle) / 20000 (MTP) per joint turn; transmission 3 (belt) and 1.5.
+  c.master.drives[0].gear_ratio = 8.0;
+  c.master.drives[1].gear_ratio = 12.0;
+  c.drives[0].scaling.gear_ratio = 8.0;
+  c.drives[1].scaling.gear_ratio = 12.0;
+  c.drives[0].scaling.joint_counts_per_rev = 30000.0;
+  c.drives[1].scaling.joint_counts_per_rev = 20000.0;
+  c.transmission_ratio = {3.0, 1.5};
+  return c;
+}
+
+CanRigIo::CanRigIo(CanBus& bus, const CanRigIoConfig& config)
+    : config_(config),
+      master_(bus, config.master),
+      period_ns_(static_cast<std::int64_t>(std::llround(config.master.cycle_period_s * 1e9))) {
+  if (config.master.drive_count != kJointCount)
+    throw std::invalid_argument("CAN rig: needs one drive per joint (2), got " +
+                                std::to_string(config.master.drive_count));
+  if (!(config.master.cycle_period_s > 0.0)) throw std::invalid_argument("CAN rig: cycle period must be > 0");
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    drives_[i] = Cia402Drive(config.drives[i], config.master.cycle_period_s);
+    if (config.master.drives[i].node == config.master.master_node)
+      throw std::invalid_argument("CAN rig: drive node id equals the master's node id");
+  }
+  std::snprintf(description_.data(), description_.size(), "CiA 402 drives on %s", bus.describe());
+  std::array<std::uint8_t, 3 * canopen::kMaxDrives + 1> lengths{};
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < config.master.drive_count; ++i)
+    for (const canopen::PdoMapping& m : canopen::kRigPdos) lengths[n++] = m.bytes();
+  lengths[n++] = 0;  // SYNC
+  layout_load_ =
+      busLoad(std::span<const std::uint8_t>(lengths.data(), n), config.bitrate_bps, 1.0 / config.master.cycle_period_s);
+  keep_alive_.reserve(8);
+  publish();
+}
+
+void CanRigIo::addPeer(InProcessPeer& peer) {
+  if (peer_count_ >= kMaxPeers) throw std::length_error("CAN rig: too many in-process peers");
+  peers_[peer_count_++] = &peer;
+}
+
+void CanRigIo::addGroundContactSink(GroundContactFn fn, void* context) {
+  if (ground_sink_count_ >= kMaxPeers) throw std::length_error("CAN rig: too many ground-contact sinks");
+  ground_sinks_[ground_sink_count_++] = {fn, context};
+}
+
+void CanRigIo::read(RigReading& out) noexcept {
+  const std::int64_t now = nowNs();
+  if (!started_ || (!power_requested_ && bring_up_request_.exchange(false, std::memory_order_acq_rel))) {
+    const bool again = started_;
+    started_ = true;
+    master_.restartBringUp(now);
+    for (Cia402Drive& d : drives_) d.reset(again);
+  }
+  master_.receive(now);
+  for (std::size_t i = 0; i < kJointCount; ++i) drives_[i].update(master_, i);
+
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    AxisReading& r = out.axes[i];
+    drives_[i].fill(r);
+    const canopen::DriveNode& node = master_.drive(i);
+    std::uint32_t fault = master_.busFault();
+    if (fault == 0) fault = node.fault;
+    if (fault == 0 && node.phase != canopen::BringUpPhase::Operational)
+      fault = packIoFault(IoFaultKind::DriveNotReady, node.config.node);
+    r.ok = fault == 0;
+    r.fault_detail = fault;
+  }
+}
+
+void CanRigIo::write(const RigCommand& cmd) noexcept {
+  const std::int64_t now = nowNs();
+  bool power = false;
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    power = power || cmd.axes[i].power_enabled;
+    const bool allowed = master_.busFault() == 0 && master_.drive(i).fault == 0;
+    master_.sendRpdo(i, drives_[i].command(cmd.axes[i], master_, i, allowed));
+  }
+  power_requested_ = power;
+  for (std::size_t k = 0; k < ground_sink_count_; ++k)
+    ground_sinks_[k].first(ground_sinks_[k].second, cmd.ground_contact);
+  master_.transmit(now);
+  for (std::size_t k = 0; k < peer_count_; ++k) peers_[k]->service(now);
+  publish();
+  ++cycle_;
+}
+
+void CanRigIo::publish() noexcept {
+  RigStatus& s = scratch_;
+  s.cycle = cycle_;
+  s.now_ns = nowNs();
+  s.drive_count = static_cast<std::uint8_t>(master_.driveCount());
+  bool ready = master_.busFault() == 0;
+  for (std::size_t i = 0; i < master_.driveCount(); ++i) {
+    const canopen::DriveNode& n = master_.drive(i);
+    const Cia402Drive& d = drives_[i];
+    DriveStatus& ds = s.drives[i];
+    ds.node = n.config.node;
+    ds.phase = n.phase;
+    ds.nmt_known = n.nmt_known;
+    ds.nmt = n.nmt;
+    ds.state = d.state();
+    ds.statusword = d.statusword();
+    ds.mode_requested = static_cast<std::int8_t>(n.mode);
+    ds.mode_display = d.modeDisplay();
+    ds.mode_verified = d.modeVerified();
+    ds.torque_permitted = d.torquePermitted();
+    ds.torque_cmd_permille = d.lastCommand().target_torque_permille;
+    ds.speed_limit_rpm = d.lastCommand().max_motor_speed_rpm;
+    ds.controlword = d.lastCommand().controlword;
+    ds.identity = n.identity;
+    ds.last_emcy_code = n.last_emcy_code;
+    ds.last_emcy_register = n.last_emcy_register;
+    ds.emcy_count = n.emcy_count;
+    ds.tpdo_frames = n.tpdo_frames;
+    ds.stale_cycles = d.staleCycles();
+    ds.fault_detail = n.fault;
+    ds.reason = n.reason;
+    ready = ready && n.phase == canopen::BringUpPhase::Operational && n.fault == 0;
+  }
+  s.ready = ready;
+  s.bring_up_requested = bring_up_request_.load(std::memory_order_relaxed);
+  s.bus_state = master_.busState();
+  s.bus_fault_detail = master_.busFault();
+  s.bus = master_.bus().counters();
+  s.master = master_.counters();
+  s.tx_frames_last_cycle = master_.txFramesLastCycle();
+  s.rx_frames_last_cycle = master_.rxFramesLastCycle();
+  s.layout_load = layout_load_;
+  const std::size_t ne = master_.emcyCount();
+  const std::size_t first = ne > s.recent_emcy.size() ? ne - s.recent_emcy.size() : 0;
+  s.recent_emcy_count = static_cast<std::uint8_t>(ne - first);
+  for (std::size_t k = first; k < ne; ++k) s.recent_emcy[k - first] = master_.emcy(k);
+  status_.store(s);
+  ready_.store(ready, std::memory_order_release);
+}
+
+}  // namespace rrf::hw::cia402

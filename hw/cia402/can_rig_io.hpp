@@ -1,0 +1,114 @@
+#pragma once
+// The rig's two axes through CiA 402 drives on a CAN bus: the engine's RigIo over a CanopenMaster and
+// one Cia402Drive per joint (ankle = drive 0, MTP = drive 1).
+//
+// Cycle k (master clock now = k x period: nominal time, like the engine's, so runs under the engine's
+// simulated clock are deterministic and independent of the machine's speed):
+//   read():  drain the bus (the TPDOs that answered SYNC k-1, SDO answers, heartbeats, EMCYs, error
+//            frames), run the bring-up and the timeouts, update the drives, fill the reading;
+//            an axis reads ok = false with fault_detail = packIoFault(kind, code) on a latched fault
+//            (heartbeat loss, EMCY, bus-off, SDO timeout, reboot, no drive, stale feedback, Fault state),
+//            or DriveNotReady while its bring-up runs; publish the status snapshot.
+//   write(): RPDO1 per drive, SYNC, the master's heartbeat when due, pending NMT/SDO frames, then service
+//            every in-process peer (simulated drives, the virtual hub's clock) at now.
+// Faults are latched until a re-bring-up (requestBringUp()), which is honoured only while the engine
+// asks no axis for power (idle or faulted).
+#include <array>
+#include <atomic>
+#include <cstddef>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "can/can_bus.hpp"
+#include "can/in_process_peer.hpp"
+#include "can/virtual_can_bus.hpp"
+#include "canopen/canopen_master.hpp"
+#include "cia402/cia402_drive.hpp"
+#include "cia402/rig_status.hpp"
+#include "cia402/seqlock.hpp"
+#include "engine/rig_io.hpp"
+
+namespace rrf::hw::cia402 {
+
+struct CanRigIoConfig {
+  canopen::CanopenMasterConfig master;  // drive 0 = ankle, drive 1 = MTP; cycle_period_s = the engine's
+  std::array<Cia402DriveConfig, kJointCount> drives{};
+  std::array<double, kJointCount> transmission_ratio{3.0, 1.5};  // proximal turns per joint turn
+  double bitrate_bps = 1'000'000.0;                              // for the bus-load figure
+};
+
+// The default rig: drives on nodes 2 (ankle) and 3 (MTP), master node 1, the twin's gear ratios and
+// encoder resolutions, CST at the engine's rate.
+CanRigIoConfig defaultCanRigConfig(double rate_hz = 1000.0);
+
+class CanRigIo final : public RigIo {
+ public:
+  static constexpr std::size_t kMaxPeers = 8;
+
+  // bus must outlive this object (or be handed over with keepAlive()).
+  CanRigIo(CanBus& bus, const CanRigIoConfig& config);
+
+  // Set-up (not real-time, before the engine runs): in-process nodes serviced at the end of write(),
+  // in the order added; objects this rig must keep alive (the hub, the simulated drives).
+  void addPeer(InProcessPeer& peer);
+  void keepAlive(std::shared_ptr<void> object) { keep_alive_.push_back(std::move(object)); }
+  // The engine's ground-contact flag goes to fn(context, in_contact) every write() (a simulated rig's
+  // drives apply the ground load; a real rig's leg mechanism needs nothing). fn must be real-time safe.
+  using GroundContactFn = void (*)(void* context, bool in_contact) noexcept;
+  void addGroundContactSink(GroundContactFn fn, void* context);
+
+  void read(RigReading& out) noexcept override;
+  void write(const RigCommand& cmd) noexcept override;
+  double transmissionRatio(Joint j) const noexcept override { return config_.transmission_ratio[jointIndex(j)]; }
+  const char* describe() const noexcept override { return description_.data(); }
+
+  // Any thread. A consistent snapshot, published every cycle.
+  RigStatus status() const noexcept { return status_.load(); }
+  // Any thread. Every drive operational and no fault latched (the engine may arm).
+  bool ready() const noexcept { return ready_.load(std::memory_order_acquire); }
+  // Any thread. Restart the bring-up of every drive (reset communication, reconfigure, fault reset) at
+  // the next cycle in which no axis is asked for power.
+  void requestBringUp() noexcept { bring_up_request_.store(true, std::memory_order_release); }
+
+  // Loop thread only (tests, diagnostics).
+  const canopen::CanopenMaster& master() const noexcept { return master_; }
+  const Cia402Drive& drive(Joint j) const noexcept { return drives_[jointIndex(j)]; }
+  std::int64_t nowNs() const noexcept { return static_cast<std::int64_t>(cycle_) * period_ns_; }
+  std::uint64_t cycle() const noexcept { return cycle_; }
+
+ private:
+  void publish() noexcept;
+
+  CanRigIoConfig config_;
+  canopen::CanopenMaster master_;
+  std::array<Cia402Drive, kJointCount> drives_{};
+  std::array<InProcessPeer*, kMaxPeers> peers_{};
+  std::size_t peer_count_ = 0;
+  std::array<std::pair<GroundContactFn, void*>, kMaxPeers> ground_sinks_{};
+  std::size_t ground_sink_count_ = 0;
+  std::vector<std::shared_ptr<void>> keep_alive_;
+  std::array<char, 64> description_{};
+  std::int64_t period_ns_;
+  std::uint64_t cycle_ = 0;
+  bool started_ = false;
+  bool power_requested_ = false;
+  BusLoad layout_load_{};
+  RigStatus scratch_{};
+  Seqlock<RigStatus> status_;
+  std::atomic<bool> ready_{false};
+  std::atomic<bool> bring_up_request_{false};
+};
+
+// Ticks a virtual hub once per cycle (its delay faults and time stamps follow the master clock). Add it
+// as the last peer.
+class VirtualHubClock final : public InProcessPeer {
+ public:
+  explicit VirtualHubClock(VirtualCanHub& hub) noexcept : hub_(hub) {}
+  void service(std::int64_t) noexcept override { hub_.tick(); }
+
+ private:
+  VirtualCanHub& hub_;
+};
+
+}  // namespace rrf::hw::cia402
