@@ -44,7 +44,8 @@ std::vector<double> paperTrialsDeg(ControllerKind kind, CommandStats* cmd = null
         ss += tr.torque_cmd_Nm[i] * tr.torque_cmd_Nm[i];
         if (std::abs(tr.torque_cmd_Nm[i]) >= 0.999 * 20.0) ++at_clamp;
       }
-      cmd->max_fraction_at_clamp = std::max(cmd->max_fraction_at_clamp, static_cast<double>(at_clamp) / static_cast<double>(n));
+      cmd->max_fraction_at_clamp =
+          std::max(cmd->max_fraction_at_clamp, static_cast<double>(at_clamp) / static_cast<double>(n));
       cmd->max_rms_Nm = std::max(cmd->max_rms_Nm, std::sqrt(ss / static_cast<double>(n)));
     }
     rmse.push_back(radToDeg(r.joints.at(0).metrics.steady_rmse_rad));
