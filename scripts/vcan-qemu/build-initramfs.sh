@@ -6,6 +6,7 @@
 #
 # BINARY is a path, or a name looked up in PATH (e.g. candump). Binaries land in /opt/rrf/bin in the guest,
 # which is on the guest's PATH. Debug info is stripped from the copies (the originals are untouched).
+# RRF_VCAN_GUEST_TESTS replaces guest-tests.sh with another script (to try a test list out).
 set -euo pipefail
 
 out=${1:?usage: build-initramfs.sh OUT.cpio.gz KERNEL_DIR BINARY...}
@@ -20,8 +21,10 @@ die() {
 
 busybox=$(command -v busybox || true)
 [ -n "$busybox" ] || die "busybox is missing (apt-get install busybox-static)"
-file -L "$busybox" 2>/dev/null | grep -q "statically linked" || [ -x /bin/busybox ] ||
-  die "$busybox is not statically linked (apt-get install busybox-static)"
+# The guest has no libc of its own for busybox: it must be the static build.
+if command -v file >/dev/null; then
+  file -L "$busybox" | grep -q "statically linked" || die "$busybox is not statically linked (apt-get install busybox-static)"
+fi
 command -v cpio >/dev/null || die "cpio is missing (apt-get install cpio)"
 
 stage=$(mktemp -d "${TMPDIR:-/tmp}/rrf-initramfs.XXXXXX")
@@ -31,7 +34,7 @@ cp "$busybox" "$stage/bin/busybox"
 ln -s busybox "$stage/bin/sh"
 cp "$kernel_dir"/modules/*.ko "$stage/lib/modules/can/"
 cp "$here/guest-init.sh" "$stage/init"
-cp "$here/guest-tests.sh" "$stage/opt/rrf/guest-tests.sh"
+cp "${RRF_VCAN_GUEST_TESTS:-$here/guest-tests.sh}" "$stage/opt/rrf/guest-tests.sh"
 chmod +x "$stage/init" "$stage/opt/rrf/guest-tests.sh"
 
 copy_with_libs() {

@@ -9,7 +9,7 @@
 # BUILD_DIR (default build/dev) must hold tests/rrf_hw_tests. Extra binaries (paths, or names in PATH) are
 # added to the guest's /opt/rrf/bin, as are those in $RRF_VCAN_EXTRA_BINARIES (space-separated).
 # The kernel is cached in build/vcan-qemu/ (RRF_VCAN_CACHE to move it); RRF_VCAN_TIMEOUT (s, default 240)
-# bounds the guest run.
+# bounds the guest run; RRF_VCAN_GUEST_TESTS runs another guest script instead of guest-tests.sh.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 here="$root/scripts/vcan-qemu"
