@@ -920,10 +920,18 @@ void SimCia402Drive::updateTorqueDemand(double dt_s) noexcept {
       break;
   }
   od_.setInternalSigned({0x6074, 0}, std::llround(demand_permille_));
-  // The speed limiter counts as an internal limit when the motor runs at the limit.
-  const double w_motor = twin_->truth().proximal_velocity_rad_s * scaling_.gear_ratio;
-  const double lim = cia402::DriveScaling::radSFromRpm(static_cast<double>(od_.raw(od::kMaxMotorSpeed)));
-  if (fsa_ == State::OperationEnabled && std::fabs(w_motor) >= 0.98 * lim) limit_active_ = true;
+  // The speed limiter is an internal limit when it caps the torque (the twin's regulator: a proportional
+  // speed loop with the limit as set-point, ccm_axis_plant.cpp).
+  if (fsa_ == State::OperationEnabled) {
+    const auto& d = twin_->plant().params().drive;
+    const double w_p = twin_->truth().proximal_velocity_rad_s;
+    const double lim_p =
+        cia402::DriveScaling::radSFromRpm(static_cast<double>(od_.raw(od::kMaxMotorSpeed))) / d.gear_ratio;
+    const double tau = scaling_.torqueNmFromPermille(demand_permille_);
+    if (tau > d.speed_limiter_gain_Nm_s_per_rad * (lim_p - w_p) ||
+        tau < d.speed_limiter_gain_Nm_s_per_rad * (-lim_p - w_p))
+      limit_active_ = true;
+  }
 }
 
 std::uint16_t SimCia402Drive::statusword() const noexcept {

@@ -41,10 +41,12 @@ class SimDriveFixture {
   static constexpr NodeId kNode = 5;
   static constexpr std::int64_t kPeriodNs = 1'000'000;
 
-  explicit SimDriveFixture(SimDriveConfig cfg = {}, const AxisTwinParams& twin = quietAnkle(), std::uint64_t seed = 7)
+  explicit SimDriveFixture(SimDriveConfig cfg = {}, const AxisTwinParams& twin_params = quietAnkle(),
+                           std::uint64_t seed = 7)
       : hub(VirtualCanHubConfig{2, 1024}) {
     if (cfg.node_id == 1) cfg.node_id = kNode;
-    drive = std::make_unique<SimCia402Drive>(hub.endpoint(1), cfg, std::make_unique<AxisTwin>(twin, seed));
+    twin = std::make_unique<AxisTwin>(twin_params, seed);
+    drive = std::make_unique<SimCia402Drive>(hub.endpoint(1), cfg, *twin);
   }
 
   CanBus& master() { return hub.endpoint(0); }
@@ -146,6 +148,7 @@ class SimDriveFixture {
   }
 
   VirtualCanHub hub;
+  std::unique_ptr<AxisTwin> twin;  // referenced by the drive, so a test can copy it to predict a reading
   std::unique_ptr<SimCia402Drive> drive;
   std::int64_t now_ns = 0;
 };
