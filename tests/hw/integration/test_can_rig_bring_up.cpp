@@ -30,7 +30,9 @@ TEST(CanRigBringUp, BothDrivesBecomeOperationalWithTheirIdentity) {
   RigCommand c;
   while (!v.rig->ready() && cycles < 1000) {
     v.rig->read(r);
-    if (cycles < 10) EXPECT_EQ(r.axes[0].fault_detail, packIoFault(IoFaultKind::DriveNotReady, 2));
+    if (cycles < 10) {
+      EXPECT_EQ(r.axes[0].fault_detail, packIoFault(IoFaultKind::DriveNotReady, 2));
+    }
     v.rig->write(c);
     ++cycles;
   }

@@ -72,12 +72,15 @@ inline VirtualRig makeVirtualRig(const RigTwinParams& p, std::uint64_t seed, dou
       v.owned->addPeer(*d);
       v.owned->keepAlive(d);
     }
+    // The context must live as long as the rig (v itself is moved around).
+    auto sinks = std::make_shared<std::array<simdrive::SimCia402Drive*, kJointCount>>(v.drives);
     v.owned->addGroundContactSink(
         [](void* ctx, bool on) noexcept {
           auto* ds = static_cast<std::array<simdrive::SimCia402Drive*, kJointCount>*>(ctx);
           for (auto* d : *ds) d->setGroundContact(on);
         },
-        &v.drives);
+        sinks.get());
+    v.owned->keepAlive(sinks);
   }
   auto clock = std::make_shared<cia402::VirtualHubClock>(*v.hub);
   v.owned->addPeer(*clock);
