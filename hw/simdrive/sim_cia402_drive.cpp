@@ -737,6 +737,9 @@ void SimCia402Drive::handleSync(const CanFrame& f, std::int64_t now_ns) noexcept
     for (std::size_t k = 0; k < rpdo_.size(); ++k)
       if (rpdo_[k].valid && rpdo_[k].type <= 240) applyRpdo(k);
   }
+  // Deadlines (heartbeat consumer, RPDO timer) are checked at the SYNC too, after the frames that came
+  // before it, so a lost connection already takes this period's torque away.
+  runTimers(now_ns);
   stepStateMachine(now_ns);
   const double dt = periodS();
   updateTorqueDemand(dt);
