@@ -1,7 +1,9 @@
 # Executables. The headless trial runner needs only core; the GUI (rrf-workbench) comes with widgets.
 add_library(rrf_trial_cli STATIC
   rrf-trial/trial_cli.cpp
-  rrf-trial/trial_report.cpp)
+  rrf-trial/trial_report.cpp
+  rrf-trial/engine_trial.cpp
+  rrf-trial/workspace_commands.cpp)
 target_include_directories(rrf_trial_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rrf-trial)
 target_link_libraries(rrf_trial_cli PUBLIC rrf::core rrf::hw PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(rrf_trial_cli PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")

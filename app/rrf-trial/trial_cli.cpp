@@ -1,7 +1,9 @@
 #include "trial_cli.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <iomanip>
 #include <map>
 #include <memory>
 #include <optional>
@@ -11,12 +13,16 @@
 #include "common/units.hpp"
 #include "common/version.hpp"
 #include "control/paper_presets.hpp"
+#include "engine_trial.hpp"
 #include "reference/profile_csv.hpp"
 #include "reference/ramp_in.hpp"
 #include "reference/sine_reference.hpp"
 #include "trial/sim_trial.hpp"
+#include "trial/trial_export.hpp"
+#include "trial/trial_metadata.hpp"
 #include "trial_report.hpp"
 #include "twin/twin_params_file.hpp"
+#include "workspace_commands.hpp"
 
 namespace rrf::cli {
 namespace {
@@ -30,6 +36,21 @@ commands:
   paper                  reproduce Table 3: PID and robust adaptive, 9 trials each, paper's sine and gains
   run                    run N trials of one controller on a reference or profile
   twin-params            print the twin parameters in use (JSON, the format --twin reads)
+
+workspace commands (FILE: the SQLite workspace the GUI uses; ID: a trial id as `list` shows it):
+  run ... --workspace FILE    also save every trial: run on the real-time engine (simulated clock) and
+                              recorded with every sample, event and the full configuration
+      [--operator NAME] [--footwear ID] [--notes TEXT] [--tag T]...   what to store with each trial
+  list --workspace FILE [--format text|json|csv]
+  show --workspace FILE ID [--format text|json]
+  compare --workspace FILE ID... [--group-by controller|footwear|tag|none] [--baseline ID]
+          [--steady-start SECONDS] [--format text|json|csv] [--units deg|rad]
+                              Table 3 per group (mean, sample SD, % of range, contact/swing RMSE) and each
+                              trial's deviation from the baseline (default: the golden trial, if any)
+  export --workspace FILE ID --csv OUT [--units si|deg]        every channel of every sample
+  export --workspace FILE ID... --report OUT.html [--group-by ...] [--baseline ID]
+                              comparison table, RMSE bar charts and gait-cycle mean +- SD (inline SVG)
+  golden --workspace FILE ID  mark the golden baseline (one per workspace); golden --workspace FILE --clear
 
 options (run; paper takes --trials, --duration, --twin, --format, --seed):
   --controller pid|adaptive   controller (default pid; gains: the paper's Table 2 / Table 1)
@@ -82,6 +103,8 @@ std::uint64_t parseWhole(const std::string& opt, const std::string& v, std::uint
 struct Options {
   std::string command;
   std::map<std::string, std::string> values;
+  std::vector<std::string> positional;  // trial ids
+  std::vector<std::string> tags;        // --tag, repeatable
   bool has(const std::string& k) const { return values.count(k) != 0; }
   const std::string& get(const std::string& k) const { return values.at(k); }
 };
@@ -90,23 +113,51 @@ Options parseOptions(const std::vector<std::string>& args) {
   static const std::map<std::string, std::vector<std::string>> allowed = {
       {"paper", {"--trials", "--duration", "--twin", "--format", "--seed", "--steady-start"}},
       {"run",
-       {"--controller", "--trials", "--seed", "--duration", "--steady-start", "--rate", "--profile", "--map",
-        "--stride", "--mtp-profile", "--mtp-map", "--joint", "--ramp", "--boundary-layer", "--twin", "--format"}},
+       {"--controller", "--trials", "--seed",        "--duration", "--steady-start", "--rate",  "--profile",
+        "--map",        "--stride", "--mtp-profile", "--mtp-map",  "--joint",        "--ramp",  "--boundary-layer",
+        "--twin",       "--format", "--workspace",   "--operator", "--footwear",     "--notes", "--tag"}},
       {"twin-params", {"--twin"}},
+      {"list", {"--workspace", "--format"}},
+      {"show", {"--workspace", "--format"}},
+      {"compare", {"--workspace", "--group-by", "--baseline", "--steady-start", "--format", "--units"}},
+      {"export", {"--workspace", "--csv", "--report", "--units", "--group-by", "--baseline", "--steady-start"}},
+      {"golden", {"--workspace", "--clear"}},
   };
+  static const std::vector<std::string> takes_ids = {"show", "compare", "export", "golden"};
   Options o;
   if (args.empty()) throw UsageError("no command given");
   o.command = args[0];
   const auto it = allowed.find(o.command);
-  if (it == allowed.end()) throw UsageError("unknown command '" + o.command + "' (expected paper, run or twin-params)");
+  if (it == allowed.end())
+    throw UsageError("unknown command '" + o.command +
+                     "' (expected paper, run, twin-params, list, show, compare, export or golden)");
+  const bool ids = std::find(takes_ids.begin(), takes_ids.end(), o.command) != takes_ids.end();
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& a = args[i];
+    if (ids && !a.empty() && a[0] != '-') {
+      o.positional.push_back(a);
+      continue;
+    }
+    if (a == "--clear" && o.command == "golden") {
+      o.values[a] = "1";
+      continue;
+    }
     bool known = false;
     for (const auto& k : it->second) known = known || k == a;
     if (!known) throw UsageError("'" + a + "' is not an option of '" + o.command + "'");
     if (i + 1 >= args.size()) throw UsageError(a + ": missing its value");
-    o.values[a] = args[++i];
+    if (a == "--tag")
+      o.tags.push_back(args[++i]);
+    else
+      o.values[a] = args[++i];
   }
+  if (o.command != "run" && o.command != "paper" && o.command != "twin-params" && !o.has("--workspace"))
+    throw UsageError("'" + o.command + "' needs --workspace FILE");
+  if (o.command == "run" && !o.has("--workspace"))
+    for (const char* k : {"--operator", "--footwear", "--notes"})
+      if (o.has(k)) throw UsageError(std::string(k) + " needs --workspace (it is stored with the saved trial)");
+  if (o.command == "run" && !o.has("--workspace") && !o.tags.empty())
+    throw UsageError("--tag needs --workspace (it is stored with the saved trial)");
   return o;
 }
 
@@ -119,6 +170,9 @@ struct Plan {
   std::uint64_t trials = 9;
   std::uint64_t first_seed = 1;
   bool json = false;
+  // For trials saved into a workspace.
+  std::string workspace;
+  TrialContext context;  // operator, footwear, notes, tags, profile name and hash, reference period
 };
 
 Plan makePlan(const Options& o) {
@@ -144,6 +198,14 @@ Plan makePlan(const Options& o) {
     throw UsageError("--steady-start must be before the end of the trial (" + std::to_string(p.header.duration_s) +
                      " s)");
   p.header.control_rate_hz = o.has("--rate") ? parseNumber("--rate", o.get("--rate"), 100.0, 5000.0) : 1000.0;
+  if (o.has("--workspace")) {
+    p.workspace = o.get("--workspace");
+    if (o.has("--operator")) p.context.operator_name = o.get("--operator");
+    if (o.has("--footwear")) p.context.footwear_id = o.get("--footwear");
+    if (o.has("--notes")) p.context.notes = o.get("--notes");
+    p.context.tags = o.tags;
+    p.header.workspace = p.workspace;
+  }
   for (std::uint64_t i = 0; i < p.trials; ++i) p.header.seeds.push_back(p.first_seed + i);
 
   if (o.command == "paper") {
@@ -179,6 +241,13 @@ Plan makePlan(const Options& o) {
     p.header.is_paper_sine = ramp_s == 0.0;
     p.header.reference = "paper sine, 25 deg sin(2 pi 1.157 Hz t)" +
                          (ramp_s > 0.0 ? ", ramp-in " + std::to_string(ramp_s) + " s" : std::string());
+    const SineParams sp = paperSine();
+    std::ostringstream def;
+    def << std::setprecision(17) << "sine amplitude_rad=" << sp.amplitude_rad << " frequency_hz=" << sp.frequency_hz
+        << " offset_rad=" << sp.offset_rad << " ramp_s=" << ramp_s;
+    p.context.profile_name = "paper sine (built-in)";
+    p.context.profile_hash = profileHashOfDefinition(def.str());
+    p.context.reference_period_s = 1.0 / sp.frequency_hz;
     return p;
   }
   ColumnMapping map = o.has("--map") ? parseColumnMapping(o.get("--map")) : ColumnMapping{};
@@ -198,7 +267,8 @@ Plan makePlan(const Options& o) {
     ColumnMapping mm = o.has("--mtp-map") ? parseColumnMapping(o.get("--mtp-map")) : ColumnMapping{};
     if (mm.stride_period_s == 0.0) mm.stride_period_s = map.stride_period_s;
     const GaitProfile mtp = loadGaitProfileCsv(o.get("--mtp-profile"), mm);
-    if (!mtp.hasJoint(Joint::Mtp)) throw UsageError("--mtp-profile " + o.get("--mtp-profile") + ": no MTP column mapped");
+    if (!mtp.hasJoint(Joint::Mtp))
+      throw UsageError("--mtp-profile " + o.get("--mtp-profile") + ": no MTP column mapped");
     std::shared_ptr<const Reference> r = mtp.joint(Joint::Mtp);
     if (ramp_s > 0.0) r = std::make_shared<RampIn>(r, ramp_s, r->at(0.0).angle_rad);
     p.references[jointIndex(Joint::Mtp)] = r;
@@ -210,6 +280,18 @@ Plan makePlan(const Options& o) {
   if (!p.references[0] && !p.references[1])
     throw UsageError("--joint " + (o.has("--joint") ? o.get("--joint") : std::string("both")) +
                      ": the profile has no such joint column");
+  p.context.profile_name = o.get("--profile");
+  p.context.profile_hash = profileHashOfFile(o.get("--profile"));
+  p.context.reference_period_s = profile.periodS();
+  if (o.has("--mtp-profile") && wanted[jointIndex(Joint::Mtp)]) {
+    p.context.profile_name += " + MTP " + o.get("--mtp-profile");
+    p.context.profile_hash += " + " + profileHashOfFile(o.get("--mtp-profile"));
+    // Two profiles of different cycles have no one gait cycle: leave the segmentation to the contact flags.
+    ColumnMapping mm = o.has("--mtp-map") ? parseColumnMapping(o.get("--mtp-map")) : ColumnMapping{};
+    if (mm.stride_period_s == 0.0) mm.stride_period_s = map.stride_period_s;
+    if (std::abs(loadGaitProfileCsv(o.get("--mtp-profile"), mm).periodS() - profile.periodS()) > 1e-9)
+      p.context.reference_period_s.reset();
+  }
   std::ostringstream d;
   d << o.get("--profile") << " (" << profile.pointCount() << " points, cycle " << profile.periodS() << " s"
     << (profile.hasContact() ? ", with contact phases" : "") << (o.has("--map") ? ", map " + o.get("--map") : "")
@@ -218,8 +300,52 @@ Plan makePlan(const Options& o) {
   return p;
 }
 
+// One trial on the engine, recorded into the workspace, in the batch path's result form.
+SimTrialResult runSavedTrial(const Plan& p, const SimTrialConfig& cfg, TrialStore& store, ReportHeader& header,
+                             std::ostream& err) {
+  EngineTrialSpec spec;
+  spec.controller = cfg.controller;
+  spec.references = p.references;
+  spec.twin = cfg.twin;
+  spec.boundary_layer_rad_s = p.boundary_layer_rad_s;
+  spec.duration_s = cfg.duration_s;
+  spec.steady_start_s = cfg.steady_start_s;
+  spec.rate_hz = cfg.control_rate_hz;
+  spec.seed = cfg.seed;
+  spec.context = p.context;
+  const EngineTrialOutcome o = runEngineTrial(spec, store);
+  if (o.recorder.state == RecorderState::Failed)
+    throw std::runtime_error("saving trial #" + std::to_string(o.id.value) + " failed, the trial was stopped: " +
+                             o.recorder.error + " (" + std::to_string(o.recorder.committed) + " samples kept)");
+  if (o.recorder.dropped != 0)
+    err << "rrf-trial: trial #" << o.id.value << ": " << o.recorder.dropped << " samples were not recorded\n";
+  header.saved.push_back({o.id.value, std::string(controllerName(cfg.controller)), cfg.seed, o.samples, o.events});
+  SimTrialResult r;
+  r.cycles = o.metrics.running_samples;
+  for (const TrialJointMetrics& jm : o.metrics.joints) {
+    if (!jm.present) continue;
+    JointTrialResult jr;
+    jr.joint = jm.joint;
+    jr.metrics = jm.metrics;
+    jr.final_estimates = o.final_estimates[jointIndex(jm.joint)];
+    jr.psi_at_upper_bound_fraction = o.psi_at_upper_bound_fraction[jointIndex(jm.joint)];
+    if (o.trip) {
+      jr.unstable = true;
+      jr.unstable_at_s = o.trip->t_s;
+      err << "rrf-trial: trial #" << o.id.value << " (seed " << cfg.seed
+          << ") was stopped by the supervisor: " << tripName(o.trip->cause) << " on the " << jointName(o.trip->joint)
+          << " at t = " << o.trip->t_s << " s\n";
+    }
+    r.joints.push_back(jr);
+  }
+  return r;
+}
+
 int execute(const Plan& p, std::ostream& out, std::ostream& err) {
   std::vector<ReportRow> rows;
+  std::optional<TrialStore> store;
+  ReportHeader header = p.header;
+  if (!p.workspace.empty()) store.emplace(TrialStore::open(p.workspace));
   for (ControllerKind kind : p.controllers) {
     for (Joint j : kAllJoints) {
       if (!p.references[jointIndex(j)]) continue;
@@ -242,7 +368,7 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
         s.adaptive.boundary_layer_rad_s = p.boundary_layer_rad_s;
         cfg.joints[jointIndex(j)] = s;
       }
-      const SimTrialResult r = runSimTrial(cfg);
+      const SimTrialResult r = store ? runSavedTrial(p, cfg, *store, header, err) : runSimTrial(cfg);
       for (const auto& jr : r.joints) {
         for (auto& row : rows) {
           if (row.controller != kind || row.joint != jr.joint) continue;
@@ -253,7 +379,8 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
             row.psi_at_upper_bound_fraction.push_back(jr.psi_at_upper_bound_fraction);
           }
           row.reference_range_rad = jr.metrics.range_rad;
-          if (jr.unstable)
+          if (store) row.trial_ids.push_back(header.saved.back().id);
+          if (jr.unstable && !store)
             err << "rrf-trial: " << controllerName(kind) << " trial seed " << seed << " on the " << jointName(jr.joint)
                 << " became unstable at t = " << jr.unstable_at_s << " s (tracking error beyond 45 deg); stopped\n";
         }
@@ -261,14 +388,130 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
     }
   }
   if (p.json) {
-    writeJson(out, p.header, rows);
+    writeJson(out, header, rows);
   } else {
-    writeTable3Text(out, p.header, rows);
+    writeTable3Text(out, header, rows);
     writeAdaptiveNote(out, rows);
+    writeSavedNote(out, header);
   }
   for (const auto& row : rows)
     for (bool u : row.unstable)
       if (u) return 1;
+  return 0;
+}
+
+TableFormat parseFormat(const Options& o, bool csv_ok) {
+  if (!o.has("--format")) return TableFormat::Text;
+  const std::string& f = o.get("--format");
+  if (f == "text") return TableFormat::Text;
+  if (f == "json") return TableFormat::Json;
+  if (f == "csv" && csv_ok) return TableFormat::Csv;
+  throw UsageError("--format: expected text, json" + std::string(csv_ok ? " or csv" : "") + ", got '" + f + "'");
+}
+
+TrialId parseId(const std::string& v) {
+  std::int64_t x = 0;
+  const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+  if (ec != std::errc() || ptr != v.data() + v.size() || x <= 0)
+    throw UsageError("'" + v + "' is not a trial id (a positive whole number, as `rrf-trial list` shows)");
+  return TrialId{x};
+}
+
+ComparisonOptions comparisonOptions(const Options& o) {
+  ComparisonOptions c;
+  if (o.has("--group-by")) {
+    const auto g = parseGroupBy(o.get("--group-by"));
+    if (!g)
+      throw UsageError("--group-by: expected controller, footwear, tag or none, got '" + o.get("--group-by") + "'");
+    c.group_by = *g;
+  }
+  if (o.has("--baseline")) c.baseline = parseId(o.get("--baseline"));
+  if (o.has("--steady-start")) c.steady_start_s = parseNumber("--steady-start", o.get("--steady-start"), 0.0, 86400.0);
+  return c;
+}
+
+int workspaceCommand(const Options& o, std::ostream& out) {
+  std::vector<TrialId> ids;
+  for (const auto& v : o.positional) ids.push_back(parseId(v));
+  const auto need_ids = [&](std::size_t min, std::size_t max, const char* what) {
+    if (ids.size() < min || ids.size() > max) throw UsageError("'" + o.command + "' needs " + what);
+  };
+  if (o.command == "list") {
+    need_ids(0, 0, "no trial id");
+    TrialStore store = openExistingWorkspace(o.get("--workspace"));
+    listTrials(store, parseFormat(o, true), out);
+    return 0;
+  }
+  if (o.command == "show") {
+    need_ids(1, 1, "one trial id");
+    const TableFormat f = parseFormat(o, false);
+    TrialStore store = openExistingWorkspace(o.get("--workspace"));
+    showTrial(store, ids[0], f, out);
+    return 0;
+  }
+  if (o.command == "golden") {
+    if (o.has("--clear")) {
+      need_ids(0, 0, "no trial id with --clear");
+      TrialStore store = openExistingWorkspace(o.get("--workspace"));
+      clearGoldenTrial(store);
+      out << "no golden trial in " << o.get("--workspace") << "\n";
+      return 0;
+    }
+    need_ids(1, 1, "one trial id (or --clear)");
+    TrialStore store = openExistingWorkspace(o.get("--workspace"));
+    setGoldenTrial(store, ids[0]);
+    out << "trial #" << ids[0].value << " is the golden baseline of " << o.get("--workspace") << "\n";
+    return 0;
+  }
+  if (o.command == "compare") {
+    need_ids(1, 100000, "at least one trial id");
+    const TableFormat f = parseFormat(o, true);
+    const ComparisonOptions c = comparisonOptions(o);
+    ExportUnit unit = ExportUnit::Degrees;
+    if (o.has("--units")) {
+      const auto& u = o.get("--units");
+      if (u == "rad" || u == "si")
+        unit = ExportUnit::Si;
+      else if (u != "deg")
+        throw UsageError("--units: expected deg or rad, got '" + u + "'");
+    }
+    TrialStore store = openExistingWorkspace(o.get("--workspace"));
+    const TrialComparison cmp = compareTrials(store, ids, c);
+    if (f == TableFormat::Json)
+      writeComparisonJson(out, cmp);
+    else if (f == TableFormat::Csv)
+      writeComparisonCsv(out, cmp, unit);
+    else
+      writeComparisonText(cmp, out);
+    return 0;
+  }
+  // export
+  if (o.has("--csv") == o.has("--report")) throw UsageError("'export' needs either --csv OUT or --report OUT.html");
+  if (o.has("--csv")) {
+    need_ids(1, 1, "one trial id with --csv");
+    ExportUnit unit = ExportUnit::Si;
+    if (o.has("--units")) {
+      const auto& u = o.get("--units");
+      if (u == "deg")
+        unit = ExportUnit::Degrees;
+      else if (u != "si" && u != "rad")
+        throw UsageError("--units: expected si or deg, got '" + u + "'");
+    }
+    TrialStore store = openExistingWorkspace(o.get("--workspace"));
+    exportTrialCsv(store, ids[0], o.get("--csv"), unit);
+    out << "wrote " << o.get("--csv") << " (trial #" << ids[0].value << ", " << store.loadSamples(ids[0]).size()
+        << " samples)\n";
+    return 0;
+  }
+  need_ids(1, 100000, "at least one trial id with --report");
+  const ComparisonOptions c = comparisonOptions(o);
+  TrialStore store = openExistingWorkspace(o.get("--workspace"));
+  const TrialComparison cmp = compareTrials(store, ids, c);
+  HtmlReportOptions h;
+  h.workspace = o.get("--workspace");
+  h.gait_cycles = reportCycles(store, cmp);
+  writeHtmlReportFile(o.get("--report"), cmp, h);
+  out << "wrote " << o.get("--report") << " (" << ids.size() << " trial(s))\n";
   return 0;
 }
 
@@ -285,6 +528,9 @@ int runTrialCli(const std::vector<std::string>& args, std::ostream& out, std::os
   }
   try {
     const Options o = parseOptions(args);
+    if (o.command == "list" || o.command == "show" || o.command == "compare" || o.command == "export" ||
+        o.command == "golden")
+      return workspaceCommand(o, out);
     if (o.command == "twin-params") {
       const RigTwinParams t = o.has("--twin") ? loadTwinParamsFile(o.get("--twin")) : RigTwinParams{};
       out << twinParamsToJson(t);
@@ -299,6 +545,9 @@ int runTrialCli(const std::vector<std::string>& args, std::ostream& out, std::os
     return 1;
   } catch (const TwinParamsError& e) {
     err << "rrf-trial: twin parameters: " << e.what() << "\n";
+    return 1;
+  } catch (const TrialStoreError& e) {
+    err << "rrf-trial: workspace: " << e.what() << "\n";
     return 1;
   } catch (const std::invalid_argument& e) {
     err << "rrf-trial: " << e.what() << "\n";

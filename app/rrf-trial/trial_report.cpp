@@ -42,7 +42,8 @@ double ReportRow::pctOfRange() const {
 }
 
 void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows) {
-  out << h.software << " - digital twin (" << h.twin << ")\n";
+  out << h.software << " - digital twin (" << h.twin << ")"
+      << (h.workspace.empty() ? "" : ", on the real-time engine (simulated clock), saved to " + h.workspace) << "\n";
   out << "Reference: " << h.reference << "\n";
   out << h.seeds.size() << " trial(s) of " << fmt(h.duration_s, 1, " s") << " at " << fmt(h.control_rate_hz, 0, " Hz")
       << ", seeds " << h.seeds.front() << "-" << h.seeds.back() << "; RMSE over the steady state "
@@ -115,6 +116,13 @@ void writeAdaptiveNote(std::ostream& out, const std::vector<ReportRow>& rows) {
   }
 }
 
+void writeSavedNote(std::ostream& out, const ReportHeader& h) {
+  if (h.workspace.empty()) return;
+  out << "\nSaved to " << h.workspace << ":";
+  for (const auto& t : h.saved) out << " #" << t.id << " (" << t.controller << ", seed " << t.seed << ")";
+  out << "\n";
+}
+
 void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows) {
   using nlohmann::json;
   auto deg = [](double rad) { return std::isnan(rad) ? json(nullptr) : json(radToDeg(rad)); };
@@ -126,6 +134,14 @@ void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<Repor
   j["steady_start_s"] = h.steady_start_s;
   j["control_rate_hz"] = h.control_rate_hz;
   j["seeds"] = h.seeds;
+  if (!h.workspace.empty()) {
+    j["workspace"] = h.workspace;
+    json saved = json::array();
+    for (const auto& t : h.saved)
+      saved.push_back(
+          {{"id", t.id}, {"controller", t.controller}, {"seed", t.seed}, {"samples", t.samples}, {"events", t.events}});
+    j["saved_trials"] = saved;
+  }
   j["rows"] = json::array();
   for (const auto& r : rows) {
     json row;
@@ -142,6 +158,7 @@ void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<Repor
     }
     const TrialStatistics s = r.stats();
     row["rmse_deg"] = rmse;
+    if (!r.trial_ids.empty()) row["trial_ids"] = r.trial_ids;
     row["mean_deg"] = deg(s.mean);
     row["sd_deg"] = deg(s.sd);
     row["pct_of_range"] = std::isnan(r.pctOfRange()) ? json(nullptr) : json(r.pctOfRange());

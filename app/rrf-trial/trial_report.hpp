@@ -20,9 +20,19 @@ struct ReportRow {
   std::vector<AdaptiveEstimates> final_estimates;   // adaptive only
   std::vector<double> psi_at_upper_bound_fraction;  // adaptive only
   double reference_range_rad = 0.0;
+  std::vector<std::int64_t> trial_ids;  // in seed order, when saved into a workspace
   // The statistics over the trials' steady-state RMSE.
   TrialStatistics stats() const;
   double pctOfRange() const;  // mean RMSE / reference range x 100, as Table 3
+};
+
+// A trial saved into the workspace (rrf-trial run --workspace).
+struct SavedTrial {
+  std::int64_t id = 0;
+  std::string controller;
+  std::uint64_t seed = 0;
+  std::uint64_t samples = 0;
+  std::uint64_t events = 0;
 };
 
 struct ReportHeader {
@@ -34,11 +44,15 @@ struct ReportHeader {
   double control_rate_hz = 0.0;
   std::vector<std::uint64_t> seeds;
   bool is_paper_sine = false;  // print the paper's published row beside ours
+  std::string workspace;       // set: the trials ran on the engine and were saved there
+  std::vector<SavedTrial> saved;
 };
 
 void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
 // A line per adaptive row saying how much of the trial psi^ spent at its projection bound.
 void writeAdaptiveNote(std::ostream& out, const std::vector<ReportRow>& rows);
+// With a workspace: where each trial was saved.
+void writeSavedNote(std::ostream& out, const ReportHeader& h);
 void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
 
 }  // namespace rrf::cli

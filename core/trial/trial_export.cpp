@@ -116,12 +116,12 @@ std::string joinTags(const std::vector<std::string>& tags) {
 
 }  // namespace
 
-std::vector<std::string> sampleCsvColumns(AngleUnit unit) {
+std::vector<std::string> sampleCsvColumns(ExportUnit unit) {
   std::vector<std::string> c = {"cycle", "t_s", "state", "mode", "wake_latency_ns", "compute_ns"};
   for (Joint j : kAllJoints) {
     const std::string p = std::string(jointName(j)) + "_";
     for (const AxisChannel& ch : kAxisChannels) {
-      const bool deg = unit == AngleUnit::Degrees && ch.deg_unit[0] != '\0';
+      const bool deg = unit == ExportUnit::Degrees && ch.deg_unit[0] != '\0';
       c.push_back(p + ch.stem + "_" + (deg ? ch.deg_unit : ch.si_unit));
     }
     for (const char* e : kEstimateColumns) c.push_back(p + e);
@@ -130,7 +130,7 @@ std::vector<std::string> sampleCsvColumns(AngleUnit unit) {
   return c;
 }
 
-void writeSamplesCsv(std::ostream& out, const std::vector<EngineSample>& samples, AngleUnit unit) {
+void writeSamplesCsv(std::ostream& out, const std::vector<EngineSample>& samples, ExportUnit unit) {
   const std::vector<std::string> cols = sampleCsvColumns(unit);
   std::string line;
   for (std::size_t i = 0; i < cols.size(); ++i) line += (i ? "," : "") + cols[i];
@@ -150,7 +150,7 @@ void writeSamplesCsv(std::ostream& out, const std::vector<EngineSample>& samples
     putInt(line, s.compute_ns);
     for (const AxisSample& a : s.axes) {
       for (const AxisChannel& ch : kAxisChannels) {
-        const bool deg = unit == AngleUnit::Degrees && ch.deg_unit[0] != '\0';
+        const bool deg = unit == ExportUnit::Degrees && ch.deg_unit[0] != '\0';
         line += ',';
         putDouble(line, deg ? radToDeg(a.*ch.member) : a.*ch.member);
       }
@@ -173,16 +173,16 @@ std::vector<EngineSample> readSamplesCsv(std::istream& in) {
   std::string header;
   if (!std::getline(in, header)) throw std::runtime_error("sample CSV: empty (no header line)");
   if (!header.empty() && header.back() == '\r') header.pop_back();
-  AngleUnit unit = AngleUnit::Si;
+  ExportUnit unit = ExportUnit::Si;
   std::vector<std::string> names;
   {
     std::string cell;
     std::istringstream hs(header);
     while (std::getline(hs, cell, ',')) names.push_back(cell);
   }
-  if (names == sampleCsvColumns(AngleUnit::Degrees))
-    unit = AngleUnit::Degrees;
-  else if (names != sampleCsvColumns(AngleUnit::Si))
+  if (names == sampleCsvColumns(ExportUnit::Degrees))
+    unit = ExportUnit::Degrees;
+  else if (names != sampleCsvColumns(ExportUnit::Si))
     throw std::runtime_error("sample CSV, line 1: not the header of an RRF sample export (expected " +
                              std::to_string(sampleCsvColumns().size()) + " columns cycle,t_s,state,...)");
   const std::size_t ncols = names.size();
@@ -241,7 +241,7 @@ std::vector<EngineSample> readSamplesCsv(std::istream& in) {
       AxisSample& a = s.axes[j];
       std::size_t col = kHeadColumns + j * kAxisColumns;
       for (const AxisChannel& ch : kAxisChannels) {
-        const bool deg = unit == AngleUnit::Degrees && ch.deg_unit[0] != '\0';
+        const bool deg = unit == ExportUnit::Degrees && ch.deg_unit[0] != '\0';
         const double v = real(col++);
         a.*ch.member = deg ? degToRad(v) : v;
       }
@@ -256,7 +256,7 @@ std::vector<EngineSample> readSamplesCsv(std::istream& in) {
   return out;
 }
 
-void exportTrialCsv(const TrialStore& store, TrialId id, const std::filesystem::path& file, AngleUnit unit) {
+void exportTrialCsv(const TrialStore& store, TrialId id, const std::filesystem::path& file, ExportUnit unit) {
   const std::vector<EngineSample> samples = store.loadSamples(id);
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
   if (!out) throw std::runtime_error("cannot write " + file.string());
@@ -280,14 +280,14 @@ std::string num(double v, int digits = 6) {
   return buf;
 }
 
-double angle(double rad, AngleUnit u) { return u == AngleUnit::Degrees ? radToDeg(rad) : rad; }
-const char* unitName(AngleUnit u) { return u == AngleUnit::Degrees ? "deg" : "rad"; }
+double angle(double rad, ExportUnit u) { return u == ExportUnit::Degrees ? radToDeg(rad) : rad; }
+const char* unitName(ExportUnit u) { return u == ExportUnit::Degrees ? "deg" : "rad"; }
 
 std::string trialLabel(const TrialSummary& s) { return "#" + std::to_string(s.id.value) + " " + s.controller; }
 
 }  // namespace
 
-void writeComparisonCsv(std::ostream& out, const TrialComparison& c, AngleUnit unit) {
+void writeComparisonCsv(std::ostream& out, const TrialComparison& c, ExportUnit unit) {
   const std::string u = unitName(unit);
   out << "row_kind,group,trial_id,controller,footwear_id,tags,status,joint,steady_start_s,steady_rmse_" << u
       << ",whole_rmse_" << u << ",max_abs_error_" << u << ",range_" << u << ",pct_of_range,contact_rmse_" << u
@@ -417,7 +417,7 @@ void svgAxes(std::ostream& o, const Box& b, double lo, double hi, const std::str
     << htmlEscape(x_label) << "</text>\n";
 }
 
-void rmseBarChart(std::ostream& o, const TrialComparison& c, Joint j, AngleUnit unit) {
+void rmseBarChart(std::ostream& o, const TrialComparison& c, Joint j, ExportUnit unit) {
   const std::size_t ji = jointIndex(j);
   std::vector<std::pair<std::string, double>> bars;
   for (const ComparisonRow& r : c.rows)
@@ -444,7 +444,7 @@ void rmseBarChart(std::ostream& o, const TrialComparison& c, Joint j, AngleUnit 
 }
 
 void bandChart(std::ostream& o, const std::vector<double>& phase, const PhaseBand& band, const PhaseBand* ref,
-               AngleUnit unit, const std::string& y_label, const std::string& caption) {
+               ExportUnit unit, const std::string& y_label, const std::string& caption) {
   double lo = kInf, hi = -kInf;
   for (std::size_t i = 0; i < phase.size(); ++i) {
     lo = std::min({lo, band.mean[i] - band.sd[i], ref ? ref->mean[i] : kInf});
@@ -486,7 +486,7 @@ void tableCell(std::ostream& o, const std::string& s) { o << "<td>" << htmlEscap
 }  // namespace
 
 void writeHtmlReport(std::ostream& o, const TrialComparison& c, const HtmlReportOptions& opt) {
-  const AngleUnit u = opt.unit;
+  const ExportUnit u = opt.unit;
   const std::string un = unitName(u);
   const auto a = [&](double rad) { return num(angle(rad, u), 4); };
   o << "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'><title>" << htmlEscape(opt.title)

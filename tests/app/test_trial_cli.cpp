@@ -1,7 +1,13 @@
 #include <gtest/gtest.h>
+#include <stdlib.h>
 
+#include <filesystem>
+#include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+
+#include "common/units.hpp"
 
 #include "trial_cli.hpp"
 
@@ -70,11 +76,11 @@ TEST(TrialCli, ShippedRealProfileRunsBothControllersEachInTurn) {
 }
 
 TEST(TrialCli, RealAnkleAndSyntheticMtpRunTogether) {
-  const CliRun r = run({"run", "--profile", RRF_RESOURCES_DIR "/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv", "--map",
-                        "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms", "--stride", "0.864",
-                        "--mtp-profile", RRF_RESOURCES_DIR "/profiles/synthetic_mtp_running_3p5ms.csv", "--mtp-map",
-                        "pct=pct_gait_cycle,mtp=mtp_deg,contact=contact", "--trials", "1", "--duration", "6", "--format",
-                        "json"});
+  const CliRun r =
+      run({"run", "--profile", RRF_RESOURCES_DIR "/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv", "--map",
+           "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms", "--stride", "0.864", "--mtp-profile",
+           RRF_RESOURCES_DIR "/profiles/synthetic_mtp_running_3p5ms.csv", "--mtp-map",
+           "pct=pct_gait_cycle,mtp=mtp_deg,contact=contact", "--trials", "1", "--duration", "6", "--format", "json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["rows"].size(), 2u);
@@ -101,7 +107,9 @@ TEST(TrialCli, BadArgumentsSayWhatIsWrongAndExit2) {
       {{"run", "--trials"}, "--trials: missing its value"},
       {{"paper", "--controller", "pid"}, "'--controller' is not an option of 'paper'"},
       {{"run", "--joint", "mtp"}, "give --profile to run the MTP"},
-      {{"run", "--profile", RRF_TEST_DATA_DIR "/cli/foreign_time_s.csv", "--map", "time=time_s,ankle=ankle_angle_r_deg", "--mtp-map", "x=y"}, "--mtp-map needs --mtp-profile"},
+      {{"run", "--profile", RRF_TEST_DATA_DIR "/cli/foreign_time_s.csv", "--map", "time=time_s,ankle=ankle_angle_r_deg",
+        "--mtp-map", "x=y"},
+       "--mtp-map needs --mtp-profile"},
   };
   for (const auto& c : cases) {
     const CliRun r = run(c.args);
@@ -135,6 +143,218 @@ TEST(TrialCli, HelpAndVersion) {
   EXPECT_EQ(run({"--help"}).code, 0);
   EXPECT_NE(run({"--help"}).out.find("reproduce Table 3"), std::string::npos);
   EXPECT_NE(run({"--version"}).out.find("0."), std::string::npos);
+}
+
+}  // namespace
+}  // namespace rrf::cli
+
+// --- workspace commands -------------------------------------------------------------------------------
+
+namespace rrf::cli {
+namespace {
+
+class Workspace : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (std::filesystem::temp_directory_path() / "rrf-cli-ws-XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+    ws_ = (dir_ / "ws.rrf").string();
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  std::filesystem::path dir_;
+  std::string ws_;
+};
+
+TEST_F(Workspace, RunSavesEveryTrialAndCompareReportsTheSameRmse) {
+  // The RMSE each run printed, by the id it was saved under.
+  std::map<std::int64_t, double> printed_deg;
+  for (const char* c : {"pid", "adaptive"}) {
+    const CliRun r = run({"run",
+                          "--controller",
+                          c,
+                          "--trials",
+                          "2",
+                          "--duration",
+                          "6",
+                          "--workspace",
+                          ws_,
+                          "--operator",
+                          "ana",
+                          "--footwear",
+                          std::string(c) == "pid" ? "shoeA" : "shoeB",
+                          "--tag",
+                          "dry",
+                          "--tag",
+                          "warm",
+                          "--notes",
+                          "a note",
+                          "--format",
+                          "json"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["workspace"], ws_);
+    ASSERT_EQ(j["saved_trials"].size(), 2u);
+    ASSERT_EQ(j["rows"][0]["trial_ids"].size(), 2u);
+    for (std::size_t i = 0; i < 2; ++i) printed_deg[j["rows"][0]["trial_ids"][i]] = j["rows"][0]["rmse_deg"][i];
+  }
+  ASSERT_EQ(printed_deg.size(), 4u);
+
+  const CliRun list = run({"list", "--workspace", ws_, "--format", "json"});
+  ASSERT_EQ(list.code, 0) << list.err;
+  const auto l = nlohmann::json::parse(list.out);
+  ASSERT_EQ(l["trials"].size(), 4u);
+  for (const auto& t : l["trials"]) {
+    EXPECT_EQ(t["status"], "complete");
+    EXPECT_GE(t["sample_count"].get<std::uint64_t>(), 6000u);  // every cycle: armed, 6 s running, stopping
+    EXPECT_GE(t["event_count"].get<std::uint64_t>(), 6u);      // arm, start, stop: state change + command each
+  }
+  EXPECT_EQ(l["trials"][0]["operator"], "ana");
+  EXPECT_EQ(l["trials"][0]["footwear_id"], "shoeA");
+  EXPECT_EQ(l["trials"][2]["controller"], "adaptive");
+  EXPECT_EQ(l["trials"][0]["tags"], (std::vector<std::string>{"dry", "warm"}));
+
+  const CliRun cmp = run({"compare", "--workspace", ws_, "1", "2", "3", "4", "--format", "json"});
+  ASSERT_EQ(cmp.code, 0) << cmp.err;
+  const auto c = nlohmann::json::parse(cmp.out);
+  ASSERT_EQ(c["rows"].size(), 4u);
+  for (const auto& row : c["rows"]) {
+    const std::int64_t id = row["id"];
+    // Exactly: the same samples (stored bit for bit) through the same function.
+    EXPECT_EQ(radToDeg(row["joints"]["ankle"]["steady_rmse_rad"].get<double>()), printed_deg.at(id)) << "trial " << id;
+  }
+  ASSERT_EQ(c["groups"].size(), 2u);
+  EXPECT_EQ(c["groups"][0]["key"], "pid");
+  EXPECT_EQ(c["groups"][0]["trials"].size(), 2u);
+
+  const CliRun show = run({"show", "--workspace", ws_, "1", "--format", "json"});
+  ASSERT_EQ(show.code, 0) << show.err;
+  const auto s = nlohmann::json::parse(show.out);
+  EXPECT_EQ(s["notes"], "a note");
+  EXPECT_EQ(s["profile_hash"].get<std::string>().rfind("fnv1a64:", 0), 0u);
+  EXPECT_EQ(s["config"]["axes"]["ankle"]["law"], "pid");
+  EXPECT_NEAR(s["config"]["axes"]["ankle"]["gains_paper"]["pid"]["K"].get<double>(), 18.0, 1e-9);
+  EXPECT_EQ(s["config"]["seed"], 1);
+  EXPECT_TRUE(s["twin_params"].is_object());
+  EXPECT_EQ(s["metrics"]["ankle"]["steady_rmse_rad"], c["rows"][0]["joints"]["ankle"]["steady_rmse_rad"]);
+  const CliRun text = run({"show", "--workspace", ws_, "3"});
+  ASSERT_EQ(text.code, 0);
+  EXPECT_NE(text.out.find("Trial #3 (complete)"), std::string::npos) << text.out;
+}
+
+TEST_F(Workspace, CompareTextIsTable3WithGroupsAndTheGoldenBaseline) {
+  ASSERT_EQ(run({"run", "--trials", "2", "--duration", "6", "--workspace", ws_, "--footwear", "A"}).code, 0);
+  ASSERT_EQ(run({"run", "--controller", "adaptive", "--trials", "1", "--duration", "6", "--workspace", ws_,
+                 "--footwear", "B"})
+                .code,
+            0);
+  CliRun g = run({"golden", "--workspace", ws_, "2"});
+  ASSERT_EQ(g.code, 0) << g.err;
+  CliRun r = run({"compare", "--workspace", ws_, "1", "2", "3", "--group-by", "footwear"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* s : {"Table 3 (ankle)", "Control Trials", "Average", "% to Max Range", "SD",
+                        "baseline (golden) trial #2", "#2*", "dRMSE", "grouped by footwear"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+  r = run({"compare", "--workspace", ws_, "1", "3", "--baseline", "3", "--format", "csv"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("row_kind,group,trial_id", 0), 0u);
+  EXPECT_NE(r.out.find("steady_rmse_deg"), std::string::npos);
+  g = run({"golden", "--workspace", ws_, "--clear"});
+  EXPECT_EQ(g.code, 0);
+  r = run({"compare", "--workspace", ws_, "1", "2"});
+  EXPECT_EQ(r.out.find("baseline"), std::string::npos);
+}
+
+TEST_F(Workspace, ExportWritesTheSamplesCsvAndAnHtmlReport) {
+  ASSERT_EQ(run({"run", "--trials", "2", "--duration", "6", "--workspace", ws_}).code, 0);
+  const std::string csv = (dir_ / "t1.csv").string();
+  CliRun r = run({"export", "--workspace", ws_, "1", "--csv", csv});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("cycle,t_s,state,mode,", 0), 0u);
+  std::size_t lines = 0;
+  for (std::string l; std::getline(in, l);) ++lines;
+  const auto list = nlohmann::json::parse(run({"list", "--workspace", ws_, "--format", "json"}).out);
+  EXPECT_EQ(lines, list["trials"][0]["sample_count"].get<std::size_t>());
+
+  const std::string html = (dir_ / "report.html").string();
+  r = run({"export", "--workspace", ws_, "1", "2", "--report", html});
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream h(html);
+  std::ostringstream buf;
+  buf << h.rdbuf();
+  const std::string text = buf.str();
+  EXPECT_NE(text.find("<table>"), std::string::npos);
+  EXPECT_NE(text.find("<svg"), std::string::npos);
+  EXPECT_NE(text.find("Gait cycles"), std::string::npos);
+  EXPECT_NE(text.find("cycles (period"), std::string::npos);  // the sine's period was recorded
+}
+
+TEST_F(Workspace, ErrorsSayWhatAndWhereAndExitNonZero) {
+  // A missing workspace is not created by the reading commands.
+  CliRun r = run({"list", "--workspace", ws_});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find(ws_), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(ws_));
+
+  // A file that is not a workspace is refused and left as it was.
+  const std::string foreign = (dir_ / "notes.txt").string();
+  {
+    std::ofstream f(foreign);
+    f << "not a database\n";
+  }
+  r = run({"list", "--workspace", foreign});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("notes.txt"), std::string::npos) << r.err;
+  r = run({"run", "--trials", "1", "--duration", "2", "--workspace", foreign});
+  EXPECT_EQ(r.code, 1);
+  std::ifstream back(foreign);
+  std::string content;
+  std::getline(back, content);
+  EXPECT_EQ(content, "not a database");
+
+  ASSERT_EQ(run({"run", "--trials", "1", "--duration", "2", "--workspace", ws_}).code, 0);
+  r = run({"show", "--workspace", ws_, "42"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("42"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+  r = run({"compare", "--workspace", ws_, "1", "9"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("9"), std::string::npos) << r.err;
+  r = run({"golden", "--workspace", ws_, "7"});
+  EXPECT_EQ(r.code, 1);
+
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const std::vector<Case> usage = {
+      {{"list"}, "'list' needs --workspace FILE"},
+      {{"show", "--workspace", ws_}, "'show' needs one trial id"},
+      {{"show", "--workspace", ws_, "x1"}, "'x1' is not a trial id"},
+      {{"compare", "--workspace", ws_}, "'compare' needs at least one trial id"},
+      {{"compare", "--workspace", ws_, "1", "--group-by", "colour"},
+       "--group-by: expected controller, footwear, tag or none"},
+      {{"compare", "--workspace", ws_, "1", "--format", "xml"}, "--format: expected text, json or csv"},
+      {{"export", "--workspace", ws_, "1"}, "'export' needs either --csv OUT or --report OUT.html"},
+      {{"export", "--workspace", ws_, "1", "2", "--csv", "x.csv"}, "'export' needs one trial id with --csv"},
+      {{"run", "--operator", "ana"}, "--operator needs --workspace"},
+      {{"run", "--tag", "x"}, "--tag needs --workspace"},
+  };
+  for (const auto& c : usage) {
+    const CliRun u = run(c.args);
+    EXPECT_EQ(u.code, 2) << c.message;
+    EXPECT_NE(u.err.find(c.message), std::string::npos) << "expected '" << c.message << "' in: " << u.err;
+  }
+  r = run({"export", "--workspace", ws_, "1", "--csv", (dir_ / "no" / "such" / "dir.csv").string()});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("dir.csv"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -90,18 +90,18 @@ TEST(TrialExport, SampleCsvRoundTripsEveryChannel) {
   EXPECT_TRUE(std::signbit(back[0].axes[0].estimates.b));
 
   std::stringstream deg;
-  writeSamplesCsv(deg, samples, AngleUnit::Degrees);
+  writeSamplesCsv(deg, samples, ExportUnit::Degrees);
   expectSame(samples, readSamplesCsv(deg), 1e-15);  // rad -> deg -> rad: a rounding or two
 }
 
 TEST(TrialExport, SampleCsvHeaderNamesEveryChannelWithItsUnit) {
-  const auto si = sampleCsvColumns(AngleUnit::Si);
+  const auto si = sampleCsvColumns(ExportUnit::Si);
   ASSERT_EQ(si.size(), 6u + 2u * 21u);
   EXPECT_EQ(si[0], "cycle");
   EXPECT_EQ(si[1], "t_s");
   EXPECT_EQ(si[6], "ankle_ref_angle_rad");
   EXPECT_EQ(si[27], "mtp_ref_angle_rad");
-  const auto deg = sampleCsvColumns(AngleUnit::Degrees);
+  const auto deg = sampleCsvColumns(ExportUnit::Degrees);
   EXPECT_EQ(deg[6], "ankle_ref_angle_deg");
   EXPECT_EQ(deg[7], "ankle_ref_velocity_deg_s");
   EXPECT_EQ(deg[9], "ankle_torque_ref_Nm");  // torques stay N m
@@ -208,7 +208,7 @@ std::vector<std::string> splitCsvLine(const std::string& line) {
 TEST(TrialExport, ComparisonCsvHasOneLinePerTrialJointAndGroupJoint) {
   const TrialComparison c = sampleComparison(true);
   std::stringstream out;
-  writeComparisonCsv(out, c, AngleUnit::Degrees);
+  writeComparisonCsv(out, c, ExportUnit::Degrees);
   std::string line;
   std::getline(out, line);
   const auto header = splitCsvLine(line);

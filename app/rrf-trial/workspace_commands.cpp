@@ -1,0 +1,245 @@
+#include "workspace_commands.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/units.hpp"
+#include "trial/trial_metadata.hpp"
+
+namespace rrf::cli {
+
+namespace {
+
+using nlohmann::json;
+
+std::string deg(double rad, int decimals = 4) {
+  if (!std::isfinite(rad)) return "-";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(decimals) << radToDeg(rad) << "°";
+  return s.str();
+}
+
+std::string fixed(double v, int decimals, const char* suffix = "") {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(decimals) << v << suffix;
+  return s.str();
+}
+
+std::string tagsText(const std::vector<std::string>& tags) {
+  std::string s;
+  for (const auto& t : tags) s += (s.empty() ? "" : ",") + t;
+  return s.empty() ? "-" : s;
+}
+
+// Pads to a display width, counting UTF-8 code points (the degree sign is two bytes, one column).
+std::string pad(const std::string& s, std::size_t width) {
+  std::size_t cols = 0;
+  for (char ch : s)
+    if ((static_cast<unsigned char>(ch) & 0xC0u) != 0x80u) ++cols;
+  return cols >= width ? s + " " : s + std::string(width - cols, ' ');
+}
+
+json summaryJson(const TrialSummary& t) {
+  return {{"id", t.id.value},
+          {"started_utc", t.started_utc},
+          {"ended_utc", t.ended_utc},
+          {"status", std::string(trialStatusName(t.status))},
+          {"controller", t.controller},
+          {"mode", t.mode},
+          {"rate_hz", t.rate_hz},
+          {"profile_name", t.profile_name},
+          {"operator", t.operator_name},
+          {"footwear_id", t.footwear_id},
+          {"tags", t.tags},
+          {"sample_count", t.sample_count},
+          {"last_t_s", std::isfinite(t.last_t_s) ? json(t.last_t_s) : json(nullptr)},
+          {"event_count", t.event_count}};
+}
+
+}  // namespace
+
+TrialStore openExistingWorkspace(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec))
+    throw std::runtime_error("workspace " + file.string() + " does not exist (rrf-trial run --workspace creates one)");
+  return TrialStore::open(file);
+}
+
+void listTrials(const TrialStore& store, TableFormat format, std::ostream& out) {
+  const auto trials = store.listTrials();
+  if (format == TableFormat::Json) {
+    json j = json::array();
+    for (const auto& t : trials) j.push_back(summaryJson(t));
+    out << json{{"workspace", store.file().string()}, {"trials", j}}.dump(2) << "\n";
+    return;
+  }
+  if (format == TableFormat::Csv) {
+    out << "id,started_utc,status,controller,mode,rate_hz,profile_name,operator,footwear_id,tags,sample_count,"
+           "last_t_s,event_count\n";
+    for (const auto& t : trials)
+      out << t.id.value << ',' << t.started_utc << ',' << trialStatusName(t.status) << ',' << t.controller << ','
+          << t.mode << ',' << t.rate_hz << ",\"" << t.profile_name << "\"," << t.operator_name << ',' << t.footwear_id
+          << ",\"" << tagsText(t.tags) << "\"," << t.sample_count << ',' << fixed(t.last_t_s, 3) << ',' << t.event_count
+          << "\n";
+    return;
+  }
+  out << "Workspace " << store.file().string() << ": " << trials.size() << " trial(s)\n";
+  out << pad("id", 6) << pad("started (UTC)", 26) << pad("status", 12) << pad("controller", 12) << pad("rate", 8)
+      << pad("length", 10) << pad("samples", 10) << pad("events", 8) << pad("footwear", 12) << pad("operator", 12)
+      << "tags\n";
+  for (const auto& t : trials) {
+    // Every recorded sample (armed, running, stopping) at the trial's rate.
+    const double duration = t.rate_hz > 0.0 ? static_cast<double>(t.sample_count) / t.rate_hz : 0.0;
+    out << pad(std::to_string(t.id.value), 6) << pad(t.started_utc, 26)
+        << pad(std::string(trialStatusName(t.status)), 12) << pad(t.controller.empty() ? "-" : t.controller, 12)
+        << pad(fixed(t.rate_hz, 0), 8) << pad(fixed(duration, 1, " s"), 10) << pad(std::to_string(t.sample_count), 10)
+        << pad(std::to_string(t.event_count), 8) << pad(t.footwear_id.empty() ? "-" : t.footwear_id, 12)
+        << pad(t.operator_name.empty() ? "-" : t.operator_name, 12) << tagsText(t.tags) << "\n";
+  }
+}
+
+void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ostream& out) {
+  const LoadedTrial t = loadTrial(store, id);
+  const TrialMetrics m = computeTrialMetrics(t.samples, t.meta);
+  const auto events = store.loadEvents(id);
+  if (format == TableFormat::Json) {
+    json j = summaryJson(t.summary);
+    j["profile_hash"] = t.meta.profile_hash;
+    j["software_version"] = t.meta.software_version;
+    j["drive_identity"] = t.meta.drive_identity;
+    j["notes"] = t.meta.notes;
+    j["config"] = json::parse(t.meta.config_json.empty() ? "null" : t.meta.config_json, nullptr, false);
+    j["twin_params"] = json::parse(t.meta.twin_params_json.empty() ? "null" : t.meta.twin_params_json, nullptr, false);
+    j["steady_start_s"] = m.steady_start_s;
+    json joints = json::object();
+    for (const auto& jm : m.joints) {
+      if (!jm.present) continue;
+      const auto v = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+      joints[std::string(jointName(jm.joint))] = {
+          {"steady_rmse_rad", v(jm.metrics.steady_rmse_rad)},     {"whole_rmse_rad", v(jm.metrics.rmse_rad)},
+          {"max_abs_error_rad", v(jm.metrics.max_abs_error_rad)}, {"pct_of_range", v(jm.metrics.steady_pct_of_range)},
+          {"contact_rmse_rad", v(jm.metrics.contact_rmse_rad)},   {"swing_rmse_rad", v(jm.metrics.swing_rmse_rad)}};
+    }
+    j["metrics"] = joints;
+    out << j.dump(2) << "\n";
+    return;
+  }
+  const TrialSummary& s = t.summary;
+  out << "Trial #" << s.id.value << " (" << trialStatusName(s.status) << ") in " << store.file().string() << "\n";
+  out << "  started      " << s.started_utc << "\n  ended        " << (s.ended_utc.empty() ? "-" : s.ended_utc) << "\n";
+  out << "  controller   " << s.controller << ", mode " << s.mode << ", " << fixed(s.rate_hz, 0, " Hz") << "\n";
+  out << "  profile      " << (s.profile_name.empty() ? "-" : s.profile_name) << " ("
+      << (t.meta.profile_hash.empty() ? "no hash" : t.meta.profile_hash) << ")\n";
+  out << "  rig          "
+      << (!t.meta.drive_identity.empty() ? t.meta.drive_identity
+                                         : (t.meta.twin_params_json.empty() ? "-" : "digital twin (parameters stored)"))
+      << "\n";
+  out << "  software     " << t.meta.software_version << "\n";
+  out << "  operator     " << (s.operator_name.empty() ? "-" : s.operator_name) << "\n";
+  out << "  footwear     " << (s.footwear_id.empty() ? "-" : s.footwear_id) << "\n";
+  out << "  tags         " << tagsText(s.tags) << "\n";
+  out << "  notes        " << (t.meta.notes.empty() ? "-" : t.meta.notes) << "\n";
+  out << "  samples      " << s.sample_count << " (" << m.running_samples << " running, "
+      << fixed(m.running_duration_s, 3, " s") << ")\n";
+  out << "  events       " << events.size() << "\n";
+  out << "  steady state t >= " << fixed(m.steady_start_s, 2, " s") << "\n";
+  for (const auto& jm : m.joints) {
+    if (!jm.present) continue;
+    const auto& x = jm.metrics;
+    out << "  " << pad(std::string(jointName(jm.joint)), 11) << "RMSE " << deg(x.steady_rmse_rad) << " (whole trial "
+        << deg(x.rmse_rad) << "), max |e| " << deg(x.max_abs_error_rad) << ", " << fixed(x.steady_pct_of_range, 4, " %")
+        << " of range; contact " << deg(x.contact_rmse_rad) << ", swing " << deg(x.swing_rmse_rad) << "\n";
+  }
+}
+
+void writeComparisonText(const TrialComparison& c, std::ostream& out) {
+  out << "Comparison of " << c.rows.size() << " trial(s), grouped by " << groupByName(c.group_by);
+  if (c.baseline) out << "; baseline (golden) trial #" << c.baseline->value;
+  out << "\nRMSE over the steady state (t >= each trial's steady start); SD: sample SD (n - 1) across the group\n";
+  for (Joint j : kAllJoints) {
+    const std::size_t ji = jointIndex(j);
+    std::vector<const ComparisonGroup*> cols;
+    std::size_t depth = 0;
+    bool phases = false;
+    for (const auto& g : c.groups) {
+      if (g.joints[ji].steady_rmse_rad.n == 0) continue;
+      cols.push_back(&g);
+      depth = std::max(depth, g.joints[ji].steady_rmse_rad.n);
+      phases = phases || g.joints[ji].contact_rmse_rad.n > 0;
+    }
+    if (cols.empty()) continue;
+    const std::size_t w0 = 18, w = 24;
+    out << "\nTable 3 (" << jointName(j) << ")\n" << pad("Control Trials", w0);
+    for (const auto* g : cols) out << pad(g->key, w);
+    out << "\n";
+    for (std::size_t i = 0; i < depth; ++i) {
+      out << pad(std::to_string(i + 1), w0);
+      for (const auto* g : cols) {
+        std::vector<std::size_t> present;
+        for (std::size_t r : g->rows)
+          if (c.rows[r].metrics.joints[ji].present) present.push_back(r);
+        std::string cell;
+        if (i < present.size()) {
+          const ComparisonRow& row = c.rows[present[i]];
+          cell = "#" + std::to_string(row.summary.id.value) + " " + deg(row.metrics.joints[ji].metrics.steady_rmse_rad);
+          if (row.summary.status != TrialStatus::Complete)
+            cell += " (" + std::string(trialStatusName(row.summary.status)) + ")";
+        }
+        out << pad(cell, w);
+      }
+      out << "\n";
+    }
+    const auto line = [&](const char* title, auto cell) {
+      out << pad(title, w0);
+      for (const auto* g : cols) out << pad(cell(g->joints[ji]), w);
+      out << "\n";
+    };
+    line("Average", [](const GroupJointStatistics& s) { return deg(s.steady_rmse_rad.mean); });
+    line("% to Max Range", [](const GroupJointStatistics& s) { return fixed(s.pct_of_range, 4, "%"); });
+    line("SD", [](const GroupJointStatistics& s) { return deg(s.steady_rmse_rad.sd); });
+    line("Whole-trial RMSE", [](const GroupJointStatistics& s) { return deg(s.whole_rmse_rad.mean); });
+    if (phases) {
+      line("Contact RMSE", [](const GroupJointStatistics& s) { return deg(s.contact_rmse_rad.mean); });
+      line("Swing RMSE", [](const GroupJointStatistics& s) { return deg(s.swing_rmse_rad.mean); });
+    }
+  }
+  out << "\nPer trial\n"
+      << pad("trial", 8) << pad("joint", 7) << pad("controller", 12) << pad("footwear", 11) << pad("steady", 10)
+      << pad("whole", 10) << pad("max|e|", 10) << pad("%range", 9) << pad("contact", 10) << pad("swing", 10);
+  if (c.baseline) out << pad("dRMSE", 11) << pad("RMS de(t)", 11) << pad("RMS de(cyc)", 11);
+  out << "\n";
+  for (const auto& row : c.rows) {
+    for (const auto& jm : row.metrics.joints) {
+      if (!jm.present) continue;
+      const auto& x = jm.metrics;
+      out << pad("#" + std::to_string(row.summary.id.value) + (row.is_baseline ? "*" : ""), 8)
+          << pad(std::string(jointName(jm.joint)), 7) << pad(row.summary.controller, 12)
+          << pad(row.summary.footwear_id.empty() ? "-" : row.summary.footwear_id, 11) << pad(deg(x.steady_rmse_rad), 10)
+          << pad(deg(x.rmse_rad), 10) << pad(deg(x.max_abs_error_rad), 10) << pad(fixed(x.steady_pct_of_range, 3), 9)
+          << pad(deg(x.contact_rmse_rad), 10) << pad(deg(x.swing_rmse_rad), 10);
+      if (c.baseline) {
+        const auto& d = row.deviation[jointIndex(jm.joint)];
+        out << pad(d ? deg(d->delta_steady_rmse_rad) : "-", 11) << pad(d ? deg(d->rms_error_diff_time_rad) : "-", 11)
+            << pad(d ? deg(d->rms_error_diff_cycle_rad) : "-", 11);
+      }
+      out << "\n";
+    }
+  }
+  if (c.baseline) out << "(* the baseline; d: trial minus baseline; de: RMS difference of the tracking errors)\n";
+}
+
+std::vector<ReportTrialCycles> reportCycles(const TrialStore& store, const TrialComparison& c) {
+  std::vector<ReportTrialCycles> out;
+  for (const auto& row : c.rows) {
+    const LoadedTrial t = loadTrial(store, row.summary.id);
+    out.push_back({row.summary.id, "#" + std::to_string(row.summary.id.value) + " " + row.summary.controller,
+                   trialGaitCycles(t)});
+  }
+  return out;
+}
+
+}  // namespace rrf::cli
