@@ -1,16 +1,24 @@
 // rrf-workbench: the operator workbench against the digital twin (the default rig).
-//   rrf-workbench [--resources DIR] [--screenshot FILE.png --quit-after SECONDS]
+//   rrf-workbench [--resources DIR] [--workspace FILE] [--show live|trials] [--select all|ID,ID,...]
+//                 [--screenshot FILE.png --quit-after SECONDS]
+// --workspace: the trial workspace to record into and browse (default <AppDataLocation>/workspace.rrfw).
+// --show trials opens the Trials view; --select selects those trials in it (the comparison follows).
 // With --screenshot it arms and starts a twin trial itself, grabs the window after --quit-after
 // seconds (default 3) and exits: the docs' screenshots come from it. It then also prints the frame rate
 // and the GUI thread's CPU time over the run (the "under 30 % of one core" figure).
+// With --screenshot and --show trials it runs no trial: it selects --select in the Trials view, grabs
+// the window after --quit-after seconds and prints how long the selection took to compare and paint.
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QDir>
 #include <QTimer>
 #include <ctime>
 #include <iostream>
+#include <vector>
 
 #include "common/version.hpp"
+#include "trials/trial_list_model.hpp"
+#include "trials/trials_view.hpp"
 #include "window/main_window.hpp"
 
 int main(int argc, char** argv) {
@@ -29,7 +37,14 @@ int main(int argc, char** argv) {
                           QStringLiteral("Run a twin trial, save the window as PNG, exit."), QStringLiteral("FILE"));
   QCommandLineOption after(QStringLiteral("quit-after"), QStringLiteral("Seconds before the screenshot (default 3)."),
                            QStringLiteral("SECONDS"), QStringLiteral("3"));
-  cli.addOptions({resources, shot, after});
+  QCommandLineOption workspace(QStringLiteral("workspace"), QStringLiteral("The trial workspace file."),
+                               QStringLiteral("FILE"));
+  QCommandLineOption show(QStringLiteral("show"), QStringLiteral("The view to show: live (default) or trials."),
+                          QStringLiteral("VIEW"), QStringLiteral("live"));
+  QCommandLineOption select(QStringLiteral("select"),
+                            QStringLiteral("Trials to select in the Trials view: all, or ids like 1,2,5."),
+                            QStringLiteral("IDS"));
+  cli.addOptions({resources, workspace, show, select, shot, after});
   cli.process(app);
 
   bool ok = false;
@@ -44,12 +59,53 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  const QString view = cli.value(show);
+  if (view != QStringLiteral("live") && view != QStringLiteral("trials")) {
+    std::cerr << "rrf-workbench: --show: expected live or trials, got '" << view.toStdString() << "'\n";
+    return 2;
+  }
+  std::vector<rrf::TrialId> ids;
+  const bool select_all = cli.value(select) == QStringLiteral("all");
+  if (cli.isSet(select) && !select_all) {
+    for (const QString& part : cli.value(select).split(QLatin1Char(','), Qt::SkipEmptyParts)) {
+      const qlonglong id = part.trimmed().toLongLong(&ok);
+      if (!ok || id <= 0) {
+        std::cerr << "rrf-workbench: --select: expected all or trial ids like 1,2,5, got '"
+                  << cli.value(select).toStdString() << "'\n";
+        return 2;
+      }
+      ids.push_back(rrf::TrialId{id});
+    }
+  }
+
   rrf::gui::WorkbenchSession session;
-  rrf::gui::MainWindow window(session, cli.value(resources));
+  rrf::gui::MainWindow window(session, cli.value(resources), cli.value(workspace));
   window.resize(1500, 950);
   window.show();
+  if (cli.isSet(workspace) && !window.lastWorkspaceMessage().isEmpty()) {
+    std::cerr << "rrf-workbench: " << window.lastWorkspaceMessage().toStdString() << "\n";
+    if (cli.isSet(shot)) return 1;
+  }
+  if (view == QStringLiteral("trials")) {
+    window.showTrialsView(true);
+    if (select_all)
+      for (const auto& t : window.trialsView()->listModel()->trials()) ids.push_back(t.id);
+    window.trialsView()->selectTrials(ids);
+  }
 
-  if (cli.isSet(shot)) {
+  if (cli.isSet(shot) && view == QStringLiteral("trials")) {
+    const QString file = cli.value(shot);
+    QTimer::singleShot(static_cast<int>(quit_after_s * 1000.0), &window, [&window, &ids, file] {
+      // Once more now the window has its final size, timed from the selection to the painted view.
+      window.trialsView()->selectTrials(ids);
+      const auto us = window.trialsView()->lastUpdateTime().count();
+      std::cout << "rrf-workbench: " << window.trialsView()->selectedTrials().size()
+                << " trials selected, compared and painted in " << static_cast<double>(us) / 1000.0 << " ms\n";
+      const bool saved = window.saveScreenshot(file);
+      if (!saved) std::cerr << "rrf-workbench: could not write the screenshot to '" << file.toStdString() << "'\n";
+      QApplication::exit(saved ? 0 : 1);
+    });
+  } else if (cli.isSet(shot)) {
     const QString file = cli.value(shot);
     (void)session.engine().arm();
     auto* starter = new QTimer(&window);

@@ -28,6 +28,7 @@
 #include <QVector>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <exception>
 #include <filesystem>
 #include <numbers>
@@ -39,6 +40,7 @@
 #include "reference/gait_profile.hpp"
 #include "reference/profile_csv.hpp"
 #include "reference/sine_reference.hpp"
+#include "trial/trial_metadata.hpp"
 
 namespace rrf::gui {
 namespace {
@@ -229,16 +231,38 @@ void ProfilePanel::buildUi() {
 
 // ------------------------------------------------------------------------------------------ selecting
 
+namespace {
+
+// The content hash of a profile file; empty when it cannot be read (the load reports that itself).
+std::string fileHash(const QString& path) {
+  try {
+    return profileHashOfFile(std::filesystem::path(path.toStdString()));
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+}  // namespace
+
+std::string ProfilePanel::sineDefinition(const SineParams& p) {
+  char text[160];
+  std::snprintf(text, sizeof text, "sine amplitude_rad=%.15g frequency_hz=%.15g offset_rad=%.15g", p.amplitude_rad,
+                p.frequency_hz, p.offset_rad);
+  return text;
+}
+
 std::optional<ProfilePanel::Selection> ProfilePanel::loadBuiltIn(BuiltIn b, QString& error) const {
   Selection s;
   if (b == BuiltIn::PaperSine) {
     const SineParams p = paperSine();
     s.joints[jointIndex(Joint::Ankle)] = JointSelection{std::make_shared<SineReference>(p), 1.0 / p.frequency_hz};
     s.description = tr("paper sine: %1 deg, %2 Hz (ankle)").arg(radToDeg(p.amplitude_rad)).arg(p.frequency_hz);
+    s.hash = profileHashOfDefinition(sineDefinition(p));
     return s;
   }
   const QDir dir(resources_dir_);
   QStringList parts;
+  std::string hashes;
   auto take = [&](const char* file, const char* spec, Joint j, const QString& what) {
     ColumnMapping m = parseColumnMapping(spec);
     m.stride_period_s = kBuiltInStrideS;
@@ -246,6 +270,7 @@ std::optional<ProfilePanel::Selection> ProfilePanel::loadBuiltIn(BuiltIn b, QStr
     if (!p) return false;
     s.joints[jointIndex(j)] = JointSelection{p->joint(j), p->periodS()};
     parts << what + QStringLiteral(" ") + describeProfile(*p, m);
+    hashes += (hashes.empty() ? "" : " ") + fileHash(dir.filePath(QString::fromLatin1(file)));
     return true;
   };
   const bool ankle = b == BuiltIn::MeasuredAnkle || b == BuiltIn::MeasuredAnkleAndSyntheticMtp;
@@ -253,6 +278,8 @@ std::optional<ProfilePanel::Selection> ProfilePanel::loadBuiltIn(BuiltIn b, QStr
   if (ankle && !take(kMeasuredAnkleFile, kMeasuredAnkleMap, Joint::Ankle, tr("measured ankle:"))) return std::nullopt;
   if (mtp && !take(kSyntheticMtpFile, kSyntheticMtpMap, Joint::Mtp, tr("SYNTHETIC MTP:"))) return std::nullopt;
   s.description = parts.join(QStringLiteral("; "));
+  // One file: its own hash; two: the hash of their hashes, so the pair has one fingerprint.
+  s.hash = hashes.find(' ') == std::string::npos ? hashes : profileHashOfBytes(hashes);
   return s;
 }
 
@@ -296,6 +323,7 @@ bool ProfilePanel::loadFile(const QString& path, const QString& mapping_spec, do
   for (Joint j : kAllJoints)
     if (p->hasJoint(j)) s.joints[jointIndex(j)] = JointSelection{p->joint(j), p->periodS()};
   s.description = describeProfile(*p, m);
+  s.hash = fileHash(path);
   csv_selection_ = s;
   const int csv_index = source_->findData(kCsvItem);
   source_->setItemText(csv_index, tr("CSV file: %1").arg(QFileInfo(path).fileName()));
@@ -471,6 +499,10 @@ bool ProfilePanel::useSelected() {
     done << jointLabel(j);
   }
   in_use_ = selection_->description;
+  in_use_hash_ = selection_->hash;
+  in_use_period_s_ = 0.0;
+  for (const auto& js : selection_->joints)
+    if (js.reference) in_use_period_s_ = std::max(in_use_period_s_, js.period_s);
   QString text = tr("In the engine: %1").arg(in_use_);
   for (Joint j : kAllJoints)
     if (selection_->joints[jointIndex(j)].reference && !engine_.acceptedConfig().axes[jointIndex(j)].enabled)

@@ -16,6 +16,7 @@
 #include "common/joint.hpp"
 #include "engine/engine.hpp"
 #include "reference/reference.hpp"
+#include "reference/sine_reference.hpp"
 
 class QComboBox;
 class QDoubleSpinBox;
@@ -60,6 +61,13 @@ class ProfilePanel : public QWidget {
   QString peaksText() const;
   // What the panel last sent to the engine (empty before the first Use).
   QString inUseDescription() const { return in_use_; }
+  // Its content hash for the trial record (trial/trial_metadata.hpp: of the profile file's bytes, or of
+  // a built-in's definition text) and its cycle period (the longest of its joints'); empty / 0 before
+  // the first Use.
+  std::string inUseHash() const { return in_use_hash_; }
+  double inUsePeriodS() const noexcept { return in_use_period_s_; }
+  // The canonical definition text of a sine reference, for its content hash.
+  static std::string sineDefinition(const SineParams& p);
 
   QwtPlot* previewPlot() const { return plot_; }
   QComboBox* sourceBox() const { return source_; }
@@ -82,6 +90,7 @@ class ProfilePanel : public QWidget {
   };
   struct Selection {
     QString description;
+    std::string hash;  // profileHashOfFile / profileHashOfDefinition
     std::array<JointSelection, kJointCount> joints{};
   };
 
@@ -101,6 +110,8 @@ class ProfilePanel : public QWidget {
   std::optional<Selection> csv_selection_;  // the last CSV file loaded, to switch back to it
   QString last_error_;
   QString in_use_;
+  std::string in_use_hash_;
+  double in_use_period_s_ = 0.0;
   QString peaks_;
   bool within_limits_ = true;
 

@@ -428,7 +428,7 @@ void TrialsView::updateGaitCycleView() {
 std::optional<QString> TrialsView::exportComparisonCsv(const QString& path) const {
   if (!comparison_) return tr("could not write '%1': no trials are selected").arg(path);
   std::ostringstream out;
-  writeComparisonCsv(out, *comparison_, AngleUnit::Degrees);
+  writeComparisonCsv(out, *comparison_, ExportUnit::Degrees);
   return writeFileBytes(path, bytesOf(out));
 }
 
@@ -438,7 +438,7 @@ std::optional<QString> TrialsView::exportSelectedSamplesCsv(const QString& path,
   for (const auto& t : selected_) {
     const QString file = single_file ? path : QDir(path).filePath(QStringLiteral("trial-%1.csv").arg(t->id().value));
     std::ostringstream out;
-    writeSamplesCsv(out, t->samples(), AngleUnit::Si);
+    writeSamplesCsv(out, t->samples(), ExportUnit::Si);
     if (auto err = writeFileBytes(file, bytesOf(out))) return err;
     if (written) written->push_back(file);
   }

@@ -4,12 +4,19 @@
 #include <QCloseEvent>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFileInfo>
 #include <QLabel>
 #include <QListWidget>
+#include <QMenu>
+#include <QMenuBar>
+#include <QMessageBox>
 #include <QSettings>
 #include <QShortcut>
 #include <QSignalBlocker>
 #include <QSplitter>
+#include <QStatusBar>
+#include <QTabWidget>
 #include <QToolBar>
 
 #include "common/version.hpp"
@@ -19,6 +26,10 @@
 #include "panels/status_panel.hpp"
 #include "plot/live_plot.hpp"
 #include "reference/contact_torque.hpp"
+#include "reference/sine_reference.hpp"
+#include "trials/trial_info_panel.hpp"
+#include "trials/trials_view.hpp"
+#include "window/about_box.hpp"
 
 namespace rrf::gui {
 namespace {
@@ -49,14 +60,36 @@ QString eventText(const EngineEvent& e) {
 }  // namespace
 
 MainWindow::MainWindow(WorkbenchSession& session, const QString& resources_dir, QWidget* parent)
-    : QMainWindow(parent), session_(session) {
+    : MainWindow(session, resources_dir, QString(), TrialStoreOptions{}, parent) {}
+
+MainWindow::MainWindow(WorkbenchSession& session, const QString& resources_dir, const QString& workspace_path,
+                       const TrialStoreOptions& store_options, QWidget* parent)
+    : QMainWindow(parent), session_(session), resources_dir_(resources_dir) {
   setObjectName(QStringLiteral("RrfWorkbenchMainWindow"));
   setWindowTitle(tr("RRF Workbench %1 - %2")
                      .arg(QString::fromUtf8(kVersion), QString::fromUtf8(session.engine().io().describe())));
+  const QString ws = workspace_path.isEmpty() ? Workspace::defaultPath() : workspace_path;
+  const auto ws_error = workspace_.open(ws, store_options);
+  recording_ = std::make_unique<TrialRecording>(session_.engine(), session_.hub(), workspace_);
+  recording_->setContextProvider([this] { return trialContext(); });
   buildPlots();
   buildDocks(resources_dir);
   buildToolBar();
+  buildMenus();
   restoreSettings();
+  connect(recording_.get(), &TrialRecording::recordingFailed, this,
+          [this](const QString& message) { showWorkspaceMessage(message, true); });
+  connect(recording_.get(), &TrialRecording::trialStarted, this, [this](TrialId id) {
+    events_->addItem(tr("recording trial #%1 into %2").arg(id.value).arg(workspace_.path()));
+  });
+  connect(recording_.get(), &TrialRecording::trialFinished, this, [this](TrialId id, bool complete) {
+    events_->addItem(complete ? tr("trial #%1 recorded").arg(id.value)
+                              : tr("trial #%1 recorded INCOMPLETE (see the message above)").arg(id.value));
+  });
+  if (ws_error)
+    showWorkspaceMessage(tr("No workspace: trials are not recorded. %1").arg(*ws_error), false);
+  else
+    statusBar()->showMessage(tr("Workspace: %1").arg(workspace_.path()));
   timer_.setInterval(30);  // 33 frames per second: the issue asks for 30 or more
   connect(&timer_, &QTimer::timeout, this, &MainWindow::frame);
   timer_.start();
@@ -95,7 +128,13 @@ void MainWindow::buildPlots() {
   plots_[4]->addCurve(Joint::Mtp, PlotChannel::H, tr("MTP H^ (rad/s^2)"), QColor(0x98, 0xdf, 0x8a));
   plots_[4]->addCurve(Joint::Mtp, PlotChannel::B, tr("MTP b^ (1/s)"), QColor(0xc5, 0xb0, 0xd5));
   plots_[4]->addCurve(Joint::Mtp, PlotChannel::Psi, tr("MTP psi^ (N m s^2/rad)"), QColor(0xc4, 0x9c, 0x94));
-  setCentralWidget(split);
+  tabs_ = new QTabWidget(this);
+  tabs_->setObjectName(QStringLiteral("central-tabs"));
+  tabs_->addTab(split, tr("Live"));
+  trials_ = new TrialsView(workspace_, tabs_);
+  tabs_->addTab(trials_, tr("Trials"));
+  connect(trials_, &TrialsView::errorShown, this, [this](const QString& m) { statusBar()->showMessage(m, 10000); });
+  setCentralWidget(tabs_);
 }
 
 void MainWindow::buildDocks(const QString& resources_dir) {
@@ -113,6 +152,8 @@ void MainWindow::buildDocks(const QString& resources_dir) {
   events_ = new QListWidget(this);
   auto* operate = dock(control_, tr("Operate"), "dock-operate", Qt::LeftDockWidgetArea);
   auto* status = dock(status_, tr("Status"), "dock-status", Qt::LeftDockWidgetArea);
+  trial_info_ = new TrialInfoPanel(this);
+  dock(trial_info_, tr("Trial info"), "dock-trial-info", Qt::LeftDockWidgetArea);
   auto* profile = dock(profile_, tr("Profile"), "dock-profile", Qt::RightDockWidgetArea);
   auto* gains = dock(gains_, tr("Gains"), "dock-gains", Qt::RightDockWidgetArea);
   dock(events_, tr("Events"), "dock-events", Qt::BottomDockWidgetArea);
@@ -179,25 +220,106 @@ void MainWindow::buildToolBar() {
   for (auto* p : plots_) p->setWindowSeconds(window_s_->value());
 }
 
+void MainWindow::buildMenus() {
+  QMenu* file = menuBar()->addMenu(tr("&File"));
+  QAction* open = file->addAction(tr("Open workspace..."));
+  open->setObjectName(QStringLiteral("action-open-workspace"));
+  connect(open, &QAction::triggered, this, [this] {
+    const QString f = QFileDialog::getOpenFileName(
+        this, tr("Open workspace"), QFileInfo(workspace_.path()).absolutePath(),
+        tr("RRF workspaces (*.rrfw);;All files (*)"), nullptr, QFileDialog::DontConfirmOverwrite);
+    if (!f.isEmpty()) (void)openWorkspace(f);
+  });
+  file->addSeparator();
+  connect(file->addAction(tr("Quit")), &QAction::triggered, this, &QWidget::close);
+  QMenu* view = menuBar()->addMenu(tr("&View"));
+  connect(view->addAction(tr("Live plots")), &QAction::triggered, this, [this] { showTrialsView(false); });
+  connect(view->addAction(tr("Trials")), &QAction::triggered, this, [this] { showTrialsView(true); });
+  QMenu* help = menuBar()->addMenu(tr("&Help"));
+  QAction* about = help->addAction(tr("About RRF Workbench"));
+  about->setObjectName(QStringLiteral("action-about"));
+  connect(about, &QAction::triggered, this, [this] { showAboutBox(this); });
+}
+
+std::optional<QString> MainWindow::openWorkspace(const QString& path) {
+  if (recording_->recording()) {
+    const QString m = tr("The workspace is not changed while a trial is recorded; stop the trial first.");
+    showWorkspaceMessage(m, false);
+    return m;
+  }
+  if (auto err = workspace_.open(path)) {
+    // The store refused the file before writing to it: it is left as it was; the old workspace stays.
+    const QString m = tr("The workspace was not opened (the file is left unchanged): %1").arg(*err);
+    showWorkspaceMessage(m, true);
+    return m;
+  }
+  workspace_message_.clear();
+  statusBar()->showMessage(tr("Workspace: %1").arg(workspace_.path()));
+  return std::nullopt;
+}
+
+void MainWindow::showWorkspaceMessage(const QString& text, bool modal_box) {
+  workspace_message_ = text;
+  events_->addItem(text);
+  events_->scrollToBottom();
+  statusBar()->showMessage(text, 20000);
+  if (modal_box) {
+    // Not exec(): the frame timer (plots, E-stop state) keeps running while the box is up.
+    auto* box = new QMessageBox(QMessageBox::Warning, tr("Trial recording"), text, QMessageBox::Ok, this);
+    box->setObjectName(QStringLiteral("recording-message"));
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    box->open();
+  }
+}
+
+void MainWindow::showTrialsView(bool trials) {
+  tabs_->setCurrentWidget(trials ? static_cast<QWidget*>(trials_) : tabs_->widget(0));
+}
+
+TrialContext MainWindow::trialContext() const {
+  TrialContext c;
+  const TrialInfo info = trial_info_->info();
+  c.operator_name = info.operator_name.toStdString();
+  c.footwear_id = info.footwear_id.toStdString();
+  c.notes = info.notes.toStdString();
+  for (const QString& t : info.tags) c.tags.push_back(t.toStdString());
+  if (!profile_->inUseDescription().isEmpty()) {
+    c.profile_name = profile_->inUseDescription().toStdString();
+    c.profile_hash = profile_->inUseHash();
+    if (profile_->inUsePeriodS() > 0.0) c.reference_period_s = profile_->inUsePeriodS();
+  } else {
+    // The session's own references (no profile chosen yet): the paper's sine on the ankle, a sine on the MTP.
+    const SineParams ankle = paperSine();
+    const SineParams mtp = WorkbenchSession::defaultMtpSine();
+    c.profile_name = "paper sine (ankle) + 15 deg sine (MTP)";
+    c.profile_hash = profileHashOfDefinition("ankle: " + ProfilePanel::sineDefinition(ankle) +
+                                             "; mtp: " + ProfilePanel::sineDefinition(mtp));
+    c.reference_period_s = 1.0 / ankle.frequency_hz;
+  }
+  c.twin = session_.options().twin;
+  c.seed = session_.options().seed;
+  c.paper_units = gains_->units();
+  return c;
+}
+
 void MainWindow::eStop() {
   session_.engine().eStop();
   events_->addItem(tr("E-stop pressed"));
 }
 
 void MainWindow::logEvents() {
-  EngineEvent e;
-  int n = 0;
-  while (session_.engine().events().tryPop(e)) {
-    events_->addItem(QStringLiteral("[%1] %2").arg(e.cycle).arg(eventText(e)));
-    ++n;
-  }
+  // Through the hub (SampleSink::onEvents), which is the engine's only event reader: the recorder sees
+  // the same events.
+  const std::vector<EngineEvent> events = session_.events().take();
+  for (const EngineEvent& e : events) events_->addItem(QStringLiteral("[%1] %2").arg(e.cycle).arg(eventText(e)));
   while (events_->count() > 2000) delete events_->takeItem(0);
-  if (n) events_->scrollToBottom();
+  if (!events.empty()) events_->scrollToBottom();
 }
 
 void MainWindow::frame() {
   ++frames_;
   session_.pump();
+  recording_->poll();
   for (auto* p : plots_) p->refresh();
   control_->refresh();
   status_->refresh();

@@ -1,17 +1,27 @@
 #pragma once
-// rrf-workbench's main window: live plots in the centre, panels in docks (operate, gains, profile,
-// status, events), an E-stop that is always visible and bound to Esc. One timer at 30 frames per
-// second moves the engine's samples into the plot data and replots; nothing is done per sample.
+// rrf-workbench's main window: live plots in the centre ("Live" tab) beside the Trials view ("Trials"
+// tab), panels in docks (operate, trial info, gains, profile, status, events), an E-stop that is always
+// visible and bound to Esc. One timer at 30 frames per second moves the engine's samples and events
+// into the plot data, the event log and the trial recorder, and replots; nothing is done per sample.
+//
+// Every trial started from Operate is recorded into the workspace (File > Open workspace...; by
+// default <AppDataLocation>/workspace.rrfw) with the Trial info panel's operator, footwear, tags and
+// notes; a recording failure stops the trial and is shown (event log, status bar, a message box).
 #include <QMainWindow>
 #include <QTimer>
 #include <array>
 #include <memory>
+#include <optional>
 
+#include "trial/trial_metadata.hpp"
+#include "trials/trial_recording.hpp"
+#include "trials/workspace.hpp"
 #include "window/workbench_session.hpp"
 
 class QAction;
 class QDoubleSpinBox;
 class QListWidget;
+class QTabWidget;
 
 namespace rrf::gui {
 
@@ -20,12 +30,18 @@ class GainsPanel;
 class LivePlot;
 class ProfilePanel;
 class StatusPanel;
+class TrialInfoPanel;
+class TrialsView;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
  public:
   // resources_dir: the shipped profiles and presets.
+  // The workspace opened is workspace_path, or the default one when it is empty; one that cannot be
+  // opened leaves the window without a workspace (trials run unrecorded) and says why.
   MainWindow(WorkbenchSession& session, const QString& resources_dir, QWidget* parent = nullptr);
+  MainWindow(WorkbenchSession& session, const QString& resources_dir, const QString& workspace_path,
+             const TrialStoreOptions& store_options = {}, QWidget* parent = nullptr);
   ~MainWindow() override;
 
   // One frame: pump samples, replot, refresh panels, log events. Called by the 30 Hz timer (and tests).
@@ -33,6 +49,12 @@ class MainWindow : public QMainWindow {
   void eStop();
   std::uint64_t framesDrawn() const noexcept { return frames_; }
   bool saveScreenshot(const QString& png_path);
+  // Opens another workspace (refused while a trial records). Returns the error (also shown).
+  std::optional<QString> openWorkspace(const QString& path);
+  // Shows the Live or the Trials tab.
+  void showTrialsView(bool trials);
+  // What the record of the next trial says beyond the engine configuration.
+  TrialContext trialContext() const;
 
   ControlPanel* controlPanel() const { return control_; }
   GainsPanel* gainsPanel() const { return gains_; }
@@ -41,6 +63,13 @@ class MainWindow : public QMainWindow {
   const std::array<LivePlot*, 5>& plots() const { return plots_; }
   QListWidget* eventLog() const { return events_; }
   QAction* eStopAction() const { return estop_; }
+  TrialInfoPanel* trialInfoPanel() const { return trial_info_; }
+  TrialsView* trialsView() const { return trials_; }
+  Workspace& workspace() { return workspace_; }
+  TrialRecording& recording() { return *recording_; }
+  QTabWidget* centralTabs() const { return tabs_; }
+  // The last message shown about the workspace or the recording (empty when none).
+  QString lastWorkspaceMessage() const { return workspace_message_; }
 
  protected:
   void closeEvent(QCloseEvent* e) override;
@@ -49,12 +78,21 @@ class MainWindow : public QMainWindow {
   void buildPlots();
   void buildDocks(const QString& resources_dir);
   void buildToolBar();
+  void buildMenus();
+  void showWorkspaceMessage(const QString& text, bool modal_box);
   void logEvents();
   void restoreSettings();
   void saveSettings();
 
   WorkbenchSession& session_;
+  QString resources_dir_;
+  Workspace workspace_;
+  std::unique_ptr<TrialRecording> recording_;
   QTimer timer_;
+  QTabWidget* tabs_ = nullptr;
+  TrialInfoPanel* trial_info_ = nullptr;
+  TrialsView* trials_ = nullptr;
+  QString workspace_message_;
   std::array<LivePlot*, 5> plots_{};
   ControlPanel* control_ = nullptr;
   GainsPanel* gains_ = nullptr;

@@ -7,7 +7,7 @@
 
 namespace rrf::gui {
 
-WorkbenchSession::WorkbenchSession(const SessionOptions& o) {
+WorkbenchSession::WorkbenchSession(const SessionOptions& o) : options_(o) {
   EngineConfig c;
   c.rate_hz = o.rate_hz;
   // The paper's experiment by default: its sine on the ankle, Table 2 PID. The MTP is enabled with a
@@ -17,7 +17,7 @@ WorkbenchSession::WorkbenchSession(const SessionOptions& o) {
   c.axes[0].enabled = true;
   c.axes[0].reference = std::make_shared<SineReference>(paperSine());
   c.axes[1].enabled = true;
-  c.axes[1].reference = std::make_shared<SineReference>(SineParams{degToRad(15.0), 1.157, degToRad(10.0)});
+  c.axes[1].reference = std::make_shared<SineReference>(defaultMtpSine());
   for (auto& a : c.axes) a.torque_reference = std::make_shared<ConstantTorque>(-3.0);
   std::unique_ptr<CycleClock> clock;
   if (o.realtime_thread)
@@ -25,14 +25,17 @@ WorkbenchSession::WorkbenchSession(const SessionOptions& o) {
   else
     clock = std::make_unique<SimulatedClock>();
   engine_ = std::make_unique<Engine>(c, std::make_unique<TwinRigIo>(o.twin, o.seed, 1.0 / o.rate_hz), std::move(clock));
-  hub_ = std::make_unique<SampleHub>(engine_->samples());
+  hub_ = std::make_unique<SampleHub>(*engine_);  // samples and events
   data_ = std::make_unique<PlotDataModel>(o.rate_hz);
+  events_ = std::make_unique<EventCollector>();
   hub_->addSink(data_.get());
+  hub_->addSink(events_.get());
   if (o.realtime_thread) engine_->startThread();
 }
 
 WorkbenchSession::~WorkbenchSession() {
   engine_->stopThread();
+  hub_->removeSink(events_.get());
   hub_->removeSink(data_.get());
 }
 

@@ -1,12 +1,18 @@
 #pragma once
 // What one workbench window runs: the engine on its real-time thread over a rig (the digital twin by
-// default), the hub that serves its samples, and the plot data model all plots read.
+// default), the hub that serves its samples and events (it is the engine's only reader of both
+// queues), the plot data model all plots read, and the event log's sink. The trial recorder attaches
+// to the same hub, so it and the GUI see every sample and every event.
 #include <QString>
 #include <memory>
+#include <utility>
+#include <vector>
 
+#include "common/units.hpp"
 #include "engine/engine.hpp"
 #include "engine/sample_hub.hpp"
 #include "plot/plot_data_model.hpp"
+#include "reference/sine_reference.hpp"
 #include "twin/twin_params.hpp"
 
 namespace rrf::gui {
@@ -18,6 +24,20 @@ struct SessionOptions {
   bool realtime_thread = true;  // false: simulated clock, stepped by the caller (tests)
 };
 
+// The engine's events as the hub delivers them, kept until the event log takes them (GUI thread).
+class EventCollector final : public SampleSink {
+ public:
+  void onSamples(const EngineSample*, std::size_t) override {}
+  void onEvents(const EngineEvent* events, std::size_t count) override {
+    events_.insert(events_.end(), events, events + count);
+  }
+  // The events since the last call, in the engine's order.
+  std::vector<EngineEvent> take() { return std::exchange(events_, {}); }
+
+ private:
+  std::vector<EngineEvent> events_;
+};
+
 class WorkbenchSession {
  public:
   explicit WorkbenchSession(const SessionOptions& o = {});
@@ -26,13 +46,20 @@ class WorkbenchSession {
   Engine& engine() { return *engine_; }
   SampleHub& hub() { return *hub_; }
   PlotDataModel& data() { return *data_; }
-  // Moves what the engine published into the plots (GUI thread, from the window's timer).
+  EventCollector& events() { return *events_; }
+  const SessionOptions& options() const noexcept { return options_; }
+  // The MTP's reference the session starts with (the ankle starts with the paper's sine).
+  static SineParams defaultMtpSine() { return SineParams{degToRad(15.0), 1.157, degToRad(10.0)}; }
+  // Moves what the engine published into the plots, the event log and the recorder (GUI thread, from
+  // the window's timer).
   std::size_t pump() { return hub_->pump(); }
 
  private:
+  SessionOptions options_;
   std::unique_ptr<Engine> engine_;
   std::unique_ptr<SampleHub> hub_;
   std::unique_ptr<PlotDataModel> data_;
+  std::unique_ptr<EventCollector> events_;
 };
 
 }  // namespace rrf::gui
