@@ -1,0 +1,80 @@
+#include "simdrive/virtual_can_rig.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace rrf::hw::simdrive {
+
+VirtualCanRig::VirtualCanRig(const VirtualCanRigConfig& config) : config_(config) {
+  if (!(config.period_s > 0.0)) throw std::invalid_argument("virtual CAN rig: period must be > 0 s");
+  if (config.nodes[0] == config.nodes[1])
+    throw std::invalid_argument("virtual CAN rig: both drives on node " + std::to_string(config.nodes[0]));
+  VirtualCanHubConfig hc;
+  hc.endpoints = kFirstExtraEndpoint + config.extra_endpoints;
+  hc.rx_capacity = config.rx_capacity;
+  hc.tick_period_ns = static_cast<std::int64_t>(std::llround(config.period_s * 1e9));
+  hub_ = std::make_unique<VirtualCanHub>(hc);
+  for (Joint j : kAllJoints) {
+    const std::size_t i = jointIndex(j);
+    const AxisTwinParams& p = config.twin.axis(j);
+    if (auto why = validateForRate(p, 1.0 / config.period_s))
+      throw std::invalid_argument(std::string(jointName(j)) + ": " + *why);
+    SimDriveConfig dc;
+    dc.node_id = config.nodes[i];
+    dc.identity.supported_modes = config.supported_modes;
+    dc.identity.rated_torque_mNm = config.rated_torque_mNm;
+    dc.identity.serial = static_cast<std::uint32_t>(1 + i);
+    dc.identity.cycle_period_us = static_cast<std::uint32_t>(std::llround(config.period_s * 1e6));
+    dc.ground = config.ground;
+    // The same twin TwinRigIo would build for this axis: same parameters, same per-axis seed.
+    drives_[i] = std::make_unique<SimCia402Drive>(hub_->endpoint(1 + i), dc,
+                                                  std::make_unique<AxisTwin>(p, axisSeed(config.seed, j)));
+  }
+  clock_ = std::make_unique<HubClock>(*hub_);
+}
+
+std::array<InProcessPeer*, kJointCount + 1> VirtualCanRig::peers() noexcept {
+  return {drives_[0].get(), drives_[1].get(), clock_.get()};
+}
+
+void VirtualCanRig::setGroundContact(bool in_contact) noexcept {
+  for (auto& d : drives_) d->setGroundContact(in_contact);
+}
+
+void VirtualCanRig::groundContactSink(void* context, bool in_contact) noexcept {
+  static_cast<VirtualCanRig*>(context)->setGroundContact(in_contact);
+}
+
+void VirtualCanRig::attach(const std::shared_ptr<VirtualCanRig>& self, cia402::CanRigIo& io) {
+  for (InProcessPeer* p : self->peers()) io.addPeer(*p);
+  io.addGroundContactSink(&VirtualCanRig::groundContactSink, self.get());
+  io.keepAlive(self);
+}
+
+cia402::CanRigIoConfig canRigIoConfigFor(const VirtualCanRigConfig& config) {
+  cia402::CanRigIoConfig c = cia402::defaultCanRigConfig(1.0 / config.period_s);
+  for (Joint j : kAllJoints) {
+    const std::size_t i = jointIndex(j);
+    const AxisTwinParams& a = config.twin.axis(j);
+    c.master.drives[i].node = config.nodes[i];
+    c.master.drives[i].gear_ratio = a.drive.gear_ratio;
+    c.master.drives[i].max_proximal_torque_Nm = a.drive.peak_torque_Nm;
+    c.drives[i].scaling.rated_torque_mNm = static_cast<double>(config.rated_torque_mNm);
+    c.drives[i].scaling.gear_ratio = a.drive.gear_ratio;
+    c.drives[i].scaling.position_counts_per_rev = a.encoder.proximal_counts_per_rev;
+    c.drives[i].scaling.joint_counts_per_rev = a.encoder.joint_counts_per_rev;
+    c.transmission_ratio[i] = rrf::transmissionRatio(a);
+  }
+  return c;
+}
+
+std::unique_ptr<cia402::CanRigIo> makeVirtualCanRigIo(const VirtualCanRigConfig& config,
+                                                      std::shared_ptr<VirtualCanRig>* rig_out) {
+  auto vr = std::make_shared<VirtualCanRig>(config);
+  auto io = std::make_unique<cia402::CanRigIo>(vr->masterBus(), canRigIoConfigFor(config));
+  VirtualCanRig::attach(vr, *io);
+  if (rig_out) *rig_out = vr;
+  return io;
+}
+
+}  // namespace rrf::hw::simdrive
