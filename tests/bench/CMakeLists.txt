@@ -15,3 +15,14 @@ endif()
 add_executable(rrf-bench-store bench_trial_store.cpp)
 target_link_libraries(rrf-bench-store PRIVATE rrf::core benchmark::benchmark benchmark::benchmark_main)
 rrf_set_warnings(rrf-bench-store)
+
+# Recorder: a one-hour, 1 kHz trial through the hub and the recorder (simulated clock); prints drops and
+# VmRSS per simulated minute.
+add_executable(rrf-bench-recorder-hour bench_recorder_hour.cpp)
+target_link_libraries(rrf-bench-recorder-hour PRIVATE rrf::core)
+rrf_set_warnings(rrf-bench-recorder-hour)
+
+# CAN path vs twin path: per-cycle cost of RigIo read + write (hw/cia402 CanRigIo with simulated drives).
+add_executable(rrf-bench-can-path bench_can_path.cpp)
+target_link_libraries(rrf-bench-can-path PRIVATE rrf::hw benchmark::benchmark)
+rrf_set_warnings(rrf-bench-can-path)
