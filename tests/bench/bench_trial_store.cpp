@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "trial/recorder.hpp"
 #include "trial/store/trial_store.hpp"
 
 namespace rrf {
@@ -136,6 +137,36 @@ void BM_LoadTrial60s(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LoadTrial60s)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The recorder's path: begin -> onSamples in 16-sample chunks (as the hub hands them over) -> finish, which
+// returns once everything is committed and the trial is complete. The 60 s arrive in milliseconds, far
+// faster than real time, so the feeder waits for room every second of samples as rrf-trial does.
+void BM_RecordTrial60sThroughRecorder(benchmark::State& state) {
+  const auto samples = trial60s();
+  TempWorkspace ws;
+  std::optional<TrialStore> store;
+  std::uint64_t dropped = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    store.reset();
+    ws.reset();
+    store.emplace(TrialStore::open(ws.file()));
+    TrialRecorder rec(*store);
+    state.ResumeTiming();
+    TrialMeta meta;
+    meta.controller = "adaptive";
+    rec.begin(meta);
+    for (std::size_t i = 0; i < samples.size(); i += kChunk) {
+      rec.onSamples(samples.data() + i, std::min(kChunk, samples.size() - i));
+      if (i % 1000 < kChunk) rec.waitForRoom();
+    }
+    const RecorderStatus st = rec.finish();
+    dropped += st.dropped;
+    if (st.committed + st.dropped != kSamples) state.SkipWithError("samples lost without being counted");
+  }
+  state.counters["dropped"] = static_cast<double>(dropped);
+}
+BENCHMARK(BM_RecordTrial60sThroughRecorder)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace rrf
