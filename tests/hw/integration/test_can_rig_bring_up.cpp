@@ -46,7 +46,7 @@ TEST(CanRigBringUp, BothDrivesBecomeOperationalWithTheirIdentity) {
     EXPECT_EQ(s.drives[i].phase, BringUpPhase::Operational);
     EXPECT_EQ(s.drives[i].identity.device_type & 0xFFFFu, 402u);
     EXPECT_EQ(s.drives[i].identity.rated_torque_mNm, 2500u);
-    EXPECT_EQ(s.drives[i].identity.serial, 100u + i);
+    EXPECT_EQ(s.drives[i].identity.serial, 1u + i);  // the factory numbers the simulated drives
     EXPECT_EQ(s.drives[i].mode_requested, 10);
     EXPECT_EQ(s.drives[i].fault_detail, 0u);
   }

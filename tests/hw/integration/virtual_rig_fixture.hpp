@@ -9,6 +9,7 @@
 
 #include "../../core/support/engine_fixture.hpp"
 #include "can/virtual_can_bus.hpp"
+#include "cia402/can_rig_factory.hpp"
 #include "cia402/can_rig_io.hpp"
 #include "engine/engine.hpp"
 #include "simdrive/sim_cia402_drive.hpp"
@@ -20,71 +21,24 @@ namespace rrf::hw::test {
 constexpr std::size_t kMasterEp = 0;
 constexpr std::size_t kTestEp = 3;
 
-inline cia402::CanRigIoConfig rigConfigFor(const RigTwinParams& p, double rate_hz) {
-  cia402::CanRigIoConfig c = cia402::defaultCanRigConfig(rate_hz);
-  for (Joint j : kAllJoints) {
-    const std::size_t i = jointIndex(j);
-    const AxisTwinParams& a = p.axis(j);
-    c.master.drives[i].gear_ratio = a.drive.gear_ratio;
-    c.master.drives[i].max_proximal_torque_Nm = a.drive.peak_torque_Nm;
-    c.drives[i].scaling.gear_ratio = a.drive.gear_ratio;
-    c.drives[i].scaling.position_counts_per_rev = a.encoder.proximal_counts_per_rev;
-    c.drives[i].scaling.joint_counts_per_rev = a.encoder.joint_counts_per_rev;
-    c.transmission_ratio[i] = rrf::transmissionRatio(a);
-  }
-  return c;
-}
-
 struct VirtualRig {
-  std::shared_ptr<VirtualCanHub> hub;
+  std::shared_ptr<VirtualCanHub> hub;                           // aliases the rig's (kept alive by the rig and by this)
   std::array<simdrive::SimCia402Drive*, kJointCount> drives{};  // null without drives
   cia402::CanRigIo* rig = nullptr;
   std::unique_ptr<cia402::CanRigIo> owned;  // until handed to an engine
 };
 
-struct VirtualRigOptions {
-  bool with_drives = true;
-  std::uint32_t supported_modes = canopen::kSupportsCyclicSyncTorque | canopen::kSupportsProfileTorque;
-};
+using VirtualRigOptions = cia402::VirtualCanRigOptions;
 
-inline VirtualRig makeVirtualRig(const RigTwinParams& p, std::uint64_t seed, double rate_hz,
-                                 const VirtualRigOptions& o = {}) {
+// The public factory (cia402/can_rig_factory.hpp) with one extra endpoint for the test (kTestEp).
+inline VirtualRig makeVirtualRig(const RigTwinParams& p, std::uint64_t seed, double rate_hz, VirtualRigOptions o = {}) {
+  o.extra_endpoints = 1;
+  cia402::VirtualCanRig made = cia402::makeVirtualCanRig(p, seed, rate_hz, o);
   VirtualRig v;
-  VirtualCanHubConfig hc;
-  hc.endpoints = 4;
-  hc.rx_capacity = 1024;
-  hc.tick_period_ns = static_cast<std::int64_t>(1e9 / rate_hz);
-  v.hub = std::make_shared<VirtualCanHub>(hc);
-  cia402::CanRigIoConfig rc = rigConfigFor(p, rate_hz);
-  v.owned = std::make_unique<cia402::CanRigIo>(v.hub->endpoint(kMasterEp), rc);
-  v.rig = v.owned.get();
-  v.owned->keepAlive(v.hub);
-  if (o.with_drives) {
-    for (Joint j : kAllJoints) {
-      const std::size_t i = jointIndex(j);
-      simdrive::SimDriveConfig dc;
-      dc.node_id = rc.master.drives[i].node;
-      dc.identity.supported_modes = o.supported_modes;
-      dc.identity.serial = static_cast<std::uint32_t>(100 + i);
-      auto d = std::make_shared<simdrive::SimCia402Drive>(v.hub->endpoint(1 + i), dc,
-                                                          std::make_unique<AxisTwin>(p.axis(j), axisSeed(seed, j)));
-      v.drives[i] = d.get();
-      v.owned->addPeer(*d);
-      v.owned->keepAlive(d);
-    }
-    // The context must live as long as the rig (v itself is moved around).
-    auto sinks = std::make_shared<std::array<simdrive::SimCia402Drive*, kJointCount>>(v.drives);
-    v.owned->addGroundContactSink(
-        [](void* ctx, bool on) noexcept {
-          auto* ds = static_cast<std::array<simdrive::SimCia402Drive*, kJointCount>*>(ctx);
-          for (auto* d : *ds) d->setGroundContact(on);
-        },
-        sinks.get());
-    v.owned->keepAlive(sinks);
-  }
-  auto clock = std::make_shared<cia402::VirtualHubClock>(*v.hub);
-  v.owned->addPeer(*clock);
-  v.owned->keepAlive(clock);
+  v.hub = std::shared_ptr<VirtualCanHub>(std::shared_ptr<void>(), made.hub);  // non-owning
+  v.drives = made.drives;
+  v.rig = made.rig.get();
+  v.owned = std::move(made.rig);
   return v;
 }
 
