@@ -4,7 +4,8 @@ file(GLOB_RECURSE RRF_HW_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/can/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/canopen/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/cia402/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/simdrive/*.cpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/simdrive/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/rig/*.cpp)
 
 add_library(rrf_hw STATIC ${RRF_HW_SOURCES})
 add_library(rrf::hw ALIAS rrf_hw)

@@ -1,0 +1,56 @@
+#pragma once
+// Builds the rig an executable runs on from what the operator chose: the in-process digital twin
+// (TwinRigIo), the digital twin over CAN (the CANopen master on a virtual bus with two simulated
+// CiA 402 drives in process), or real drives on a SocketCAN interface. Optionally records the CAN
+// traffic to a candump -L file. rrf-trial (--bus) and the workbench (its rig selector) both use it, so
+// both build a rig the same way.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "can/can_traffic_log.hpp"
+#include "cia402/can_rig_io.hpp"
+#include "engine/rig_io.hpp"
+#include "twin/ground_contact.hpp"
+#include "twin/twin_params.hpp"
+
+namespace rrf::hw {
+
+enum class RigKind : std::uint8_t {
+  Twin,        // the digital twin in process, no CAN
+  VirtualCan,  // the digital twin as two CiA 402 drives on an in-process virtual bus
+  SocketCan,   // drives on a SocketCAN interface (real drives, or rrf-simdrive on vcan)
+};
+const char* rigKindName(RigKind k) noexcept;  // "twin" | "virtual" | "socketcan"
+std::optional<RigKind> parseRigKind(std::string_view s) noexcept;
+
+struct RigSpec {
+  RigKind kind = RigKind::Twin;
+  std::string iface = "can0";  // SocketCan
+  RigTwinParams twin{};        // Twin, VirtualCan
+  std::uint64_t seed = 1;
+  double rate_hz = 1000.0;
+  GroundContactParams ground{};
+  std::string can_log_path;  // empty: no traffic log (CAN rigs only)
+};
+
+class RigSetupError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct BuiltRig {
+  std::unique_ptr<RigIo> io;
+  cia402::CanRigIo* can = nullptr;            // the CAN rig inside io, when it is one (io owns it)
+  std::shared_ptr<CanTrafficLogger> logger;  // when logging; also kept alive by io
+  std::string description;                   // "digital twin over a virtual CAN bus (2 simulated CiA 402 drives)"
+};
+
+// Throws RigSetupError with the reason in words (no AF_CAN, unknown interface, log file not writable,
+// twin parameters the rate cannot run).
+BuiltRig makeRig(const RigSpec& spec);
+
+}  // namespace rrf::hw
