@@ -2,64 +2,47 @@
 
 #include "can/socket_can_bus.hpp"
 #include "simdrive/sim_cia402_drive.hpp"
-#include "twin/axis_twin.hpp"
+#include "simdrive/virtual_can_rig.hpp"
 
 namespace rrf::hw::cia402 {
 
+// The virtual path is hw/simdrive's VirtualCanRig (hsim); this keeps one place for the integrator to
+// build either kind of rig, and adds the "nobody on the bus" variant.
 CanRigIoConfig canRigConfigFor(const RigTwinParams& twin, double rate_hz) {
-  CanRigIoConfig c = defaultCanRigConfig(rate_hz);
-  for (Joint j : kAllJoints) {
-    const std::size_t i = jointIndex(j);
-    const AxisTwinParams& a = twin.axis(j);
-    c.master.drives[i].gear_ratio = a.drive.gear_ratio;
-    c.master.drives[i].max_proximal_torque_Nm = a.drive.peak_torque_Nm;
-    c.drives[i].scaling.gear_ratio = a.drive.gear_ratio;
-    c.drives[i].scaling.position_counts_per_rev = a.encoder.proximal_counts_per_rev;
-    c.drives[i].scaling.joint_counts_per_rev = a.encoder.joint_counts_per_rev;
-    c.transmission_ratio[i] = rrf::transmissionRatio(a);
-  }
-  return c;
+  simdrive::VirtualCanRigConfig vc;
+  vc.twin = twin;
+  vc.period_s = 1.0 / rate_hz;
+  return simdrive::canRigIoConfigFor(vc);
 }
-
-namespace {
-void forwardGroundContact(void* ctx, bool on) noexcept {
-  for (simdrive::SimCia402Drive* d : *static_cast<std::array<simdrive::SimCia402Drive*, kJointCount>*>(ctx))
-    if (d) d->setGroundContact(on);
-}
-}  // namespace
 
 VirtualCanRig makeVirtualCanRig(const RigTwinParams& twin, std::uint64_t seed, double rate_hz,
                                 const VirtualCanRigOptions& options) {
+  VirtualCanRig v;
+  if (options.with_drives) {
+    simdrive::VirtualCanRigConfig vc;
+    vc.twin = twin;
+    vc.seed = seed;
+    vc.period_s = 1.0 / rate_hz;
+    vc.supported_modes = options.supported_modes;
+    vc.extra_endpoints = options.extra_endpoints;
+    vc.rx_capacity = options.rx_capacity;
+    std::shared_ptr<simdrive::VirtualCanRig> vr;
+    v.rig = simdrive::makeVirtualCanRigIo(vc, &vr);
+    v.hub = &vr->hub();
+    for (Joint j : kAllJoints) v.drives[jointIndex(j)] = &vr->drive(j);
+    return v;
+  }
   VirtualCanHubConfig hc;
-  hc.endpoints = 3 + options.extra_endpoints;
+  hc.endpoints = 3 + options.extra_endpoints;  // the same endpoint numbers as with drives
   hc.rx_capacity = options.rx_capacity;
   hc.tick_period_ns = static_cast<std::int64_t>(1e9 / rate_hz);
   auto hub = std::make_shared<VirtualCanHub>(hc);
-  const CanRigIoConfig cfg = canRigConfigFor(twin, rate_hz);
-  VirtualCanRig v;
-  v.rig = std::make_unique<CanRigIo>(hub->endpoint(0), cfg);
+  v.rig = std::make_unique<CanRigIo>(hub->endpoint(0), canRigConfigFor(twin, rate_hz));
   v.hub = hub.get();
-  v.rig->keepAlive(hub);
-  if (options.with_drives) {
-    for (Joint j : kAllJoints) {
-      const std::size_t i = jointIndex(j);
-      simdrive::SimDriveConfig dc;
-      dc.node_id = cfg.master.drives[i].node;
-      dc.identity.supported_modes = options.supported_modes;
-      dc.identity.serial = static_cast<std::uint32_t>(i + 1);
-      auto d = std::make_shared<simdrive::SimCia402Drive>(hub->endpoint(1 + i), dc,
-                                                          std::make_unique<AxisTwin>(twin.axis(j), axisSeed(seed, j)));
-      v.drives[i] = d.get();
-      v.rig->addPeer(*d);
-      v.rig->keepAlive(d);
-    }
-    auto sinks = std::make_shared<std::array<simdrive::SimCia402Drive*, kJointCount>>(v.drives);
-    v.rig->addGroundContactSink(&forwardGroundContact, sinks.get());
-    v.rig->keepAlive(sinks);
-  }
   auto clock = std::make_shared<VirtualHubClock>(*hub);
   v.rig->addPeer(*clock);
   v.rig->keepAlive(clock);
+  v.rig->keepAlive(hub);
   return v;
 }
 
