@@ -1,6 +1,7 @@
 #include "rig/rig_factory.hpp"
 
 #include "can/socket_can_bus.hpp"
+#include "cia402/can_rig_factory.hpp"
 #include "engine/twin_rig_io.hpp"
 #include "simdrive/virtual_can_rig.hpp"
 
@@ -85,13 +86,15 @@ BuiltRig makeRig(const RigSpec& spec) {
       return out;
     }
     case RigKind::SocketCan: {
+      // The drives' scaling (gear ratios, encoder resolutions) is the rig's, which the twin parameters
+      // describe; rrf-simdrive builds its drive from the same parameters.
       auto opened = SocketCanBus::open(SocketCanOptions(spec.iface));
       if (!opened.bus) throw RigSetupError(opened.error);
       std::shared_ptr<SocketCanBus> socket_bus(std::move(opened.bus));
       auto logger = openLogger(spec, spec.iface);
       std::shared_ptr<void> logged_holder;
       CanBus& bus = maybeLogged(*socket_bus, logger, logged_holder);
-      auto io = std::make_unique<cia402::CanRigIo>(bus, cia402::defaultCanRigConfig(spec.rate_hz));
+      auto io = std::make_unique<cia402::CanRigIo>(bus, cia402::canRigConfigFor(spec.twin, spec.rate_hz));
       io->keepAlive(socket_bus);
       if (logged_holder) io->keepAlive(logged_holder);
       if (logger) io->keepAlive(logger);
