@@ -79,6 +79,57 @@ TEST(TrialRecorder, RecordsEverySampleAndEventOfAnEngineTrial) {
   EXPECT_EQ(list[0].operator_name, "tester");
 }
 
+// Real pacing on a loaded machine may trip the supervisor (an overrun burst): whatever the engine does,
+// the recorder must hold exactly what the hub delivered, so nothing here depends on the trial's course.
+TEST(TrialRecorder, RecordsARealTimeTrialWithTheHubOnItsOwnThread) {
+  TempDir dir;
+  auto store = TrialStore::open(dir / "ws.rrf");
+  EngineConfig c = test::sineAnkleConfig();
+  auto t = test::makeTwinEngine(c, 1, std::make_unique<RealTimeClock>());
+  Engine& e = *t.engine;
+  SampleHub hub(e);
+  CaptureSink seen;
+  TrialRecorder rec(store);
+  hub.addSink(&seen);
+  hub.addSink(&rec);
+  const TrialId id = rec.begin(engineMeta(c));
+  hub.startThread(2ms);
+  e.startThread();
+  const auto wait_for = [&](auto done) {
+    const auto until = std::chrono::steady_clock::now() + 10s;
+    while (!done() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(1ms);
+  };
+  ASSERT_FALSE(e.arm());
+  wait_for([&] { return e.status().state != EngineState::Idle; });
+  (void)e.start();
+  for (int i = 0; i < 20; ++i) {  // gains changed while it runs: events interleaved with the samples
+    PidGains g = pidFromPaper();
+    g.kp_Nm_per_rad *= i % 2 ? 1.05 : 0.95;
+    ASSERT_FALSE(e.setPidGains(Joint::Ankle, g));
+    std::this_thread::sleep_for(20ms);
+  }
+  (void)e.stop();
+  wait_for([&] {
+    const EngineState s = e.status().state;
+    return s == EngineState::Idle || s == EngineState::Faulted;
+  });
+  e.stopThread();
+  hub.stopThread();  // pumps what is left
+  const RecorderStatus st = rec.finish();
+  EXPECT_EQ(e.status().samples_dropped, 0u);
+  EXPECT_EQ(e.status().events_dropped, 0u);
+  EXPECT_EQ(st.dropped, 0u);
+  EXPECT_EQ(st.events_dropped, 0u);
+  ASSERT_EQ(seen.samples.size(), e.status().cycle);
+  EXPECT_TRUE(test::sameBits(store.loadSamples(id), seen.samples));
+  const auto events = store.loadEvents(id);
+  ASSERT_EQ(events.size(), seen.events.size());
+  for (std::size_t i = 0; i < events.size(); ++i) EXPECT_TRUE(test::sameBits(events[i], seen.events[i]));
+  std::size_t applied = 0;
+  for (const auto& ev : events) applied += ev.kind == EventKind::ParamsApplied;
+  EXPECT_EQ(applied, 23u);  // arm, start, 20 gain changes, stop: each reported, whatever the state
+}
+
 TEST(TrialRecorder, RecordsTrialsOneAfterTheOtherAndIgnoresSamplesBetweenThem) {
   TempDir dir;
   auto store = TrialStore::open(dir / "ws.rrf");
