@@ -101,6 +101,7 @@ std::string describeIoFault(std::uint32_t detail) {
       std::snprintf(buf, sizeof buf, "no fresh feedback (TPDO) from drive node %u for several cycles", code);
       return buf;
     case IoFaultKind::DriveFault:
+      if (code == 0) return "drive in Fault state (it sent no emergency code)";
       std::snprintf(buf, sizeof buf, "drive in Fault state, error code 0x%04X: %s", code, emergencyCodeText(code));
       return buf;
     case IoFaultKind::BusDown: return "CAN interface down or frames cannot be sent";

@@ -187,6 +187,19 @@ TEST(CanRigFaults, StaleFeedback) {
   std::printf("stale feedback: %llu cycle(s)\n", static_cast<unsigned long long>(t.trip_cycle - injected));
 }
 
+TEST(CanRigFaults, DriveFaultStateWithoutItsEmergency) {
+  CanEngine e = runningTrial();
+  e.rig.hub->dropFrames(FrameMatch::exact(0x082));  // the EMCY is lost: only the statusword tells
+  const std::uint64_t injected = engineCycle(e);
+  e.rig.drives[0]->injectOverCurrent();
+  const TripResult t = runToTrip(e);
+  EXPECT_EQ(t.detail, packIoFault(IoFaultKind::DriveFault, 0));
+  EXPECT_EQ(t.text, "drive in Fault state (it sent no emergency code)");
+  EXPECT_LE(t.trip_cycle - injected, static_cast<std::uint64_t>(kMaxCyclesToTrip));
+  std::printf("drive Fault state: %llu cycle(s)\n", static_cast<unsigned long long>(t.trip_cycle - injected));
+  EXPECT_EQ(e.rig.rig->status().drives[0].state, cia402::State::Fault);
+}
+
 TEST(CanRigFaults, ForeignEmergencyFrameOnTheBus) {
   // An EMCY that some other tool puts on the bus in the name of node 2 is acted on like the drive's own.
   CanEngine e = runningTrial();
