@@ -101,14 +101,14 @@ TEST(TrialRecorder, RecordsARealTimeTrialWithTheHubOnItsOwnThread) {
   };
   ASSERT_FALSE(e.arm());
   wait_for([&] { return e.status().state != EngineState::Idle; });
-  (void)e.start();
+  const bool started = !e.start();  // refused if a trip got there first
   for (int i = 0; i < 20; ++i) {  // gains changed while it runs: events interleaved with the samples
     PidGains g = pidFromPaper();
     g.kp_Nm_per_rad *= i % 2 ? 1.05 : 0.95;
     ASSERT_FALSE(e.setPidGains(Joint::Ankle, g));
     std::this_thread::sleep_for(20ms);
   }
-  (void)e.stop();
+  const bool stopped = !e.stop();  // refused after a trip
   wait_for([&] {
     const EngineState s = e.status().state;
     return s == EngineState::Idle || s == EngineState::Faulted;
@@ -127,7 +127,8 @@ TEST(TrialRecorder, RecordsARealTimeTrialWithTheHubOnItsOwnThread) {
   for (std::size_t i = 0; i < events.size(); ++i) EXPECT_TRUE(test::sameBits(events[i], seen.events[i]));
   std::size_t applied = 0;
   for (const auto& ev : events) applied += ev.kind == EventKind::ParamsApplied;
-  EXPECT_EQ(applied, 23u);  // arm, start, 20 gain changes, stop: each reported, whatever the state
+  // Arm, start, 20 gain changes, stop: each accepted change is reported, whatever the state.
+  EXPECT_EQ(applied, 21u + (started ? 1u : 0u) + (stopped ? 1u : 0u));
 }
 
 TEST(TrialRecorder, RecordsTrialsOneAfterTheOtherAndIgnoresSamplesBetweenThem) {
