@@ -251,3 +251,34 @@ TEST_F(Running, HooksMayBeArmedFromAnotherThread) {
 
 }  // namespace
 }  // namespace rrf::hw::simdrive
+
+namespace rrf::hw::simdrive {
+namespace {
+
+TEST_F(Running, LeavingOperationalWhileEnabledDropsThePowerStage) {
+  run();
+  cycles(20, false);
+  f.exchange(canopen::encodeNmt(canopen::NmtCommand::EnterPreOperational, kNode));
+  EXPECT_EQ(f.drive->state(), State::SwitchOnDisabled);
+  f.cycle(std::nullopt);  // SYNC still clocks the physics: without torque
+  EXPECT_EQ(f.drive->torqueCommandNm(), 0.0);
+}
+
+TEST_F(Running, WhilePoweredOffTheJointCoastsByWallTime) {
+  run();
+  cycles(200, false);  // moving
+  const double before = f.drive->twin().truth().joint_angle_rad;
+  const double w = f.drive->twin().truth().joint_velocity_rad_s;
+  ASSERT_GT(w, 0.0);
+  f.drive->setPoweredOff(true);
+  f.service();
+  f.advance(50'000'000);  // 50 ms, no SYNC (nobody would get an answer)
+  f.service();
+  const auto& x = f.drive->twin().truth();
+  EXPECT_GT(x.joint_angle_rad, before);  // it rolled on
+  EXPECT_LT(x.joint_velocity_rad_s, w);  // friction slows it: no torque
+  EXPECT_EQ(f.drive->torqueCommandNm(), 0.0);
+}
+
+}  // namespace
+}  // namespace rrf::hw::simdrive
