@@ -29,6 +29,16 @@ std::string fixed(double v, int decimals, const char* suffix = "") {
   return s.str();
 }
 
+std::string csvCell(const std::string& v) {
+  if (v.find_first_of(",\"\n\r") == std::string::npos) return v;
+  std::string out = "\"";
+  for (char ch : v) {
+    if (ch == '"') out += '"';
+    out += ch;
+  }
+  return out + "\"";
+}
+
 std::string tagsText(const std::vector<std::string>& tags) {
   std::string s;
   for (const auto& t : tags) s += (s.empty() ? "" : ",") + t;
@@ -81,9 +91,10 @@ void listTrials(const TrialStore& store, TableFormat format, std::ostream& out) 
     out << "id,started_utc,status,controller,mode,rate_hz,profile_name,operator,footwear_id,tags,sample_count,"
            "last_t_s,event_count\n";
     for (const auto& t : trials)
-      out << t.id.value << ',' << t.started_utc << ',' << trialStatusName(t.status) << ',' << t.controller << ','
-          << t.mode << ',' << t.rate_hz << ",\"" << t.profile_name << "\"," << t.operator_name << ',' << t.footwear_id
-          << ",\"" << tagsText(t.tags) << "\"," << t.sample_count << ',' << fixed(t.last_t_s, 3) << ',' << t.event_count
+      out << t.id.value << ',' << t.started_utc << ',' << trialStatusName(t.status) << ',' << csvCell(t.controller)
+          << ',' << t.mode << ',' << t.rate_hz << ',' << csvCell(t.profile_name) << ',' << csvCell(t.operator_name)
+          << ',' << csvCell(t.footwear_id) << ',' << csvCell(t.tags.empty() ? "" : tagsText(t.tags)) << ','
+          << t.sample_count << ',' << (std::isfinite(t.last_t_s) ? fixed(t.last_t_s, 3) : "") << ',' << t.event_count
           << "\n";
     return;
   }

@@ -61,7 +61,7 @@ struct ReportTrialCycles {
 
 struct HtmlReportOptions {
   std::string title = "RRF Workbench trial comparison";
-  ExportUnit unit = ExportUnit::Degrees;         // the table's and charts' unit
+  ExportUnit unit = ExportUnit::Degrees;       // the table's and charts' unit
   std::vector<ReportImage> images;             // the caller's plots (the GUI's PNG/SVG)
   bool rmse_bar_chart = true;                  // inline SVG: steady RMSE per trial and joint
   std::vector<ReportTrialCycles> gait_cycles;  // inline SVG: mean +- SD per joint, one chart per trial

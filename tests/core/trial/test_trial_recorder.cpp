@@ -102,7 +102,7 @@ TEST(TrialRecorder, RecordsARealTimeTrialWithTheHubOnItsOwnThread) {
   ASSERT_FALSE(e.arm());
   wait_for([&] { return e.status().state != EngineState::Idle; });
   const bool started = !e.start();  // refused if a trip got there first
-  for (int i = 0; i < 20; ++i) {  // gains changed while it runs: events interleaved with the samples
+  for (int i = 0; i < 20; ++i) {    // gains changed while it runs: events interleaved with the samples
     PidGains g = pidFromPaper();
     g.kp_Nm_per_rad *= i % 2 ? 1.05 : 0.95;
     ASSERT_FALSE(e.setPidGains(Joint::Ankle, g));
