@@ -82,7 +82,8 @@ class TrialRecorder final : public SampleSink {
 
   // The store must outlive the recorder. writer_period: how often the writer wakes to drain the ring.
   explicit TrialRecorder(TrialStore& store, std::chrono::milliseconds writer_period = std::chrono::milliseconds(20));
-  // Finishes a trial still recording (as finish()).
+  // Finishes a trial still recording (as finish()). Remove the recorder from the hub first: the hub must
+  // not call a destroyed sink.
   ~TrialRecorder() override;
   TrialRecorder(const TrialRecorder&) = delete;
   TrialRecorder& operator=(const TrialRecorder&) = delete;
