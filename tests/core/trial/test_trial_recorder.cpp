@@ -307,6 +307,7 @@ TEST(TrialRecorder, KilledMidTrialLeavesAnIncompleteTrialMissingAtMostTheLastSec
   // writer (one writer period, 20 ms at real time) and the last pump's batch (10 cycles) - 1.1 s is the
   // bound stated in docs/trials.md.
   ASSERT_LE(kept.size(), fed);
+  RecordProperty("lost_samples", static_cast<int>(fed - kept.size()));
   EXPECT_LE(fed - kept.size(), 1100u) << "fed " << fed << ", kept " << kept.size();
   for (std::size_t i = 0; i < kept.size(); ++i) ASSERT_EQ(kept[i].cycle, i) << "a gap in the kept samples";
 }
