@@ -91,16 +91,25 @@ int main(int argc, char** argv) {
     if (select_all)
       for (const auto& t : window.trialsView()->listModel()->trials()) ids.push_back(t.id);
     window.trialsView()->selectTrials(ids);
+    if (cli.isSet(shot)) {
+      const auto& t = window.trialsView()->lastTimings();
+      std::cout << "rrf-workbench: first selection (trials read from the workspace): " << t.total_ms << " ms (load "
+                << t.load_ms << ", compare " << t.compare_ms << ")\n";
+    }
   }
 
   if (cli.isSet(shot) && view == QStringLiteral("trials")) {
     const QString file = cli.value(shot);
+    // The docks that made the window wider have stepped aside: back to the size asked for.
+    QTimer::singleShot(0, &window, [&window] { window.resize(1500, 950); });
     QTimer::singleShot(static_cast<int>(quit_after_s * 1000.0), &window, [&window, &ids, file] {
       // Once more now the window has its final size, timed from the selection to the painted view.
       window.trialsView()->selectTrials(ids);
-      const auto us = window.trialsView()->lastUpdateTime().count();
+      const auto& t = window.trialsView()->lastTimings();
       std::cout << "rrf-workbench: " << window.trialsView()->selectedTrials().size()
-                << " trials selected, compared and painted in " << static_cast<double>(us) / 1000.0 << " ms\n";
+                << " trials selected, compared and painted in " << t.total_ms << " ms (load " << t.load_ms
+                << ", compare " << t.compare_ms << ", tables and plots " << t.fill_ms << ", paint " << t.paint_ms
+                << ")\n";
       const bool saved = window.saveScreenshot(file);
       if (!saved) std::cerr << "rrf-workbench: could not write the screenshot to '" << file.toStdString() << "'\n";
       QApplication::exit(saved ? 0 : 1);

@@ -41,7 +41,16 @@ const GaitCycleSet& CachedTrial::gaitCycles(std::size_t grid_points) const {
   return *cycles_;
 }
 
-std::shared_ptr<const CachedTrial> TrialCache::get(const TrialStore& store, TrialId id) {
+rrf::LoadedTrial CachedTrial::lend() {
+  for (Joint j : kAllJoints)
+    for (PlotChannel c : {PlotChannel::Angle, PlotChannel::RefAngle, PlotChannel::Error}) (void)signal(j, c);
+  (void)gaitCycles();
+  return std::move(data_);
+}
+
+void CachedTrial::giveBack(rrf::LoadedTrial&& data) { data_ = std::move(data); }
+
+std::shared_ptr<CachedTrial> TrialCache::get(const TrialStore& store, TrialId id) {
   const auto it = std::find_if(entries_.begin(), entries_.end(), [id](const auto& e) { return e->id() == id; });
   if (it != entries_.end()) {
     auto hit = *it;
@@ -49,7 +58,7 @@ std::shared_ptr<const CachedTrial> TrialCache::get(const TrialStore& store, Tria
     entries_.push_front(hit);
     return hit;
   }
-  auto loaded = std::make_shared<const CachedTrial>(store, id);
+  auto loaded = std::make_shared<CachedTrial>(store, id);
   entries_.push_front(loaded);
   while (entries_.size() > capacity_) entries_.pop_back();
   return loaded;

@@ -42,6 +42,12 @@ class CachedTrial {
   // The gait cycles on a grid of grid_points (computed once per grid size).
   const GaitCycleSet& gaitCycles(std::size_t grid_points = 201) const;
 
+  // Lends the loaded trial out (moved, not copied: a 60 s trial is 20 MB) for an API that takes trials
+  // by value in a vector (compareLoadedTrials), and takes it back. Between the two nothing else may
+  // read this trial. Makes the signals first, so the plots never need the samples while they are out.
+  rrf::LoadedTrial lend();
+  void giveBack(rrf::LoadedTrial&& data);
+
  private:
   rrf::LoadedTrial data_;
   std::array<bool, kJointCount> enabled_{};
@@ -54,7 +60,7 @@ class TrialCache {
  public:
   explicit TrialCache(std::size_t capacity = 8) : capacity_(capacity == 0 ? 1 : capacity) {}
   // The loaded trial (from the cache, or loaded now). Throws TrialStoreError.
-  std::shared_ptr<const CachedTrial> get(const TrialStore& store, TrialId id);
+  std::shared_ptr<CachedTrial> get(const TrialStore& store, TrialId id);
   // Drops a trial (its samples or tags changed).
   void forget(TrialId id);
   void clear() { entries_.clear(); }
@@ -62,7 +68,7 @@ class TrialCache {
 
  private:
   std::size_t capacity_;
-  std::deque<std::shared_ptr<const CachedTrial>> entries_;  // most recently used first
+  std::deque<std::shared_ptr<CachedTrial>> entries_;  // most recently used first
 };
 
 }  // namespace rrf::gui

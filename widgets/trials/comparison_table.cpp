@@ -20,7 +20,8 @@ QString jointText(Joint j) {
 
 QString tagsText(const std::vector<std::string>& tags) {
   QStringList l;
-  for (const auto& t : tags) l.push_back(QString::fromStdString(t));
+  for (const auto& t : tags)
+    if (t != kGoldenTag) l.push_back(QString::fromStdString(t));  // the trial column says "(golden)"
   return l.join(QStringLiteral(", "));
 }
 
@@ -129,6 +130,12 @@ void ComparisonTable::setComparison(const TrialComparison& c) {
       setNumber(mean_row + 1, columnOf(j, SwingRmse), deg(s.swing_rmse_rad.sd), 4);
       setNumber(mean_row + 2, columnOf(j, PctRange), s.pct_of_range, 2);
     }
+  }
+  // Columns with nothing in them (no MTP in these trials, no contact phases, no golden trial) are hidden.
+  for (int col = kLeadingColumns; col < columnCount(); ++col) {
+    bool any = false;
+    for (int r = 0; r < rowCount() && !any; ++r) any = item(r, col) && item(r, col)->data(Qt::UserRole).isValid();
+    setColumnHidden(col, !any);
   }
   setUpdatesEnabled(true);
 }

@@ -3,10 +3,10 @@
 #include <QPen>
 #include <QVector>
 
-#include <qwt_legend.h>
 #include <qwt_plot_curve.h>
 #include <qwt_plot_grid.h>
 #include <qwt_plot_intervalcurve.h>
+#include <qwt_plot_legenditem.h>
 #include <qwt_series_data.h>
 
 #include "common/units.hpp"
@@ -40,7 +40,14 @@ GaitCyclePlot::GaitCyclePlot(QWidget* parent) : QwtPlot(parent) {
   auto* grid = new QwtPlotGrid;
   grid->setMajorPen(QColor(215, 215, 215), 0.0, Qt::DotLine);
   grid->attach(this);
-  insertLegend(new QwtLegend, QwtPlot::BottomLegend);
+  auto* legend = new QwtPlotLegendItem;  // inside the canvas: nothing cut off in a narrow plot
+  legend->setAlignment(Qt::AlignRight | Qt::AlignTop);
+  legend->setMaxColumns(1);
+  legend->setBackgroundBrush(QColor(255, 255, 255, 210));
+  legend->setBorderRadius(3);
+  legend->setBorderPen(QPen(QColor(190, 190, 190)));
+  legend->setZ(100);
+  legend->attach(this);
   rebuild();
 }
 

@@ -2,6 +2,7 @@
 
 #include <QPalette>
 #include <QVector>
+#include <algorithm>
 #include <cmath>
 
 #include <qwt_column_symbol.h>
@@ -50,27 +51,29 @@ RmseBarChart::RmseBarChart(QWidget* parent) : QwtPlot(parent) {
   chart_->setStyle(QwtPlotMultiBarChart::Grouped);
   chart_->setLayoutPolicy(QwtPlotMultiBarChart::AutoAdjustSamples);
   chart_->setSpacing(12);
-  QList<QwtText> titles;
-  for (Joint j : kAllJoints) {
-    const std::string_view n = jointName(j);
-    titles.push_back(QwtText(QString::fromUtf8(n.data(), static_cast<int>(n.size()))));
-  }
-  chart_->setBarTitles(titles);
-  for (int i = 0; i < static_cast<int>(kJointCount); ++i) {
-    auto* symbol = new QwtColumnSymbol(QwtColumnSymbol::Box);
-    symbol->setLineWidth(1);
-    symbol->setFrameStyle(QwtColumnSymbol::Plain);
-    symbol->setPalette(QPalette(kJointColors[i % 2]));
-    chart_->setSymbol(i, symbol);  // the chart owns the symbol
-  }
   chart_->attach(this);
   insertLegend(new QwtLegend, QwtPlot::BottomLegend);
   clearComparison();
 }
 
+void RmseBarChart::setJoints(const std::vector<Joint>& joints) {
+  QList<QwtText> titles;
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const std::string_view n = jointName(joints[i]);
+    titles.push_back(QwtText(QString::fromUtf8(n.data(), static_cast<int>(n.size()))));
+    auto* symbol = new QwtColumnSymbol(QwtColumnSymbol::Box);
+    symbol->setLineWidth(1);
+    symbol->setFrameStyle(QwtColumnSymbol::Plain);
+    symbol->setPalette(QPalette(kJointColors[jointIndex(joints[i]) % 2]));
+    chart_->setSymbol(static_cast<int>(i), symbol);  // the chart owns the symbol
+  }
+  chart_->setBarTitles(titles);
+}
+
 void RmseBarChart::clearComparison() {
   bars_.clear();
   labels_.clear();
+  setJoints({kAllJoints.begin(), kAllJoints.end()});
   chart_->setSamples(QVector<QVector<double>>());
   setAxisScaleDraw(QwtPlot::xBottom, new TrialScaleDraw(labels_));
   setAxisScale(QwtPlot::xBottom, -0.5, 0.5, 1.0);
@@ -93,9 +96,8 @@ void RmseBarChart::setComparison(const TrialComparison& c) {
     }
     bars_.push_back(std::move(heights));
     samples.push_back(q);
-    labels_.push_back(r.is_baseline
-                          ? tr("#%1 %2 *").arg(r.summary.id.value).arg(QString::fromStdString(r.summary.controller))
-                          : tr("#%1 %2").arg(r.summary.id.value).arg(QString::fromStdString(r.summary.controller)));
+    // Short: the groups are narrow; the comparison table says the rest.
+    labels_.push_back(r.is_baseline ? tr("#%1*").arg(r.summary.id.value) : tr("#%1").arg(r.summary.id.value));
   }
   chart_->setSamples(samples);
   setAxisScaleDraw(QwtPlot::xBottom, new TrialScaleDraw(labels_));

@@ -22,12 +22,14 @@ class RmseBarChart : public QwtPlot {
   void setComparison(const TrialComparison& c);
   void clearComparison();
 
-  // What is drawn: per trial (in the comparison's row order) the bar heights in degrees, per joint
-  // (NaN where the trial has no such joint), and the labels under the groups.
+  // What is shown: per trial (in the comparison's row order) the steady RMSE in degrees per joint (NaN
+  // where the trial has no such joint; joints no selected trial has get no bars), and the labels.
   const std::vector<std::vector<double>>& bars() const noexcept { return bars_; }
   const QStringList& labels() const noexcept { return labels_; }
 
  private:
+  void setJoints(const std::vector<Joint>& joints);
+
   QwtPlotMultiBarChart* chart_ = nullptr;
   std::vector<std::vector<double>> bars_;
   QStringList labels_;

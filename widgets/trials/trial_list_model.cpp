@@ -55,8 +55,10 @@ int TrialListModel::rowCount(const QModelIndex& parent) const {
 int TrialListModel::columnCount(const QModelIndex& parent) const { return parent.isValid() ? 0 : kColumns; }
 
 QString TrialListModel::durationText(const TrialSummary& t) {
-  if (t.sample_count == 0 || !std::isfinite(t.last_t_s)) return QStringLiteral("-");
-  return QStringLiteral("%1 s").arg(t.last_t_s, 0, 'f', 3);
+  // The recorded time: committed samples over the rate (a recording may hold samples from before the
+  // start or after the stop, whose trial time is 0, so the last sample's time is not it).
+  if (t.sample_count == 0 || !(t.rate_hz > 0.0)) return QStringLiteral("-");
+  return QStringLiteral("%1 s").arg(static_cast<double>(t.sample_count) / t.rate_hz, 0, 'f', 3);
 }
 
 QString TrialListModel::startedText(const std::string& iso_utc) {

@@ -34,7 +34,7 @@ class TrialListModel : public QAbstractTableModel {
   QVariant data(const QModelIndex& index, int role = Qt::DisplayRole) const override;
   QVariant headerData(int section, Qt::Orientation orientation, int role = Qt::DisplayRole) const override;
 
-  // "12.345 s" from the last committed sample's time; "-" without samples.
+  // "12.345 s": the committed samples over the rate; "-" without samples.
   static QString durationText(const TrialSummary& t);
   // "2025-01-31 14:05:09" (UTC, no milliseconds) from the store's ISO 8601 text.
   static QString startedText(const std::string& iso_utc);

@@ -2,8 +2,8 @@
 
 #include <QPen>
 
-#include <qwt_legend.h>
 #include <qwt_plot_grid.h>
+#include <qwt_plot_legenditem.h>
 #include <qwt_plot_magnifier.h>
 #include <qwt_plot_panner.h>
 
@@ -28,7 +28,15 @@ TrialOverlayPlot::TrialOverlayPlot(QWidget* parent) : QwtPlot(parent) {
   auto* grid = new QwtPlotGrid;
   grid->setMajorPen(QColor(215, 215, 215), 0.0, Qt::DotLine);
   grid->attach(this);
-  insertLegend(new QwtLegend, QwtPlot::BottomLegend);
+  // Inside the canvas (top right): a legend below a narrow plot would cut entries off.
+  auto* legend = new QwtPlotLegendItem;
+  legend->setAlignment(Qt::AlignRight | Qt::AlignTop);
+  legend->setMaxColumns(1);
+  legend->setBackgroundBrush(QColor(255, 255, 255, 210));
+  legend->setBorderRadius(3);
+  legend->setBorderPen(QPen(QColor(190, 190, 190)));
+  legend->setZ(100);
+  legend->attach(this);
   magnifier_ = new QwtPlotMagnifier(canvas());
   magnifier_->setMouseButton(Qt::NoButton);
   panner_ = new QwtPlotPanner(canvas());

@@ -46,7 +46,7 @@ class TrialOverlayPlot : public QwtPlot {
   std::vector<std::shared_ptr<const CachedTrial>> trials_;
   std::vector<DecimatedCurve*> curves_;  // owned by the plot
   Joint joint_ = Joint::Ankle;
-  Quantity quantity_ = Quantity::Angle;
+  Quantity quantity_ = Quantity::Error;  // the tracking error is what tells trials apart
   QwtPlotMagnifier* magnifier_ = nullptr;
   QwtPlotPanner* panner_ = nullptr;
 };

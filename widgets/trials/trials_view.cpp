@@ -182,8 +182,9 @@ void TrialsView::buildUi() {
   top->addWidget(titled(tr("Trials in the workspace"), list_box, nullptr, top));
   comparison_table_ = new ComparisonTable(top);
   top->addWidget(titled(tr("Comparison (paper's Table 3 form)"), comparison_table_, nullptr, top));
-  top->setStretchFactor(0, 1);
-  top->setStretchFactor(1, 1);
+  top->setStretchFactor(0, 2);
+  top->setStretchFactor(1, 3);
+  top->setSizes({560, 940});  // the comparison has the more columns
 
   auto* plots = new QSplitter(Qt::Horizontal, vsplit);
   overlay_ = new TrialOverlayPlot(plots);
@@ -192,8 +193,8 @@ void TrialsView::buildUi() {
   oc->setContentsMargins(0, 0, 0, 0);
   overlay_joint_ = jointBox(overlay_controls);
   overlay_quantity_ = new QComboBox(overlay_controls);
-  overlay_quantity_->addItem(tr("angle"), static_cast<int>(TrialOverlayPlot::Quantity::Angle));
   overlay_quantity_->addItem(tr("error"), static_cast<int>(TrialOverlayPlot::Quantity::Error));
+  overlay_quantity_->addItem(tr("angle"), static_cast<int>(TrialOverlayPlot::Quantity::Angle));
   oc->addWidget(overlay_joint_);
   oc->addWidget(overlay_quantity_);
   connect(overlay_joint_, QOverload<int>::of(&QComboBox::activated), this, [this](int i) {
@@ -218,6 +219,11 @@ void TrialsView::buildUi() {
   plots->addWidget(titled(tr("Gait cycles"), cycles_, cycle_controls, plots));
 
   bars_ = new RmseBarChart(plots);
+  // Qwt plots take their size hint as their minimum; here they share the room.
+  for (QwtPlot* p : std::initializer_list<QwtPlot*>{overlay_, cycles_, bars_}) {
+    p->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
+    p->setMinimumSize(240, 200);
+  }
   plots->addWidget(titled(tr("RMSE per trial"), bars_, nullptr, plots));
   plots->setStretchFactor(0, 3);
   plots->setStretchFactor(1, 2);
@@ -360,31 +366,47 @@ void TrialsView::updateEditor() {
 void TrialsView::updateSelection() {
   QElapsedTimer clock;
   clock.start();
+  qint64 load_ns = 0, compare_ns = 0;
   const auto store = workspace_.store();
   const std::vector<TrialId> ids = selectedTrials();
   selected_.clear();
   comparison_.reset();
   if (store && !ids.empty()) {
     try {
-      for (TrialId id : ids) selected_.push_back(cache_.get(*store, id));
+      std::vector<std::shared_ptr<CachedTrial>> trials;
+      for (TrialId id : ids) trials.push_back(cache_.get(*store, id));
+      std::shared_ptr<CachedTrial> golden;
+      if (const auto g = model_->golden())
+        if (std::none_of(trials.begin(), trials.end(), [&](const auto& t) { return t->id() == *g; }))
+          golden = cache_.get(*store, *g);
+      selected_.assign(trials.begin(), trials.end());
+      load_ns = clock.nsecsElapsed();
       // hrec's comparison over the trials in memory (the same figures compareTrials gives from the store).
+      // It takes the trials by value in a vector: they are lent (moved) to it and given back, not copied.
       std::vector<rrf::LoadedTrial> loaded;
-      loaded.reserve(selected_.size());
-      for (const auto& t : selected_) loaded.push_back(t->data());
+      rrf::LoadedTrial golden_data;
+      loaded.reserve(trials.size());
+      for (const auto& t : trials) loaded.push_back(t->lend());
+      if (golden) golden_data = golden->lend();
+      struct GiveBack {
+        std::vector<std::shared_ptr<CachedTrial>>& trials;
+        std::vector<rrf::LoadedTrial>& loaded;
+        std::shared_ptr<CachedTrial>& golden;
+        rrf::LoadedTrial& golden_data;
+        ~GiveBack() {
+          for (std::size_t i = 0; i < loaded.size(); ++i) trials[i]->giveBack(std::move(loaded[i]));
+          if (golden) golden->giveBack(std::move(golden_data));
+        }
+      } give_back{trials, loaded, golden, golden_data};
       const rrf::LoadedTrial* baseline = nullptr;
-      rrf::LoadedTrial golden_copy;
       if (const auto g = model_->golden()) {
         const auto it = std::find_if(loaded.begin(), loaded.end(), [&](const auto& l) { return l.summary.id == *g; });
-        if (it != loaded.end()) {
-          baseline = &*it;
-        } else {
-          golden_copy = cache_.get(*store, *g)->data();
-          baseline = &golden_copy;
-        }
+        baseline = it != loaded.end() ? &*it : (golden ? &golden_data : nullptr);
       }
       ComparisonOptions options;
       options.group_by = group_by_;
       comparison_ = compareLoadedTrials(loaded, options, baseline);
+      compare_ns = clock.nsecsElapsed();
     } catch (const std::exception& e) {
       selected_.clear();
       comparison_.reset();
@@ -409,10 +431,15 @@ void TrialsView::updateSelection() {
     cycle_trial_box_->setCurrentIndex(i >= 0 ? i : 0);
   }
   updateGaitCycleView();
+  const qint64 fill_ns = clock.nsecsElapsed();
   // Painted now, so the time below is the whole way from the selection to the pixels.
   for (QWidget* w : std::initializer_list<QWidget*>{comparison_table_->viewport(), overlay_, cycles_, bars_})
     if (w->isVisible()) w->repaint();
-  last_update_ = std::chrono::microseconds(clock.nsecsElapsed() / 1000);
+  const qint64 end_ns = clock.nsecsElapsed();
+  if (compare_ns == 0) compare_ns = load_ns;
+  timings_ = Timings{1e-6 * static_cast<double>(load_ns), 1e-6 * static_cast<double>(compare_ns - load_ns),
+                     1e-6 * static_cast<double>(fill_ns - compare_ns), 1e-6 * static_cast<double>(end_ns - fill_ns),
+                     1e-6 * static_cast<double>(end_ns)};
   Q_EMIT selectionUpdated();
 }
 

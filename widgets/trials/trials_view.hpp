@@ -56,8 +56,12 @@ class TrialsView : public QWidget {
 
   // The comparison last shown (of the selection), as hrec's API computed it.
   const std::optional<TrialComparison>& comparison() const noexcept { return comparison_; }
-  // How long the last selection took from the change to the painted view (load, compare, fill, repaint).
-  std::chrono::microseconds lastUpdateTime() const noexcept { return last_update_; }
+  // How long the last selection took from the change to the painted view, in ms: loading the trials
+  // (or finding them in the cache), hrec's comparison, filling the tables and plots, painting.
+  struct Timings {
+    double load_ms = 0.0, compare_ms = 0.0, fill_ms = 0.0, paint_ms = 0.0, total_ms = 0.0;
+  };
+  const Timings& lastTimings() const noexcept { return timings_; }
 
   // Exports. Each returns the error message (naming the file) or nothing.
   std::optional<QString> exportComparisonCsv(const QString& path) const;
@@ -102,7 +106,7 @@ class TrialsView : public QWidget {
   std::vector<std::shared_ptr<const CachedTrial>> selected_;
   std::optional<TrialComparison> comparison_;
   GroupBy group_by_ = GroupBy::Controller;
-  std::chrono::microseconds last_update_{0};
+  Timings timings_;
 
   TrialListModel* model_ = nullptr;
   QTableView* table_ = nullptr;

@@ -102,6 +102,10 @@ void MainWindow::buildPlots() {
   const PlotDataModel& model = session_.data();
   for (auto& p : plots_) {
     p = new LivePlot(model, split);
+    // Qwt plots ask for their size hint as a minimum (MinimumExpanding); five of them would make the
+    // window taller than a screen. They share what there is instead.
+    p->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
+    p->setMinimumSize(300, 120);
     split->addWidget(p);
   }
   plots_[0]->setTitle(tr("Angle: reference vs feedback (deg)"));
@@ -134,6 +138,22 @@ void MainWindow::buildPlots() {
   trials_ = new TrialsView(workspace_, tabs_);
   tabs_->addTab(trials_, tr("Trials"));
   connect(trials_, &TrialsView::errorShown, this, [this](const QString& m) { statusBar()->showMessage(m, 10000); });
+  // The Trials view gets the whole window: the operating docks step aside while it is shown and come
+  // back with the Live tab (View lists them to bring one back meanwhile).
+  connect(tabs_, &QTabWidget::currentChanged, this, [this](int index) {
+    const bool trials = tabs_->widget(index) == trials_;
+    if (trials) {
+      hidden_docks_.clear();
+      for (QDockWidget* d : findChildren<QDockWidget*>())
+        if (d->isVisible()) {
+          hidden_docks_.push_back(d);
+          d->hide();
+        }
+    } else {
+      for (QDockWidget* d : hidden_docks_) d->show();
+      hidden_docks_.clear();
+    }
+  });
   setCentralWidget(tabs_);
 }
 
@@ -235,6 +255,9 @@ void MainWindow::buildMenus() {
   QMenu* view = menuBar()->addMenu(tr("&View"));
   connect(view->addAction(tr("Live plots")), &QAction::triggered, this, [this] { showTrialsView(false); });
   connect(view->addAction(tr("Trials")), &QAction::triggered, this, [this] { showTrialsView(true); });
+  view->addSeparator();
+  // The docks can be hidden to give the Trials view the room (and brought back here).
+  for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
   QMenu* help = menuBar()->addMenu(tr("&Help"));
   QAction* about = help->addAction(tr("About RRF Workbench"));
   about->setObjectName(QStringLiteral("action-about"));
@@ -343,6 +366,7 @@ void MainWindow::saveSettings() {
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
+  showTrialsView(false);  // the docks back first, so the saved layout has them
   saveSettings();
   QMainWindow::closeEvent(e);
 }

@@ -12,6 +12,7 @@
 #include <array>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "trial/trial_metadata.hpp"
 #include "trials/trial_recording.hpp"
@@ -19,6 +20,7 @@
 #include "window/workbench_session.hpp"
 
 class QAction;
+class QDockWidget;
 class QDoubleSpinBox;
 class QListWidget;
 class QTabWidget;
@@ -93,6 +95,7 @@ class MainWindow : public QMainWindow {
   TrialInfoPanel* trial_info_ = nullptr;
   TrialsView* trials_ = nullptr;
   QString workspace_message_;
+  std::vector<QDockWidget*> hidden_docks_;  // while the Trials tab is shown
   std::array<LivePlot*, 5> plots_{};
   ControlPanel* control_ = nullptr;
   GainsPanel* gains_ = nullptr;

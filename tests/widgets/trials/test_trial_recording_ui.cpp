@@ -110,7 +110,7 @@ TEST(TrialRecordingUi, TheTrialsTableListsAnIncompleteTrial) {
   const auto* model = v->listModel();
   EXPECT_EQ(model->data(model->index(0, TrialListModel::Status)).toString(), QStringLiteral("incomplete"));
   EXPECT_EQ(model->data(model->index(0, TrialListModel::Operator)).toString(), QStringLiteral("Ben"));
-  EXPECT_EQ(model->data(model->index(0, TrialListModel::Duration)).toString(), QStringLiteral("1.499 s"));
+  EXPECT_EQ(model->data(model->index(0, TrialListModel::Duration)).toString(), QStringLiteral("1.500 s"));
   EXPECT_EQ(model->data(model->index(1, TrialListModel::Status)).toString(), QStringLiteral("complete"));
   EXPECT_EQ(model->data(model->index(1, TrialListModel::Controller)).toString(), QStringLiteral("pid"));
 }

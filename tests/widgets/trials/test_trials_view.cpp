@@ -201,6 +201,9 @@ TEST_F(ThreeTrials, TheOverlayDrawsEachTrialDecimatedWhenPaintedWithoutThinningT
   b.window.showTrialsView(true);
   view->selectTrials(ids);
   TrialOverlayPlot* p = view->overlayPlot();
+  EXPECT_EQ(p->quantity(), TrialOverlayPlot::Quantity::Error);
+  EXPECT_EQ(p->curves().size(), 3u);  // the three trials' errors
+  p->setQuantity(TrialOverlayPlot::Quantity::Angle);
   ASSERT_EQ(p->curves().size(), 4u);  // the reference and three trials
   p->replot();
   (void)p->grab();  // paints the plot (offscreen, repaint() may not)
