@@ -18,9 +18,10 @@ step() {
 
 # The SocketCAN backend on a real kernel (these tests skip on hosts without AF_CAN).
 step "SocketCAN backend" rrf_hw_tests --gtest_filter='SocketCan*:-SocketCanTools.*'
-# can-utils round trip: canplayer replays a log we wrote onto vcan0, candump -L records it, and the
-# recorded frames must equal ours (a test in rrf_hw_tests drives both tools).
-step "canplayer/candump round trip" rrf_hw_tests --gtest_filter='SocketCanTools.*'
+# can-utils as a third-party peer: canplayer replays a log we wrote onto vcan0 while candump -L records
+# it (the recorded frames must equal ours); cansend reaches our socket and candump hears our sends.
+# Tests in rrf_hw_tests drive the tools.
+step "can-utils peer: canplayer/candump round trip, cansend" rrf_hw_tests --gtest_filter='SocketCanTools.*'
 
 # --- hook: separate processes on vcan0 (CANopen master <-> simulated drives) ---
 # When rrf-simdrive and a master binary are in the initramfs, start the drives in the background and run

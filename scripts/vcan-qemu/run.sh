@@ -46,7 +46,7 @@ echo "vcan-qemu: initramfs $(du -h "$initrd" | cut -f1)"
 
 log="$cache/guest-console.log"
 set +e
-timeout --foreground -k 5 "$timeout_s" qemu-system-x86_64 -accel tcg -m 512 -smp 1 \
+timeout -k 5 "$timeout_s" qemu-system-x86_64 -accel tcg -m 512 -smp 1 \
   -kernel "$kernel_dir/vmlinuz" -initrd "$initrd" \
   -append "console=ttyS0 panic=-1 quiet loglevel=3" \
   -nographic -monitor none -no-reboot -device isa-debug-exit,iobase=0xf4,iosize=0x04 </dev/null >"$log" 2>&1

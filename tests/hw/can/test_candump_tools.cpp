@@ -5,6 +5,7 @@
 #include <net/if.h>
 #include <unistd.h>
 
+#include <array>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -110,6 +111,58 @@ TEST(SocketCanTools, CanplayerReplaysOurLogAndCandumpRecordsTheSameFrames) {
   std::filesystem::remove(ours);
   std::filesystem::remove(recorded);
   std::filesystem::remove(recorded.string() + ".pid");
+}
+
+// Our backend against can-utils as a third-party peer: cansend's frames reach our socket, and candump
+// records what our socket sends.
+TEST(SocketCanTools, CansendReachesUsAndCandumpHearsUs) {
+  std::string why;
+  if (!SocketCanBus::kernelHasSocketCan(&why)) GTEST_SKIP() << why;
+  const char* env = std::getenv("RRF_TEST_CAN_IFACE");
+  const std::string iface = env != nullptr && *env != '\0' ? env : "vcan0";
+  if (::if_nametoindex(iface.c_str()) == 0) GTEST_SKIP() << "CAN interface '" << iface << "' does not exist";
+  if (!haveTool("candump") || !haveTool("cansend")) GTEST_SKIP() << "candump/cansend (can-utils) not installed";
+
+  auto opened = SocketCanBus::open(SocketCanOptions(iface));
+  ASSERT_TRUE(opened.bus) << opened.error;
+  SocketCanBus& bus = *opened.bus;
+  ASSERT_EQ(std::system(("cansend " + iface + " 185#DEADBEEF && cansend " + iface + " 12345678#R3").c_str()), 0);
+  std::vector<CanFrame> got;
+  for (int tries = 0; tries < 200 && got.size() < 2; ++tries) {
+    std::array<CanFrame, 4> buf{};
+    const std::size_t n = bus.receive(buf);
+    got.insert(got.end(), buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n));
+    if (got.size() < 2) ::usleep(5000);
+  }
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_TRUE(sameContent(got[0], frame(0x185, {0xDE, 0xAD, 0xBE, 0xEF})));
+  CanFrame rtr = frame(0x12345678, {}, CanFrame::kExtended | CanFrame::kRtr);
+  rtr.len = 3;
+  EXPECT_TRUE(sameContent(got[1], rtr));
+
+  const auto rec = std::filesystem::temp_directory_path() / ("rrf_hears_us_" + std::to_string(::getpid()) + ".log");
+  ASSERT_EQ(std::system(("timeout 10 candump -L -n 2 " + iface + " > " + rec.string() + " 2>&1 & echo $! > " +
+                         rec.string() + ".pid")
+                            .c_str()),
+            0);
+  ::usleep(300000);
+  const CanFrame a = frame(0x701, {0x05});
+  const CanFrame b = frame(0x1FFFFFFF, {1, 2, 3, 4, 5, 6, 7, 8}, CanFrame::kExtended);
+  ASSERT_EQ(bus.send(a), TxResult::Ok);
+  ASSERT_EQ(bus.send(b), TxResult::Ok);
+  const std::string pid = readAll(rec.string() + ".pid");
+  std::system(("i=0; while kill -0 " + pid.substr(0, pid.find('\n')) +
+               " 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i+1)); done")
+                  .c_str());
+  std::vector<CanFrame> heard;
+  const CandumpReplayResult r =
+      replayCandumpFile(rec.string(), [&](const CandumpEntry& e) { heard.push_back(e.frame); });
+  EXPECT_TRUE(r.ok()) << readAll(rec);
+  ASSERT_EQ(heard.size(), 2u) << readAll(rec);
+  EXPECT_TRUE(sameContent(heard[0], a));
+  EXPECT_TRUE(sameContent(heard[1], b));
+  std::filesystem::remove(rec);
+  std::filesystem::remove(rec.string() + ".pid");
 }
 
 }  // namespace
