@@ -23,8 +23,9 @@ class Seqlock {
     std::memcpy(buf.data(), &value, sizeof(T));
     const std::uint64_t s = seq_.load(std::memory_order_relaxed);
     seq_.store(s + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    for (std::size_t i = 0; i < kWords; ++i) words_[i].store(buf[i], std::memory_order_relaxed);
+    // Release stores of the words (no fences: GCC's TSan does not model them): a reader that sees any
+    // new word also sees the odd sequence number stored before it, and retries.
+    for (std::size_t i = 0; i < kWords; ++i) words_[i].store(buf[i], std::memory_order_release);
     seq_.store(s + 2, std::memory_order_release);
   }
   // Any thread; retries while the writer is mid-update.
@@ -33,8 +34,7 @@ class Seqlock {
     for (;;) {
       const std::uint64_t s1 = seq_.load(std::memory_order_acquire);
       if (s1 & 1u) continue;
-      for (std::size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
+      for (std::size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_acquire);
       if (seq_.load(std::memory_order_relaxed) == s1) break;
     }
     T out;
