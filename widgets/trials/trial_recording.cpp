@@ -118,6 +118,7 @@ void TrialRecording::poll() {
   if (started_) {
     const TrialId id = *started_;
     started_.reset();
+    workspace_.notifyTrialsChanged();  // the list shows it 'recording'
     Q_EMIT trialStarted(id);
   }
   if (finished_) {

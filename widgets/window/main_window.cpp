@@ -11,6 +11,7 @@
 #include <QMenu>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QScrollArea>
 #include <QSettings>
 #include <QShortcut>
 #include <QSignalBlocker>
@@ -102,10 +103,10 @@ void MainWindow::buildPlots() {
   const PlotDataModel& model = session_.data();
   for (auto& p : plots_) {
     p = new LivePlot(model, split);
-    // Qwt plots ask for their size hint as a minimum (MinimumExpanding); five of them would make the
-    // window taller than a screen. They share what there is instead.
+    // Qwt plots take their size hint as their minimum (MinimumExpanding): five of them would make the
+    // window taller than a screen. Their minimum is their minimum size hint instead (a readable canvas
+    // with its legend), and the Live tab scrolls when the window is smaller than that.
     p->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
-    p->setMinimumSize(300, 120);
     split->addWidget(p);
   }
   plots_[0]->setTitle(tr("Angle: reference vs feedback (deg)"));
@@ -134,7 +135,12 @@ void MainWindow::buildPlots() {
   plots_[4]->addCurve(Joint::Mtp, PlotChannel::Psi, tr("MTP psi^ (N m s^2/rad)"), QColor(0xc4, 0x9c, 0x94));
   tabs_ = new QTabWidget(this);
   tabs_->setObjectName(QStringLiteral("central-tabs"));
-  tabs_->addTab(split, tr("Live"));
+  auto* live = new QScrollArea(this);
+  live->setObjectName(QStringLiteral("live-plots"));
+  live->setWidgetResizable(true);
+  live->setFrameShape(QFrame::NoFrame);
+  live->setWidget(split);
+  tabs_->addTab(live, tr("Live"));
   trials_ = new TrialsView(workspace_, tabs_);
   tabs_->addTab(trials_, tr("Trials"));
   connect(trials_, &TrialsView::errorShown, this, [this](const QString& m) { statusBar()->showMessage(m, 10000); });

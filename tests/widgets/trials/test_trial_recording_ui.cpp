@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <QFile>
+#include <QFileInfo>
 #include <QListWidget>
 #include <QSettings>
 #include <algorithm>
@@ -82,6 +83,30 @@ TEST(TrialRecordingUi, TwoTrialsInARowAreTwoRecords) {
   EXPECT_EQ(b.store()->meta(trials[0].id).controller, "pid");
   EXPECT_EQ(b.store()->meta(trials[1].id).controller, "adaptive");
   EXPECT_EQ(trials[1].sample_count, test::trialSamplesOf(b.copy.samples, second_from).size());
+}
+
+TEST(TrialRecordingUi, WhileATrialRecordsItIsListedAndTheWorkspaceStays) {
+  TrialsBench b;
+  QTest::mouseClick(b.window.controlPanel()->armButton(), Qt::LeftButton);
+  b.run(50, 50);
+  QTest::mouseClick(b.window.controlPanel()->startButton(), Qt::LeftButton);
+  b.run(1500);
+  ASSERT_TRUE(b.window.recording().recording());
+  const auto* model = b.window.trialsView()->listModel();
+  ASSERT_EQ(model->rowCount(), 1);
+  EXPECT_EQ(model->data(model->index(0, TrialListModel::Status)).toString(), QStringLiteral("recording"));
+  const QString other = b.dir.filePath(QStringLiteral("other.rrfw"));
+  const auto refused = b.window.openWorkspace(other);
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_TRUE(refused->contains(QStringLiteral("stop the trial first"))) << refused->toStdString();
+  EXPECT_FALSE(QFile::exists(other));
+  QTest::mouseClick(b.window.controlPanel()->stopButton(), Qt::LeftButton);
+  for (int i = 0; i < 40 && b.window.recording().recording(); ++i) b.run(250, 250);
+  EXPECT_EQ(model->data(model->index(0, TrialListModel::Status)).toString(), QStringLiteral("complete"));
+  // Now it may change; the new workspace is empty.
+  EXPECT_FALSE(b.window.openWorkspace(other).has_value());
+  EXPECT_EQ(b.window.workspace().path(), QFileInfo(other).absoluteFilePath());
+  EXPECT_EQ(model->rowCount(), 0);
 }
 
 TEST(TrialRecordingUi, TheTrialsTableListsAnIncompleteTrial) {
