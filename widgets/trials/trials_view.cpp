@@ -223,6 +223,23 @@ void TrialsView::buildUi() {
   for (QwtPlot* p : std::initializer_list<QwtPlot*>{overlay_, cycles_, bars_}) {
     p->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
     p->setMinimumSize(240, 200);
+    // Right click: this plot alone as PNG, SVG or PDF.
+    p->setContextMenuPolicy(Qt::CustomContextMenu);
+    connect(p, &QWidget::customContextMenuRequested, this, [this, p](const QPoint& at) {
+      QMenu m;
+      for (PlotFileFormat f : {PlotFileFormat::Png, PlotFileFormat::Svg, PlotFileFormat::Pdf})
+        m.addAction(tr("Export this plot as %1...").arg(plotFileSuffix(f).toUpper()), this, [this, p, f] {
+          const QString file = QFileDialog::getSaveFileName(
+              this, tr("Export plot"), p->objectName() + QLatin1Char('.') + plotFileSuffix(f),
+              tr("%1 (*.%2)").arg(plotFileSuffix(f).toUpper(), plotFileSuffix(f)));
+          if (file.isEmpty()) return;
+          if (auto err = exportPlot(*p, file, f, QSize(900, 520)))
+            showMessage(*err, true);
+          else
+            showMessage(tr("Exported %1.").arg(file), false);
+        });
+      m.exec(p->mapToGlobal(at));
+    });
   }
   plots->addWidget(titled(tr("RMSE per trial"), bars_, nullptr, plots));
   plots->setStretchFactor(0, 3);

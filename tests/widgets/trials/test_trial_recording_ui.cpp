@@ -166,6 +166,29 @@ TEST(TrialRecordingUi, ACorruptWorkspaceIsRefusedWithTheStoresMessageAndLeftUnch
   EXPECT_EQ(b.store()->listTrials().size(), 1u);
 }
 
+TEST(TrialRecordingUi, ACorruptWorkspaceAtStartIsLeftUnchangedAndTrialsRunUnrecorded) {
+  QTemporaryDir dir;
+  const QString bad = dir.filePath(QStringLiteral("bad.rrfw"));
+  QByteArray bytes(4096, '\x5a');  // not SQLite at all
+  {
+    QFile f(bad);
+    ASSERT_TRUE(f.open(QIODevice::WriteOnly));
+    f.write(bytes);
+  }
+  TrialsBench b({}, bad);
+  EXPECT_FALSE(b.window.workspace().isOpen());
+  EXPECT_TRUE(b.window.lastWorkspaceMessage().contains(QStringLiteral("bad.rrfw")))
+      << b.window.lastWorkspaceMessage().toStdString();
+  QString shown;
+  QObject::connect(&b.window.recording(), &TrialRecording::recordingFailed, [&](const QString& m) { shown = m; });
+  b.runTrial(1.0);
+  EXPECT_TRUE(shown.contains(QStringLiteral("not recorded"))) << shown.toStdString();
+  QFile f(bad);
+  ASSERT_TRUE(f.open(QIODevice::ReadOnly));
+  EXPECT_EQ(f.readAll(), bytes);
+  EXPECT_EQ(b.window.trialsView()->listModel()->rowCount(), 0);
+}
+
 TEST(TrialRecordingUi, AStoreFailureStopsTheTrialShowsWhyAndKeepsWhatWasRecorded) {
   TrialStoreOptions o;
   o.max_workspace_bytes = 3u << 20;  // about 8 one-second batches of both joints' samples
