@@ -1,7 +1,11 @@
 #include "engine_trial.hpp"
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <stdexcept>
+#include <thread>
 
 #include "control/paper_presets.hpp"
 #include "engine/engine.hpp"
@@ -25,7 +29,7 @@ constexpr std::uint64_t kChunkCycles = 1000;
 
 }  // namespace
 
-EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore& store) {
+EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store) {
   EngineConfig c;
   c.rate_hz = spec.rate_hz;
   c.mode = ControlMode::Position;
@@ -47,12 +51,47 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore& store
   }
   if (auto why = validate(c)) throw std::invalid_argument(*why);
 
-  Engine engine(c, std::make_unique<TwinRigIo>(twin, spec.seed, 1.0 / c.rate_hz), std::make_unique<SimulatedClock>());
+  hw::RigSpec rig_spec;
+  rig_spec.kind = spec.rig;
+  rig_spec.iface = spec.iface;
+  rig_spec.twin = twin;
+  rig_spec.seed = spec.seed;
+  rig_spec.rate_hz = c.rate_hz;
+  rig_spec.can_log_path = spec.can_log;
+  hw::BuiltRig rig = hw::makeRig(rig_spec);
+  hw::cia402::CanRigIo* const can = rig.can;
+  const std::shared_ptr<hw::CanTrafficLogger> logger = rig.logger;
+  // Drives in other processes (or real ones) answer in real time: the engine must run in real time
+  // then. The twin and the virtual bus run in simulated time, as fast as the machine allows.
+  const bool realtime = spec.rig == hw::RigKind::SocketCan;
+  std::unique_ptr<CycleClock> clock;
+  if (realtime)
+    clock = std::make_unique<RealTimeClock>();
+  else
+    clock = std::make_unique<SimulatedClock>();
+  Engine engine(c, std::move(rig.io), std::move(clock));
   SampleHub hub(engine);
   KeepSink keep;
-  TrialRecorder recorder(store);
+  std::optional<TrialRecorder> recorder;
+  if (store) recorder.emplace(*store);
   hub.addSink(&keep);
-  hub.addSink(&recorder);
+  if (recorder) hub.addSink(&*recorder);
+  if (realtime) engine.startThread();
+  // Advances the engine by n cycles: runs them (simulated time) or waits for them (real time).
+  const auto advance = [&](std::uint64_t n) {
+    if (!realtime) {
+      engine.runCycles(n);
+      return;
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(static_cast<double>(n) / c.rate_hz));
+  };
+  struct ThreadStopper {
+    Engine& e;
+    bool on;
+    ~ThreadStopper() {
+      if (on) e.stopThread();
+    }
+  } thread_stopper{engine, realtime};
 
   TrialContext ctx = spec.context;
   ctx.controller = std::string(controllerName(spec.controller));
@@ -60,37 +99,84 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore& store
   ctx.seed = spec.seed;
   ctx.steady_start_s = spec.steady_start_s;
   EngineTrialOutcome out;
-  out.id = recorder.begin(buildTrialMeta(c, ctx));
+  out.rig_description = rig.description;
 
   const auto pump = [&] {
     hub.pump();
-    recorder.waitForRoom();  // simulated time: never outrun the writer
+    if (recorder) recorder->waitForRoom();  // simulated time: never outrun the writer
   };
+  // A CAN rig first brings its drives up (NMT, SDO configuration, PDO mapping) while the engine idles.
+  if (can != nullptr) {
+    const auto limit = static_cast<std::uint64_t>(std::ceil(spec.bring_up_timeout_s * c.rate_hz));
+    std::uint64_t waited = 0;
+    while (!can->ready() && waited < limit) {
+      advance(10);
+      waited += 10;
+      pump();
+    }
+    out.bring_up_s = static_cast<double>(waited) / c.rate_hz;
+    if (!can->ready()) {
+      const hw::cia402::RigStatus st = can->status();
+      std::string why =
+          rig.description + ": the drives did not come up within " + std::to_string(spec.bring_up_timeout_s) + " s:";
+      for (std::size_t i = 0; i < st.drive_count; ++i) {
+        const auto& d = st.drives[i];
+        why += "\n  node " + std::to_string(d.node) + ": " + hw::canopen::bringUpPhaseName(d.phase);
+        if (d.reason[0] != '\0') why += " - " + std::string(d.reason.data());
+      }
+      throw hw::RigSetupError(why);
+    }
+    std::string identity;
+    const hw::cia402::RigStatus st = can->status();
+    for (std::size_t i = 0; i < st.drive_count; ++i) {
+      const auto& id = st.drives[i].identity;
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%snode %u: vendor 0x%08X product 0x%08X revision 0x%08X serial %u", i ? "; " : "",
+                    st.drives[i].node, id.vendor, id.product, id.revision, id.serial);
+      identity += buf;
+    }
+    ctx.drive_identity = rig.description + " - " + identity;
+    if (spec.rig == hw::RigKind::SocketCan) ctx.twin.reset();  // the plant is not (known to be) the twin
+  }
+  if (recorder) out.id = recorder->begin(buildTrialMeta(c, ctx));
+
   const auto abort = [&](const char* why) { throw std::runtime_error(std::string("the engine refused to ") + why); };
   if (engine.arm()) abort("arm");
-  engine.runCycles(1);
+  advance(1);
+  if (realtime)  // the arm is applied at a cycle boundary of the engine's own thread
+    for (int i = 0; i < 100 && engine.status().state != EngineState::Armed; ++i) advance(1);
   if (engine.start()) abort("start");
   const auto running_cycles = static_cast<std::uint64_t>(std::llround(spec.duration_s * spec.rate_hz));
   // The start is applied in the next cycle: that one is the trial's first (t = 0).
   for (std::uint64_t done = 0; done < running_cycles;) {
     const std::uint64_t k = std::min(kChunkCycles, running_cycles - done);
-    engine.runCycles(k);
+    advance(k);
     done += k;
     pump();
-    if (recorder.stopRequested()) break;                       // the workspace failed: stop the trial (below)
+    if (recorder && recorder->stopRequested()) break;          // the workspace failed: stop the trial (below)
     if (engine.status().state != EngineState::Running) break;  // tripped
   }
   if (engine.status().state == EngineState::Running) {
     (void)engine.stop();
-    engine.runCycles(1);  // the stop is applied at the next cycle boundary
+    advance(1);  // the stop is applied at the next cycle boundary
   }
   // Stopping -> idle (or faulted after a trip) within the supervisor's stop timeout.
   const auto settle = static_cast<std::uint64_t>(std::ceil((c.supervisor.stop_timeout_s + 0.5) * spec.rate_hz));
-  for (std::uint64_t i = 0; i < settle && engine.status().state == EngineState::Stopping; i += 100)
-    engine.runCycles(100);
+  for (std::uint64_t i = 0; i < settle && engine.status().state == EngineState::Stopping; i += 100) advance(100);
+  if (realtime) {
+    engine.stopThread();
+    thread_stopper.on = false;
+  }
   pump();
-  out.recorder = recorder.finish();
-  hub.removeSink(&recorder);
+  if (recorder) {
+    out.recorder = recorder->finish();
+    hub.removeSink(&*recorder);
+  }
+  if (logger) {
+    logger->stop();
+    out.can_frames_logged = logger->written();
+    out.can_frames_dropped = logger->dropped();
+  }
   out.trip = engine.status().last_trip;
 
   out.metrics = computeTrialMetrics(keep.samples, spec.steady_start_s);

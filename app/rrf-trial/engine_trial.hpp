@@ -13,6 +13,7 @@
 
 #include "engine/engine_types.hpp"
 #include "reference/reference.hpp"
+#include "rig/rig_factory.hpp"
 #include "trial/recorder.hpp"
 #include "trial/sim_trial.hpp"
 #include "trial/trial_comparison.hpp"
@@ -31,6 +32,14 @@ struct EngineTrialSpec {
   double rate_hz = 1000.0;
   std::uint64_t seed = 1;
   TrialContext context;  // operator, footwear, notes, tags, profile; the rest is filled in here
+  // The rig (--bus): the in-process twin (default), the twin over a virtual CAN bus with two simulated
+  // CiA 402 drives, or drives on a SocketCAN interface (then the engine runs in real time: the drives
+  // live in other processes or are real). can_log: a candump -L traffic log (CAN rigs).
+  hw::RigKind rig = hw::RigKind::Twin;
+  std::string iface = "can0";
+  std::string can_log;
+  // How long a CAN rig may take to bring its drives up before the trial is refused.
+  double bring_up_timeout_s = 5.0;
 };
 
 struct EngineTrialOutcome {
@@ -42,11 +51,16 @@ struct EngineTrialOutcome {
   std::array<double, kJointCount> psi_at_upper_bound_fraction{};
   std::uint64_t samples = 0;
   std::uint64_t events = 0;
+  std::string rig_description;
+  std::uint64_t can_frames_logged = 0;   // --can-log: frames written
+  std::uint64_t can_frames_dropped = 0;  // --can-log: frames the logger's queue could not take
+  double bring_up_s = 0.0;               // CAN rigs: time until the drives were ready
 };
 
 // Throws std::invalid_argument for a configuration the engine refuses, TrialStoreError when the
-// workspace refuses the trial; a write failure during the trial stops it and is reported in
-// outcome.recorder (state Failed, error).
-EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore& store);
+// workspace refuses the trial, hw::RigSetupError when the rig cannot be built or its drives do not come
+// up (with every drive's reason); a write failure during the trial stops it and is reported in
+// outcome.recorder (state Failed, error). store may be null: the trial is run and measured, not saved.
+EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store);
 
 }  // namespace rrf::cli

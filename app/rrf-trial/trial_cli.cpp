@@ -10,9 +10,12 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "can/candump_log.hpp"
+#include "canopen/frame_text.hpp"
 #include "common/units.hpp"
 #include "common/version.hpp"
 #include "control/paper_presets.hpp"
+#include "engine/io_fault.hpp"
 #include "engine_trial.hpp"
 #include "reference/profile_csv.hpp"
 #include "reference/ramp_in.hpp"
@@ -51,6 +54,14 @@ workspace commands (FILE: the SQLite workspace the GUI uses; ID: a trial id as `
   export --workspace FILE ID... --report OUT.html [--group-by ...] [--baseline ID]
                               comparison table, RMSE bar charts and gait-cycle mean +- SD (inline SVG)
   golden --workspace FILE ID  mark the golden baseline (one per workspace); golden --workspace FILE --clear
+
+the CAN path (issue: drive I/O):
+  run ... --bus twin|virtual|socketcan   the rig: the in-process twin (default), the twin as two simulated
+                              CiA 402 drives on an in-process virtual CAN bus, or drives on a SocketCAN
+                              interface (real drives, or rrf-simdrive on vcan; the engine then runs in real time)
+      [--iface NAME]          the SocketCAN interface (default can0)
+      [--can-log FILE]        record the bus traffic in candump -L format (one trial)
+  can-replay FILE [--format text|summary]   decode a candump -L log frame by frame (NMT, SDO, PDO, EMCY...)
 
 options (run; paper takes --trials, --duration, --twin, --format, --seed):
   --controller pid|adaptive   controller (default pid; gains: the paper's Table 2 / Table 1)
@@ -115,7 +126,9 @@ Options parseOptions(const std::vector<std::string>& args) {
       {"run",
        {"--controller", "--trials", "--seed",        "--duration", "--steady-start", "--rate",  "--profile",
         "--map",        "--stride", "--mtp-profile", "--mtp-map",  "--joint",        "--ramp",  "--boundary-layer",
-        "--twin",       "--format", "--workspace",   "--operator", "--footwear",     "--notes", "--tag"}},
+        "--twin",       "--format", "--workspace",   "--operator", "--footwear",     "--notes", "--tag",
+        "--bus",        "--iface",  "--can-log"}},
+      {"can-replay", {"--format"}},
       {"twin-params", {"--twin"}},
       {"list", {"--workspace", "--format"}},
       {"show", {"--workspace", "--format"}},
@@ -123,14 +136,14 @@ Options parseOptions(const std::vector<std::string>& args) {
       {"export", {"--workspace", "--csv", "--report", "--units", "--group-by", "--baseline", "--steady-start"}},
       {"golden", {"--workspace", "--clear"}},
   };
-  static const std::vector<std::string> takes_ids = {"show", "compare", "export", "golden"};
+  static const std::vector<std::string> takes_ids = {"show", "compare", "export", "golden", "can-replay"};
   Options o;
   if (args.empty()) throw UsageError("no command given");
   o.command = args[0];
   const auto it = allowed.find(o.command);
   if (it == allowed.end())
     throw UsageError("unknown command '" + o.command +
-                     "' (expected paper, run, twin-params, list, show, compare, export or golden)");
+                     "' (expected paper, run, twin-params, list, show, compare, export, golden or can-replay)");
   const bool ids = std::find(takes_ids.begin(), takes_ids.end(), o.command) != takes_ids.end();
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -151,7 +164,8 @@ Options parseOptions(const std::vector<std::string>& args) {
     else
       o.values[a] = args[++i];
   }
-  if (o.command != "run" && o.command != "paper" && o.command != "twin-params" && !o.has("--workspace"))
+  if (o.command != "run" && o.command != "paper" && o.command != "twin-params" && o.command != "can-replay" &&
+      !o.has("--workspace"))
     throw UsageError("'" + o.command + "' needs --workspace FILE");
   if (o.command == "run" && !o.has("--workspace"))
     for (const char* k : {"--operator", "--footwear", "--notes"})
@@ -172,6 +186,11 @@ struct Plan {
   bool json = false;
   // For trials saved into a workspace.
   std::string workspace;
+  // --bus / --iface / --can-log: the rig (default: the in-process twin, through the batch path).
+  hw::RigKind bus = hw::RigKind::Twin;
+  bool bus_given = false;
+  std::string iface = "can0";
+  std::string can_log;
   TrialContext context;  // operator, footwear, notes, tags, profile name and hash, reference period
 };
 
@@ -207,6 +226,22 @@ Plan makePlan(const Options& o) {
     p.header.workspace = p.workspace;
   }
   for (std::uint64_t i = 0; i < p.trials; ++i) p.header.seeds.push_back(p.first_seed + i);
+  if (o.has("--bus")) {
+    const auto k = hw::parseRigKind(o.get("--bus"));
+    if (!k) throw UsageError("--bus: expected twin, virtual or socketcan, got '" + o.get("--bus") + "'");
+    p.bus = *k;
+    p.bus_given = true;
+  }
+  if (o.has("--iface")) {
+    if (p.bus != hw::RigKind::SocketCan) throw UsageError("--iface needs --bus socketcan");
+    p.iface = o.get("--iface");
+  }
+  if (o.has("--can-log")) {
+    if (p.bus == hw::RigKind::Twin) throw UsageError("--can-log needs a CAN rig: --bus virtual or --bus socketcan");
+    if (p.trials != 1) throw UsageError("--can-log records one trial: give --trials 1");
+    p.can_log = o.get("--can-log");
+  }
+  if (p.bus != hw::RigKind::Twin) p.header.twin += std::string(" (rig: --bus ") + hw::rigKindName(p.bus) + ")";
 
   if (o.command == "paper") {
     p.controllers = {ControllerKind::Pid, ControllerKind::Adaptive};
@@ -301,7 +336,7 @@ Plan makePlan(const Options& o) {
 }
 
 // One trial on the engine, recorded into the workspace, in the batch path's result form.
-SimTrialResult runSavedTrial(const Plan& p, const SimTrialConfig& cfg, TrialStore& store, ReportHeader& header,
+SimTrialResult runSavedTrial(const Plan& p, const SimTrialConfig& cfg, TrialStore* store, ReportHeader& header,
                              std::ostream& err) {
   EngineTrialSpec spec;
   spec.controller = cfg.controller;
@@ -313,13 +348,23 @@ SimTrialResult runSavedTrial(const Plan& p, const SimTrialConfig& cfg, TrialStor
   spec.rate_hz = cfg.control_rate_hz;
   spec.seed = cfg.seed;
   spec.context = p.context;
+  spec.rig = p.bus;
+  spec.iface = p.iface;
+  spec.can_log = p.can_log;
   const EngineTrialOutcome o = runEngineTrial(spec, store);
+  if (p.bus != hw::RigKind::Twin)
+    err << "rrf-trial: seed " << cfg.seed << " on " << o.rig_description << " (drives ready after " << o.bring_up_s
+        << " s)\n";
+  if (!p.can_log.empty())
+    err << "rrf-trial: CAN traffic: " << o.can_frames_logged << " frames written to " << p.can_log << " ("
+        << o.can_frames_dropped << " dropped)\n";
   if (o.recorder.state == RecorderState::Failed)
     throw std::runtime_error("saving trial #" + std::to_string(o.id.value) + " failed, the trial was stopped: " +
                              o.recorder.error + " (" + std::to_string(o.recorder.committed) + " samples kept)");
   if (o.recorder.dropped != 0)
     err << "rrf-trial: trial #" << o.id.value << ": " << o.recorder.dropped << " samples were not recorded\n";
-  header.saved.push_back({o.id.value, std::string(controllerName(cfg.controller)), cfg.seed, o.samples, o.events});
+  if (store)
+    header.saved.push_back({o.id.value, std::string(controllerName(cfg.controller)), cfg.seed, o.samples, o.events});
   SimTrialResult r;
   r.cycles = o.metrics.running_samples;
   for (const TrialJointMetrics& jm : o.metrics.joints) {
@@ -334,7 +379,9 @@ SimTrialResult runSavedTrial(const Plan& p, const SimTrialConfig& cfg, TrialStor
       jr.unstable_at_s = o.trip->t_s;
       err << "rrf-trial: trial #" << o.id.value << " (seed " << cfg.seed
           << ") was stopped by the supervisor: " << tripName(o.trip->cause) << " on the " << jointName(o.trip->joint)
-          << " at t = " << o.trip->t_s << " s\n";
+          << " at t = " << o.trip->t_s << " s";
+      if (o.trip->cause == TripCause::IoFault) err << ": " << describeIoFault(o.trip->detail);
+      err << "\n";
     }
     r.joints.push_back(jr);
   }
@@ -368,7 +415,9 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
         s.adaptive.boundary_layer_rad_s = p.boundary_layer_rad_s;
         cfg.joints[jointIndex(j)] = s;
       }
-      const SimTrialResult r = store ? runSavedTrial(p, cfg, *store, header, err) : runSimTrial(cfg);
+      const bool engine_path = store.has_value() || p.bus != hw::RigKind::Twin || p.bus_given;
+      const SimTrialResult r =
+          engine_path ? runSavedTrial(p, cfg, store ? &*store : nullptr, header, err) : runSimTrial(cfg);
       for (const auto& jr : r.joints) {
         for (auto& row : rows) {
           if (row.controller != kind || row.joint != jr.joint) continue;
@@ -380,7 +429,7 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
           }
           row.reference_range_rad = jr.metrics.range_rad;
           if (store) row.trial_ids.push_back(header.saved.back().id);
-          if (jr.unstable && !store)
+          if (jr.unstable && !engine_path)
             err << "rrf-trial: " << controllerName(kind) << " trial seed " << seed << " on the " << jointName(jr.joint)
                 << " became unstable at t = " << jr.unstable_at_s << " s (tracking error beyond 45 deg); stopped\n";
         }
@@ -428,6 +477,34 @@ ComparisonOptions comparisonOptions(const Options& o) {
   if (o.has("--baseline")) c.baseline = parseId(o.get("--baseline"));
   if (o.has("--steady-start")) c.steady_start_s = parseNumber("--steady-start", o.get("--steady-start"), 0.0, 86400.0);
   return c;
+}
+
+// Decodes a candump -L log (ours, or any candump -L of this rig's bus) frame by frame for offline
+// diagnosis: one line per frame (time, interface, raw frame, meaning), then counts per kind, and the
+// malformed lines with file:line:column. Exit 1 when the file cannot be read or has malformed lines.
+int canReplay(const std::string& file, const std::string& format, std::ostream& out, std::ostream& err) {
+  if (format != "text" && format != "summary")
+    throw UsageError("--format: expected text or summary, got '" + format + "'");
+  std::map<std::string, std::size_t> counts;
+  const auto r = hw::replayCandumpFile(file, [&](const hw::CandumpEntry& e) {
+    const hw::canopen::FrameText t = hw::canopen::describeFrame(e.frame);
+    ++counts[hw::canopen::frameClassName(t.cls)];
+    if (format == "text") {
+      std::string line = hw::formatCandumpLine(e.frame, e.ifaceName(), e.t_ns);
+      while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+      out << line << "  " << t.text << "\n";
+    }
+  });
+  if (!r.opened) {
+    err << "rrf-trial: can-replay: " << r.open_error << "\n";
+    return 1;
+  }
+  out << file << ": " << r.frames << " frames";
+  for (const auto& [k, n] : counts) out << ", " << k << " " << n;
+  out << "\n";
+  for (const auto& e : r.errors) err << "rrf-trial: can-replay: " << e << "\n";
+  if (r.bad_lines > r.errors.size()) err << "rrf-trial: can-replay: ... " << r.bad_lines << " malformed lines in all\n";
+  return r.bad_lines == 0 ? 0 : 1;
 }
 
 int workspaceCommand(const Options& o, std::ostream& out) {
@@ -531,6 +608,10 @@ int runTrialCli(const std::vector<std::string>& args, std::ostream& out, std::os
     if (o.command == "list" || o.command == "show" || o.command == "compare" || o.command == "export" ||
         o.command == "golden")
       return workspaceCommand(o, out);
+    if (o.command == "can-replay") {
+      if (o.positional.size() != 1) throw UsageError("'can-replay' needs one candump -L log file");
+      return canReplay(o.positional[0], o.has("--format") ? o.get("--format") : "text", out, err);
+    }
     if (o.command == "twin-params") {
       const RigTwinParams t = o.has("--twin") ? loadTwinParamsFile(o.get("--twin")) : RigTwinParams{};
       out << twinParamsToJson(t);

@@ -1,7 +1,11 @@
 #include "rig/rig_factory.hpp"
 
+#include <ctime>
+
 #include "can/socket_can_bus.hpp"
+#include "can/virtual_can_bus.hpp"
 #include "cia402/can_rig_factory.hpp"
+#include "engine/cycle_clock.hpp"
 #include "engine/twin_rig_io.hpp"
 #include "simdrive/virtual_can_rig.hpp"
 
@@ -9,9 +13,12 @@ namespace rrf::hw {
 
 const char* rigKindName(RigKind k) noexcept {
   switch (k) {
-    case RigKind::Twin: return "twin";
-    case RigKind::VirtualCan: return "virtual";
-    case RigKind::SocketCan: return "socketcan";
+    case RigKind::Twin:
+      return "twin";
+    case RigKind::VirtualCan:
+      return "virtual";
+    case RigKind::SocketCan:
+      return "socketcan";
   }
   return "?";
 }
@@ -25,9 +32,33 @@ std::optional<RigKind> parseRigKind(std::string_view s) noexcept {
 
 namespace {
 
-std::shared_ptr<CanTrafficLogger> openLogger(const RigSpec& spec, const std::string& iface) {
+// The virtual hub's time (the master's cycle clock) for the traffic log, so that frames sent by the
+// master and frames received from the simulated drives carry time stamps of one clock: trial time,
+// however fast the simulation runs.
+class HubTimeClock final : public CycleClock {
+ public:
+  explicit HubTimeClock(const VirtualCanHub& hub) noexcept : hub_(hub) {}
+  std::int64_t nowNs() noexcept override { return hub_.nowNs(); }
+  std::int64_t sleepUntilNs(std::int64_t deadline_ns) noexcept override { return deadline_ns; }  // never paces
+  bool isSimulated() const noexcept override { return true; }
+
+ private:
+  const VirtualCanHub& hub_;
+};
+
+std::int64_t wallMinusMonotonicNs() {
+  timespec wall{}, mono{};
+  clock_gettime(CLOCK_REALTIME, &wall);
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  return (static_cast<std::int64_t>(wall.tv_sec) - static_cast<std::int64_t>(mono.tv_sec)) * 1'000'000'000 +
+         (wall.tv_nsec - mono.tv_nsec);
+}
+
+std::shared_ptr<CanTrafficLogger> openLogger(const RigSpec& spec, const std::string& iface, bool wall_time) {
   if (spec.can_log_path.empty()) return nullptr;
   CanTrafficLogger::Options o(spec.can_log_path, iface);
+  // Real buses: monotonic stamps shifted to wall-clock time, as candump writes them.
+  if (wall_time) o.timestamp_offset_ns = wallMinusMonotonicNs();
   auto opened = CanTrafficLogger::open(o);
   if (!opened.logger) throw RigSetupError("CAN traffic log: " + opened.error);
   return std::shared_ptr<CanTrafficLogger>(std::move(opened.logger));
@@ -35,11 +66,18 @@ std::shared_ptr<CanTrafficLogger> openLogger(const RigSpec& spec, const std::str
 
 // Puts a LoggingCanBus between the master and `bus` when a logger is given; returns the bus the master
 // must use. The decorator is kept alive by the rig through `holder`.
-CanBus& maybeLogged(CanBus& bus, const std::shared_ptr<CanTrafficLogger>& logger, std::shared_ptr<void>& holder) {
+CanBus& maybeLogged(CanBus& bus, const std::shared_ptr<CanTrafficLogger>& logger, std::shared_ptr<void>& holder,
+                    const VirtualCanHub* hub) {
   if (!logger) return bus;
-  auto logged = std::make_shared<LoggingCanBus>(bus, *logger);
+  struct Logged {
+    std::unique_ptr<HubTimeClock> clock;
+    std::unique_ptr<LoggingCanBus> bus;
+  };
+  auto logged = std::make_shared<Logged>();
+  if (hub != nullptr) logged->clock = std::make_unique<HubTimeClock>(*hub);
+  logged->bus = std::make_unique<LoggingCanBus>(bus, *logger, logged->clock.get());
   holder = logged;
-  return *logged;
+  return *logged->bus;
 }
 
 }  // namespace
@@ -72,9 +110,9 @@ BuiltRig makeRig(const RigSpec& spec) {
       } catch (const std::exception& e) {
         throw RigSetupError(std::string("digital twin over CAN: ") + e.what());
       }
-      auto logger = openLogger(spec, "vcan0");
+      auto logger = openLogger(spec, "vcan0", false);
       std::shared_ptr<void> logged_holder;
-      CanBus& bus = maybeLogged(vr->masterBus(), logger, logged_holder);
+      CanBus& bus = maybeLogged(vr->masterBus(), logger, logged_holder, &vr->hub());
       auto io = std::make_unique<cia402::CanRigIo>(bus, simdrive::canRigIoConfigFor(cfg));
       simdrive::VirtualCanRig::attach(vr, *io);
       if (logged_holder) io->keepAlive(logged_holder);
@@ -91,9 +129,9 @@ BuiltRig makeRig(const RigSpec& spec) {
       auto opened = SocketCanBus::open(SocketCanOptions(spec.iface));
       if (!opened.bus) throw RigSetupError(opened.error);
       std::shared_ptr<SocketCanBus> socket_bus(std::move(opened.bus));
-      auto logger = openLogger(spec, spec.iface);
+      auto logger = openLogger(spec, spec.iface, true);
       std::shared_ptr<void> logged_holder;
-      CanBus& bus = maybeLogged(*socket_bus, logger, logged_holder);
+      CanBus& bus = maybeLogged(*socket_bus, logger, logged_holder, nullptr);
       auto io = std::make_unique<cia402::CanRigIo>(bus, cia402::canRigConfigFor(spec.twin, spec.rate_hz));
       io->keepAlive(socket_bus);
       if (logged_holder) io->keepAlive(logged_holder);

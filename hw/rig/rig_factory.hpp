@@ -44,7 +44,7 @@ class RigSetupError : public std::runtime_error {
 
 struct BuiltRig {
   std::unique_ptr<RigIo> io;
-  cia402::CanRigIo* can = nullptr;            // the CAN rig inside io, when it is one (io owns it)
+  cia402::CanRigIo* can = nullptr;           // the CAN rig inside io, when it is one (io owns it)
   std::shared_ptr<CanTrafficLogger> logger;  // when logging; also kept alive by io
   std::string description;                   // "digital twin over a virtual CAN bus (2 simulated CiA 402 drives)"
 };
