@@ -48,17 +48,9 @@ TEST(CanRigThreads, StatusFromAnotherThreadWhileTheEngineRuns) {
 }  // namespace
 }  // namespace rrf::hw::test
 
-// Allocation counting for the cycle of the rig (the engine's own test does the same for the engine).
-namespace {
-std::atomic<std::uint64_t> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+namespace rrf::hw::test {
+std::uint64_t allocations() noexcept;  // allocation_counter.cpp
+}  // namespace rrf::hw::test
 
 namespace rrf::hw::test {
 namespace {
@@ -75,13 +67,13 @@ TEST(CanRigThreads, CycleNeverAllocates) {
     a.power_enabled = true;
     a.torque_cmd_Nm = 0.3;
   }
-  const std::uint64_t before = g_allocations.load();
+  const std::uint64_t before = allocations();
   for (int k = 0; k < 500; ++k) {  // enabling, the 0x6061 read, streaming; a bus-off and its error frame
     if (k == 400) v.hub->setBusState(BusState::BusOff);
     v.rig->read(r);
     v.rig->write(c);
   }
-  EXPECT_EQ(g_allocations.load() - before, 0u);
+  EXPECT_EQ(allocations() - before, 0u);
   EXPECT_TRUE(v.rig->drive(Joint::Ankle).torquePermitted() || !r.axes[0].ok);
 }
 }  // namespace
