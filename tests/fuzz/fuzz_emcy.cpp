@@ -8,6 +8,7 @@
 #include "canopen/nmt.hpp"
 #include "engine/io_fault.hpp"
 
+using namespace rrf;
 using namespace rrf::hw;
 using namespace rrf::hw::canopen;
 
