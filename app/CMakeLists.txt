@@ -22,7 +22,6 @@ rrf_set_warnings(rrf-bench-loop)
 if(TARGET rrf_widgets)
   add_executable(rrf-workbench rrf-workbench/main.cpp)
   target_link_libraries(rrf-workbench PRIVATE rrf::widgets)
-  target_compile_definitions(rrf-workbench PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
   rrf_set_warnings(rrf-workbench)
 endif()
 

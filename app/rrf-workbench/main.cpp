@@ -11,11 +11,13 @@
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QDir>
+#include <QMessageBox>
 #include <QTimer>
 #include <ctime>
 #include <iostream>
 #include <vector>
 
+#include "common/resource_paths.hpp"
 #include "common/version.hpp"
 #include "trials/trial_list_model.hpp"
 #include "trials/trials_view.hpp"
@@ -32,7 +34,17 @@ int main(int argc, char** argv) {
   cli.addHelpOption();
   cli.addVersionOption();
   QCommandLineOption resources(QStringLiteral("resources"), QStringLiteral("Folder of the shipped profiles."),
-                               QStringLiteral("DIR"), QStringLiteral(RRF_RESOURCES_DIR));
+                               QStringLiteral("DIR"), QString::fromStdString(rrf::resourcesDir().string()));
+  QCommandLineOption rig_opt(
+      QStringLiteral("rig"),
+      QStringLiteral("The rig: virtual (default: the digital twin as two simulated CiA 402 drives on "
+                     "an in-process virtual CAN bus), twin (in-process, no CAN) or socketcan."),
+      QStringLiteral("KIND"), QStringLiteral("virtual"));
+  QCommandLineOption iface_opt(QStringLiteral("iface"), QStringLiteral("SocketCAN interface for --rig socketcan."),
+                               QStringLiteral("NAME"), QStringLiteral("can0"));
+  QCommandLineOption can_log_opt(QStringLiteral("can-log"),
+                                 QStringLiteral("Record the CAN traffic in candump -L format (CAN rigs)."),
+                                 QStringLiteral("FILE"));
   QCommandLineOption shot(QStringLiteral("screenshot"),
                           QStringLiteral("Run a twin trial, save the window as PNG, exit."), QStringLiteral("FILE"));
   QCommandLineOption after(QStringLiteral("quit-after"), QStringLiteral("Seconds before the screenshot (default 3)."),
@@ -44,7 +56,7 @@ int main(int argc, char** argv) {
   QCommandLineOption select(QStringLiteral("select"),
                             QStringLiteral("Trials to select in the Trials view: all, or ids like 1,2,5."),
                             QStringLiteral("IDS"));
-  cli.addOptions({resources, workspace, show, select, shot, after});
+  cli.addOptions({resources, workspace, show, select, shot, after, rig_opt, iface_opt, can_log_opt});
   cli.process(app);
 
   bool ok = false;
@@ -78,7 +90,33 @@ int main(int argc, char** argv) {
     }
   }
 
-  rrf::gui::WorkbenchSession session;
+  rrf::gui::SessionOptions session_options;
+  const auto rig_kind = rrf::hw::parseRigKind(cli.value(rig_opt).toStdString());
+  if (!rig_kind) {
+    std::cerr << "rrf-workbench: --rig: expected virtual, twin or socketcan, got '" << cli.value(rig_opt).toStdString()
+              << "'\n";
+    return 2;
+  }
+  session_options.rig = *rig_kind;
+  session_options.iface = cli.value(iface_opt).toStdString();
+  session_options.can_log = cli.value(can_log_opt).toStdString();
+  std::unique_ptr<rrf::gui::WorkbenchSession> session_ptr;
+  try {
+    session_ptr = std::make_unique<rrf::gui::WorkbenchSession>(session_options);
+  } catch (const rrf::hw::RigSetupError& e) {
+    // A dead bus or a missing interface: say what is wrong, and run on the digital twin instead so the
+    // operator can still work (the window's rig selector shows which rig it is).
+    const QString msg = QStringLiteral(
+                            "The rig could not be set up: %1\nThe workbench runs on the in-process digital "
+                            "twin instead.")
+                            .arg(QString::fromStdString(e.what()));
+    std::cerr << "rrf-workbench: " << msg.toStdString() << "\n";
+    session_options.rig = rrf::hw::RigKind::Twin;
+    session_options.can_log.clear();
+    session_ptr = std::make_unique<rrf::gui::WorkbenchSession>(session_options);
+    if (!cli.isSet(shot)) QMessageBox::warning(nullptr, QStringLiteral("RRF Workbench: rig"), msg);
+  }
+  rrf::gui::WorkbenchSession& session = *session_ptr;
   rrf::gui::MainWindow window(session, cli.value(resources), cli.value(workspace));
   window.resize(1500, 950);
   window.show();
@@ -116,10 +154,13 @@ int main(int argc, char** argv) {
     });
   } else if (cli.isSet(shot)) {
     const QString file = cli.value(shot);
-    (void)session.engine().arm();
     auto* starter = new QTimer(&window);
+    // A CAN rig brings its drives up first; arm once they are ready, then start once armed.
     QObject::connect(starter, &QTimer::timeout, &window, [&session, starter] {
-      if (session.engine().status().state == rrf::EngineState::Armed) {
+      const auto state = session.engine().status().state;
+      if (state == rrf::EngineState::Idle && (session.canRig() == nullptr || session.canRig()->ready())) {
+        (void)session.engine().arm();
+      } else if (state == rrf::EngineState::Armed) {
         (void)session.engine().start();
         starter->stop();
       }

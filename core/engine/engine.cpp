@@ -241,6 +241,7 @@ EngineStatus Engine::status() const {
                              static_cast<Joint>(trip_joint_.load(std::memory_order_relaxed)),
                              trip_value_.load(std::memory_order_relaxed),
                              trip_limit_.load(std::memory_order_relaxed)};
+  if (s.last_trip) s.last_trip->detail = trip_detail_.load(std::memory_order_relaxed);
   return s;
 }
 
@@ -322,6 +323,7 @@ void Engine::trip(const TripRecord& t) noexcept {
   trip_t_s_.store(t.t_s, std::memory_order_relaxed);
   trip_value_.store(t.value, std::memory_order_relaxed);
   trip_limit_.store(t.limit, std::memory_order_relaxed);
+  trip_detail_.store(t.detail, std::memory_order_relaxed);
   trip_cause_.store(static_cast<std::uint8_t>(t.cause), std::memory_order_release);
   EngineEvent e;
   e.kind = EventKind::Trip;

@@ -147,6 +147,7 @@ class Engine {
   std::atomic<double> trip_t_s_{0.0};
   std::atomic<double> trip_value_{0.0};
   std::atomic<double> trip_limit_{0.0};
+  std::atomic<std::uint32_t> trip_detail_{0};
   CycleStats stats_;
   std::unique_ptr<SampleQueue> samples_;
   std::unique_ptr<EventQueue> events_;

@@ -119,6 +119,7 @@ BuiltRig makeRig(const RigSpec& spec) {
       if (logger) io->keepAlive(logger);
       out.can = io.get();
       out.logger = logger;
+      out.virtual_rig = vr.get();
       out.io = std::move(io);
       out.description = "digital twin over a virtual CAN bus (2 simulated CiA 402 drives)";
       return out;

@@ -19,6 +19,10 @@
 
 namespace rrf::hw {
 
+namespace simdrive {
+class VirtualCanRig;
+}
+
 enum class RigKind : std::uint8_t {
   Twin,        // the digital twin in process, no CAN
   VirtualCan,  // the digital twin as two CiA 402 drives on an in-process virtual bus
@@ -44,9 +48,10 @@ class RigSetupError : public std::runtime_error {
 
 struct BuiltRig {
   std::unique_ptr<RigIo> io;
-  cia402::CanRigIo* can = nullptr;           // the CAN rig inside io, when it is one (io owns it)
-  std::shared_ptr<CanTrafficLogger> logger;  // when logging; also kept alive by io
-  std::string description;                   // "digital twin over a virtual CAN bus (2 simulated CiA 402 drives)"
+  cia402::CanRigIo* can = nullptr;                 // the CAN rig inside io, when it is one (io owns it)
+  std::shared_ptr<CanTrafficLogger> logger;        // when logging; also kept alive by io
+  simdrive::VirtualCanRig* virtual_rig = nullptr;  // VirtualCan: the hub and the simulated drives (io owns them)
+  std::string description;                         // "digital twin over a virtual CAN bus (2 simulated CiA 402 drives)"
 };
 
 // Throws RigSetupError with the reason in words (no AF_CAN, unknown interface, log file not writable,

@@ -5,6 +5,7 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QPushButton>
+#include <QSignalBlocker>
 #include <QVBoxLayout>
 
 namespace rrf::gui {
@@ -13,10 +14,10 @@ ControlPanel::ControlPanel(Engine& engine, QWidget* parent) : QWidget(parent), e
   auto* layout = new QVBoxLayout(this);
   auto* form = new QFormLayout;
   rig_ = new QComboBox(this);
+  rig_->setObjectName(QStringLiteral("rig-selector"));
   rig_->addItem(tr("Digital twin (in-process)"));
-  rig_->addItem(tr("CAN interface (needs the drive I/O layer)"));
-  // Only the twin exists in this build: the CAN path arrives with the drive I/O layer.
-  rig_->setItemData(1, 0, Qt::UserRole - 1);
+  rig_->addItem(tr("Digital twin over virtual CAN (simulated CiA 402 drives)"));
+  rig_->addItem(tr("CiA 402 drives on SocketCAN..."));
   rig_->setToolTip(tr("Rig: %1").arg(QString::fromUtf8(engine.io().describe())));
   form->addRow(tr("Rig"), rig_);
 
@@ -48,7 +49,12 @@ ControlPanel::ControlPanel(Engine& engine, QWidget* parent) : QWidget(parent), e
   layout->addWidget(error_);
   layout->addStretch();
 
-  connect(arm_, &QPushButton::clicked, this, [this] { show(engine_.arm()); });
+  connect(arm_, &QPushButton::clicked, this, [this] {
+    if (arm_guard_)
+      if (auto why = arm_guard_()) return show(why->toStdString());
+    show(engine_.arm());
+  });
+  connect(rig_, QOverload<int>::of(&QComboBox::activated), this, [this](int index) { Q_EMIT rigRequested(index); });
   connect(start_, &QPushButton::clicked, this, [this] { show(engine_.start()); });
   connect(stop_, &QPushButton::clicked, this, [this] { show(engine_.stop()); });
   connect(reset_, &QPushButton::clicked, this, [this] { show(engine_.reset()); });
@@ -81,6 +87,12 @@ void ControlPanel::refresh() {
   start_->setEnabled(s == EngineState::Armed);
   stop_->setEnabled(s == EngineState::Armed || s == EngineState::Running);
   reset_->setEnabled(s == EngineState::Faulted);
+}
+
+void ControlPanel::setRigChoice(int index, const QString& description) {
+  const QSignalBlocker block(rig_);
+  rig_->setCurrentIndex(index);
+  rig_->setToolTip(tr("Rig: %1").arg(description));
 }
 
 }  // namespace rrf::gui

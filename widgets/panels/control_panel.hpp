@@ -2,6 +2,8 @@
 // Operating the rig: which rig, arm / start / stop / reset, the position law and the control mode.
 // Every action goes through the engine's validated calls; a refusal is shown with its reason.
 #include <QWidget>
+#include <functional>
+#include <optional>
 
 #include "engine/engine.hpp"
 
@@ -16,6 +18,12 @@ class ControlPanel : public QWidget {
  public:
   explicit ControlPanel(Engine& engine, QWidget* parent = nullptr);
 
+  // The rig this session runs on (index: 0 in-process twin, 1 twin over virtual CAN, 2 SocketCAN), shown
+  // in the rig selector; choosing another emits rigRequested (the window restarts on it).
+  void setRigChoice(int index, const QString& description);
+  // Asked before Arm: a reason not to arm (e.g. the CAN drives are not up yet), or nothing.
+  void setArmGuard(std::function<std::optional<QString>()> guard) { arm_guard_ = std::move(guard); }
+
   // Follows the engine's state (enables what makes sense); called by the window's timer.
   void refresh();
   QString lastError() const;
@@ -29,6 +37,7 @@ class ControlPanel : public QWidget {
 
  Q_SIGNALS:
   void errorShown(const QString& message);
+  void rigRequested(int index);
 
  private:
   void show(const std::optional<std::string>& refusal);
@@ -42,6 +51,7 @@ class ControlPanel : public QWidget {
   QComboBox* law_;
   QComboBox* mode_;
   QLabel* error_;
+  std::function<std::optional<QString>()> arm_guard_;
 };
 
 }  // namespace rrf::gui

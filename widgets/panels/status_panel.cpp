@@ -4,6 +4,7 @@
 #include <QLabel>
 
 #include "common/units.hpp"
+#include "engine/io_fault.hpp"
 
 namespace rrf::gui {
 
@@ -28,8 +29,11 @@ QString describeTrip(const TripRecord& t) {
     case TripCause::OverrunBurst:
       values = QObject::tr("%1 missed deadlines (limit %2)").arg(t.value, 0, 'f', 0).arg(t.limit, 0, 'f', 0);
       break;
-    case TripCause::EStop:
     case TripCause::IoFault:
+      // The rig says why (a lost heartbeat, a drive's emergency decoded, bus-off...): see docs/rig-setup.md.
+      if (t.detail != 0) values = QString::fromStdString(describeIoFault(t.detail));
+      break;
+    case TripCause::EStop:
     case TripCause::None:
       break;
   }

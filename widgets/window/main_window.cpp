@@ -1,5 +1,10 @@
 #include "window/main_window.hpp"
 
+#include <QCoreApplication>
+#include <QInputDialog>
+#include <QLineEdit>
+#include <QProcess>
+
 #include <QAction>
 #include <QCloseEvent>
 #include <QDockWidget>
@@ -24,6 +29,7 @@
 #include "panels/control_panel.hpp"
 #include "panels/gains_panel.hpp"
 #include "panels/profile_panel.hpp"
+#include "panels/rig_status_panel.hpp"
 #include "panels/status_panel.hpp"
 #include "plot/live_plot.hpp"
 #include "reference/contact_torque.hpp"
@@ -176,13 +182,34 @@ void MainWindow::buildDocks(const QString& resources_dir) {
   profile_ = new ProfilePanel(session_.engine(), resources_dir, this);
   status_ = new StatusPanel(session_.engine(), this);
   events_ = new QListWidget(this);
+  rig_status_ = new RigStatusPanel(this);
+  if (hw::cia402::CanRigIo* can = session_.canRig())
+    rig_status_->setSource([can]() -> std::optional<hw::cia402::RigStatus> { return can->status(); },
+                           QString::fromStdString(session_.rigDescription()));
+  else
+    rig_status_->setSource({}, QString::fromStdString(session_.rigDescription()));
+  control_->setRigChoice(static_cast<int>(session_.options().rig), QString::fromStdString(session_.rigDescription()));
+  // A CAN rig arms only once its drives are up (bring-up: NMT, SDO configuration, PDO mapping).
+  control_->setArmGuard([this]() -> std::optional<QString> {
+    hw::cia402::CanRigIo* can = session_.canRig();
+    if (can == nullptr || can->ready()) return std::nullopt;
+    const hw::cia402::RigStatus st = can->status();
+    QString why = tr("The drives are not ready yet:");
+    for (std::size_t i = 0; i < st.drive_count; ++i)
+      why += QStringLiteral(" ") + describeDrive(st.drives[i]) + QStringLiteral(";");
+    return why;
+  });
+  connect(control_, &ControlPanel::rigRequested, this, &MainWindow::switchRig);
   auto* operate = dock(control_, tr("Operate"), "dock-operate", Qt::LeftDockWidgetArea);
   auto* status = dock(status_, tr("Status"), "dock-status", Qt::LeftDockWidgetArea);
+  auto* rig = dock(rig_status_, tr("Rig"), "dock-rig", Qt::BottomDockWidgetArea);
   trial_info_ = new TrialInfoPanel(this);
   dock(trial_info_, tr("Trial info"), "dock-trial-info", Qt::LeftDockWidgetArea);
   auto* profile = dock(profile_, tr("Profile"), "dock-profile", Qt::RightDockWidgetArea);
   auto* gains = dock(gains_, tr("Gains"), "dock-gains", Qt::RightDockWidgetArea);
-  dock(events_, tr("Events"), "dock-events", Qt::BottomDockWidgetArea);
+  auto* events = dock(events_, tr("Events"), "dock-events", Qt::BottomDockWidgetArea);
+  tabifyDockWidget(events, rig);
+  events->raise();
   // The plots get the room: profile and gains share the right side as tabs (gains in front, the panel
   // operators touch during a run); the default widths leave the centre about half the window.
   tabifyDockWidget(profile, gains);
@@ -258,6 +285,30 @@ void MainWindow::buildMenus() {
   });
   file->addSeparator();
   connect(file->addAction(tr("Quit")), &QAction::triggered, this, &QWidget::close);
+  QMenu* rig = menuBar()->addMenu(tr("&Rig"));
+  const char* names[] = {"action-rig-twin", "action-rig-virtual-can", "action-rig-socketcan"};
+  const QString labels[] = {tr("Digital twin (in-process)"), tr("Digital twin over virtual CAN"),
+                            tr("CiA 402 drives on SocketCAN...")};
+  for (int i = 0; i < 3; ++i) {
+    QAction* a = rig->addAction(labels[i]);
+    a->setObjectName(QString::fromUtf8(names[i]));
+    a->setCheckable(true);
+    a->setChecked(i == static_cast<int>(session_.options().rig));
+    connect(a, &QAction::triggered, this, [this, i] { switchRig(i); });
+  }
+  rig->addSeparator();
+  QAction* reconnect = rig->addAction(tr("Reconnect drives"));
+  reconnect->setObjectName(QStringLiteral("action-reconnect-drives"));
+  reconnect->setEnabled(session_.canRig() != nullptr);
+  reconnect->setToolTip(
+      tr("Bring the drives up again (reset communication, configure, fault reset) - only while idle"));
+  connect(reconnect, &QAction::triggered, this, [this] {
+    if (hw::cia402::CanRigIo* can = session_.canRig()) {
+      can->requestBringUp();
+      events_->addItem(tr("drives: bring-up requested (honoured while no axis is powered)"));
+    }
+  });
+
   QMenu* view = menuBar()->addMenu(tr("&View"));
   connect(view->addAction(tr("Live plots")), &QAction::triggered, this, [this] { showTrialsView(false); });
   connect(view->addAction(tr("Trials")), &QAction::triggered, this, [this] { showTrialsView(true); });
@@ -285,6 +336,53 @@ std::optional<QString> MainWindow::openWorkspace(const QString& path) {
   workspace_message_.clear();
   statusBar()->showMessage(tr("Workspace: %1").arg(workspace_.path()));
   return std::nullopt;
+}
+
+QStringList MainWindow::restartArgumentsForRig(int rig_index, const QString& iface) const {
+  const EngineState s = session_.engine().status().state;
+  if (s != EngineState::Idle && s != EngineState::Faulted) return {};
+  QStringList args = QCoreApplication::arguments();
+  if (!args.isEmpty()) args.removeFirst();
+  // Drop the old rig options (and one-shot options that would make the new window quit).
+  for (const QString& opt : {QStringLiteral("--rig"), QStringLiteral("--iface"), QStringLiteral("--screenshot"),
+                             QStringLiteral("--quit-after")}) {
+    for (int i = args.indexOf(opt); i >= 0; i = args.indexOf(opt)) {
+      args.removeAt(i);
+      if (i < args.size()) args.removeAt(i);
+    }
+  }
+  const char* kinds[] = {"twin", "virtual", "socketcan"};
+  args << QStringLiteral("--rig") << QString::fromUtf8(kinds[rig_index]);
+  if (rig_index == 2) args << QStringLiteral("--iface") << iface;
+  return args;
+}
+
+void MainWindow::switchRig(int rig_index) {
+  if (rig_index == static_cast<int>(session_.options().rig) && rig_index != 2) return;
+  QString iface = QString::fromStdString(session_.options().iface);
+  if (rig_index == 2) {
+    bool ok = false;
+    iface = QInputDialog::getText(this, tr("SocketCAN interface"), tr("Interface (e.g. can0, vcan0):"),
+                                  QLineEdit::Normal, iface, &ok);
+    if (!ok || iface.trimmed().isEmpty()) {
+      control_->setRigChoice(static_cast<int>(session_.options().rig),
+                             QString::fromStdString(session_.rigDescription()));
+      return;
+    }
+  }
+  const QStringList args = restartArgumentsForRig(rig_index, iface.trimmed());
+  if (args.isEmpty()) {
+    events_->addItem(tr("The rig is switched only while the engine is idle or faulted: stop the trial first."));
+    control_->setRigChoice(static_cast<int>(session_.options().rig), QString::fromStdString(session_.rigDescription()));
+    return;
+  }
+  // The engine owns its rig for its whole life: a new rig is a new workbench process (the layout,
+  // gains sets and the workspace come back from the settings).
+  if (!QProcess::startDetached(QCoreApplication::applicationFilePath(), args)) {
+    events_->addItem(tr("Could not restart the workbench on the new rig."));
+    return;
+  }
+  close();
 }
 
 void MainWindow::showWorkspaceMessage(const QString& text, bool modal_box) {
@@ -352,6 +450,7 @@ void MainWindow::frame() {
   for (auto* p : plots_) p->refresh();
   control_->refresh();
   status_->refresh();
+  rig_status_->refresh();
   logEvents();
 }
 

@@ -31,6 +31,7 @@ class ControlPanel;
 class GainsPanel;
 class LivePlot;
 class ProfilePanel;
+class RigStatusPanel;
 class StatusPanel;
 class TrialInfoPanel;
 class TrialsView;
@@ -62,6 +63,10 @@ class MainWindow : public QMainWindow {
   GainsPanel* gainsPanel() const { return gains_; }
   ProfilePanel* profilePanel() const { return profile_; }
   StatusPanel* statusPanel() const { return status_; }
+  RigStatusPanel* rigStatusPanel() const { return rig_status_; }
+  // The command line that restarts the workbench on another rig (the current arguments with --rig,
+  // --iface replaced); empty when the engine is not idle (a rig is never switched mid-trial).
+  QStringList restartArgumentsForRig(int rig_index, const QString& iface) const;
   const std::array<LivePlot*, 5>& plots() const { return plots_; }
   QListWidget* eventLog() const { return events_; }
   QAction* eStopAction() const { return estop_; }
@@ -81,6 +86,7 @@ class MainWindow : public QMainWindow {
   void buildDocks(const QString& resources_dir);
   void buildToolBar();
   void buildMenus();
+  void switchRig(int rig_index);
   void showWorkspaceMessage(const QString& text, bool modal_box);
   void logEvents();
   void restoreSettings();
@@ -101,6 +107,7 @@ class MainWindow : public QMainWindow {
   GainsPanel* gains_ = nullptr;
   ProfilePanel* profile_ = nullptr;
   StatusPanel* status_ = nullptr;
+  RigStatusPanel* rig_status_ = nullptr;
   QListWidget* events_ = nullptr;
   QAction* estop_ = nullptr;
   QAction* pause_ = nullptr;

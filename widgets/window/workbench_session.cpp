@@ -24,7 +24,18 @@ WorkbenchSession::WorkbenchSession(const SessionOptions& o) : options_(o) {
     clock = std::make_unique<RealTimeClock>();
   else
     clock = std::make_unique<SimulatedClock>();
-  engine_ = std::make_unique<Engine>(c, std::make_unique<TwinRigIo>(o.twin, o.seed, 1.0 / o.rate_hz), std::move(clock));
+  hw::RigSpec rig;
+  rig.kind = o.rig;
+  rig.iface = o.iface;
+  rig.twin = o.twin;
+  rig.seed = o.seed;
+  rig.rate_hz = o.rate_hz;
+  rig.can_log_path = o.can_log;
+  hw::BuiltRig built = hw::makeRig(rig);
+  can_ = built.can;
+  virtual_rig_ = built.virtual_rig;
+  rig_description_ = built.description;
+  engine_ = std::make_unique<Engine>(c, std::move(built.io), std::move(clock));
   hub_ = std::make_unique<SampleHub>(*engine_);  // samples and events
   data_ = std::make_unique<PlotDataModel>(o.rate_hz);
   events_ = std::make_unique<EventCollector>();

@@ -13,6 +13,7 @@
 #include "engine/sample_hub.hpp"
 #include "plot/plot_data_model.hpp"
 #include "reference/sine_reference.hpp"
+#include "rig/rig_factory.hpp"
 #include "twin/twin_params.hpp"
 
 namespace rrf::gui {
@@ -22,6 +23,11 @@ struct SessionOptions {
   std::uint64_t seed = 1;
   RigTwinParams twin;
   bool realtime_thread = true;  // false: simulated clock, stepped by the caller (tests)
+  // The rig (hw/rig/rig_factory.hpp): the in-process twin by default here (tests); rrf-workbench
+  // defaults to the twin over a virtual CAN bus. A rig that cannot be built throws hw::RigSetupError.
+  hw::RigKind rig = hw::RigKind::Twin;
+  std::string iface = "can0";
+  std::string can_log;  // candump -L traffic log of a CAN rig, from the start
 };
 
 // The engine's events as the hub delivers them, kept until the event log takes them (GUI thread).
@@ -48,6 +54,11 @@ class WorkbenchSession {
   PlotDataModel& data() { return *data_; }
   EventCollector& events() { return *events_; }
   const SessionOptions& options() const noexcept { return options_; }
+  // The CAN rig inside the engine, when the rig is one (null on the in-process twin).
+  hw::cia402::CanRigIo* canRig() noexcept { return can_; }
+  const std::string& rigDescription() const noexcept { return rig_description_; }
+  // The simulated drives and their hub, on the twin over virtual CAN (fault injection in tests).
+  hw::simdrive::VirtualCanRig* virtualCanRig() noexcept { return virtual_rig_; }
   // The MTP's reference the session starts with (the ankle starts with the paper's sine).
   static SineParams defaultMtpSine() { return SineParams{degToRad(15.0), 1.157, degToRad(10.0)}; }
   // Moves what the engine published into the plots, the event log and the recorder (GUI thread, from
@@ -56,6 +67,9 @@ class WorkbenchSession {
 
  private:
   SessionOptions options_;
+  hw::cia402::CanRigIo* can_ = nullptr;  // owned by the engine
+  std::string rig_description_;
+  hw::simdrive::VirtualCanRig* virtual_rig_ = nullptr;  // owned by the engine's rig
   std::unique_ptr<Engine> engine_;
   std::unique_ptr<SampleHub> hub_;
   std::unique_ptr<PlotDataModel> data_;
