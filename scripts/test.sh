@@ -30,4 +30,8 @@ echo "== fuzz targets, about 20 s each (fuzz preset)"
 bash tests/fuzz/run-fuzzers.sh 20
 
 echo "== SocketCAN on a real kernel with vcan, in qemu (scripts/vcan-qemu)"
-bash scripts/vcan-qemu/run.sh build/dev
+RRF_VCAN_EXTRA_BINARIES="build/dev/app/rrf-simdrive/rrf-simdrive build/dev/app/rrf-trial app/rrf-simdrive/vcan-smoke.sh" \
+  bash scripts/vcan-qemu/run.sh build/dev
+
+echo "== Debian package: build, dpkg -i, run the installed programs (scripts/package-test.sh)"
+bash scripts/package-test.sh

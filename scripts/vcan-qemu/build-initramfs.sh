@@ -44,7 +44,7 @@ copy_with_libs() {
   chmod u+w "$copy"
   strip --strip-debug "$copy" 2>/dev/null || true
   # ldd prints "name => /path (addr)" and "/lib64/ld-linux-x86-64.so.2 (addr)".
-  ldd "$src" 2>/dev/null | awk '{for (i = 1; i <= NF; i++) if ($i ~ /^\//) print $i}' | while read -r lib; do
+  { ldd "$src" 2>/dev/null || true; } | awk '{for (i = 1; i <= NF; i++) if ($i ~ /^\//) print $i}' | while read -r lib; do
     [ -e "$stage$lib" ] && continue
     mkdir -p "$stage$(dirname "$lib")"
     cp -L "$lib" "$stage$lib"

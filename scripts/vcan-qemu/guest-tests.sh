@@ -23,16 +23,36 @@ step "SocketCAN backend" rrf_hw_tests --gtest_filter='SocketCan*:-SocketCanTools
 # Tests in rrf_hw_tests drive the tools.
 step "can-utils peer: canplayer/candump round trip, cansend" rrf_hw_tests --gtest_filter='SocketCanTools.*'
 
-# --- hook: separate processes on vcan0 (CANopen master <-> simulated drives) ---
-# When rrf-simdrive and a master binary are in the initramfs, start the drives in the background and run
-# the master against them, e.g.:
-#   rrf-simdrive --iface vcan0 --node 1 & d1=$!
-#   rrf-simdrive --iface vcan0 --node 2 & d2=$!
-#   candump -L vcan0 > /tmp/bringup.log & dump=$!        # can-utils as a third-party peer
-#   step "bring-up and closed loop over vcan0" rrf-trial run --bus socketcan --iface vcan0 ...
-#   kill $d1 $d2 $dump
+# --- separate processes on vcan0: the CANopen master (rrf-trial) <-> two simulated drives (rrf-simdrive),
+# with can-utils' candump as a third-party peer recording the traffic.
 if command -v rrf-simdrive >/dev/null 2>&1; then
-  echo "== note: rrf-simdrive is present; add its steps above this line"
+  # The drive alone, driven by can-utils (cansend as the master): SDO, remap, NMT, CiA 402 enable.
+  step "rrf-simdrive driven by can-utils only" sh "$(command -v vcan-smoke.sh)"
+fi
+if command -v rrf-simdrive >/dev/null 2>&1 && command -v rrf-trial >/dev/null 2>&1; then
+  candump -L vcan0 > /tmp/closed-loop.log &
+  dump=$!
+  rrf-simdrive --iface vcan0 --node 2 --joint ankle 2> /tmp/drive2.log &
+  d2=$!
+  rrf-simdrive --iface vcan0 --node 3 --joint mtp 2> /tmp/drive3.log &
+  d3=$!
+  sleep 1
+  # Bring-up (NMT, SDO configuration, PDO remap) and a short closed-loop trial in real time. 250 Hz:
+  # the guest is a software-emulated CPU (qemu TCG) running three processes; the rig runs 1 kHz.
+  step "master and two rrf-simdrive processes: bring-up and a closed-loop trial" \
+    rrf-trial run --bus socketcan --iface vcan0 --rate 250 --trials 1 --duration 4 --steady-start 2 \
+    --can-log /tmp/master.log
+  kill $dump 2>/dev/null
+  kill -INT $d2 $d3 2>/dev/null
+  wait $d2 $d3 2>/dev/null
+  echo "-- drive 2 (last lines):"; tail -n 5 /tmp/drive2.log
+  # The third-party peer saw the bring-up and the process data of both drives; our own log decodes.
+  step "candump (third party) saw NMT start, SDO, SYNC and both drives' PDOs" sh -c '
+    grep -q " 000#0102" /tmp/closed-loop.log && grep -q " 000#0103" /tmp/closed-loop.log &&
+    grep -q " 602#" /tmp/closed-loop.log && grep -q " 080#" /tmp/closed-loop.log &&
+    grep -q " 182#" /tmp/closed-loop.log && grep -q " 183#" /tmp/closed-loop.log &&
+    grep -q " 282#" /tmp/closed-loop.log && grep -q " 202#" /tmp/closed-loop.log'
+  step "the master's traffic log replays into the decoders" rrf-trial can-replay /tmp/master.log --format summary
 fi
 
 exit $failed
