@@ -330,6 +330,7 @@ void Engine::trip(const TripRecord& t) noexcept {
   e.cycle = t.cycle;
   e.t_s = t.t_s;
   e.joint = t.joint;
+  e.a = t.detail;
   e.trip = t;
   emit(e);
   if (state_ == EngineState::Running || (state_ == EngineState::Stopping && !pending_fault_)) {

@@ -87,7 +87,7 @@ enum class EventKind : std::uint8_t {
   ParamsRejected,   // should not happen: validated before; kept for completeness
   ModeSwitched,     // a = new mode
   GaitPhaseSwitch,  // hybrid: a = in contact
-  Trip,             // trip filled
+  Trip,             // trip filled; a = trip.detail (so a stored trip keeps its I/O fault reason: the store keeps a)
   OverrunsDropped,  // samples dropped: value = count
 };
 

@@ -504,6 +504,8 @@ std::vector<EngineEvent> TrialStore::loadEvents(TrialId id) const {
     e.trip.joint = static_cast<Joint>(code(9, static_cast<std::int64_t>(kJointCount) - 1));
     e.trip.value = st.exact(10);
     e.trip.limit = st.exact(11);
+    // A trip's I/O fault code travels in `a` (engine_types.hpp), which schema 1 stores.
+    if (e.kind == EventKind::Trip) e.trip.detail = e.a;
     out.push_back(e);
   }
   return out;
