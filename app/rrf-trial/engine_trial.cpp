@@ -60,7 +60,7 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
   rig_spec.can_log_path = spec.can_log;
   hw::BuiltRig rig = hw::makeRig(rig_spec);
   hw::cia402::CanRigIo* const can = rig.can;
-  const std::shared_ptr<hw::CanTrafficLogger> logger = rig.logger;
+  hw::TrafficTap* const tap = rig.tap;
   // Drives in other processes (or real ones) answer in real time: the engine must run in real time
   // then. The twin and the virtual bus run in simulated time, as fast as the machine allows.
   const bool realtime = spec.rig == hw::RigKind::SocketCan;
@@ -172,11 +172,12 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
     out.recorder = recorder->finish();
     hub.removeSink(&*recorder);
   }
-  if (logger) {
-    logger->stop();
-    out.can_frames_logged = logger->written();
-    out.can_frames_dropped = logger->dropped();
-  }
+  if (tap != nullptr)
+    if (const auto log = tap->stopLog()) {
+      out.can_frames_logged = log->written;
+      out.can_frames_dropped = log->dropped;
+      if (!log->write_error.empty()) throw std::runtime_error("CAN traffic log " + log->path + ": " + log->write_error);
+    }
   out.trip = engine.status().last_trip;
 
   out.metrics = computeTrialMetrics(keep.samples, spec.steady_start_s);

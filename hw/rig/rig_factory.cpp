@@ -54,30 +54,17 @@ std::int64_t wallMinusMonotonicNs() {
          (wall.tv_nsec - mono.tv_nsec);
 }
 
-std::shared_ptr<CanTrafficLogger> openLogger(const RigSpec& spec, const std::string& iface, bool wall_time) {
-  if (spec.can_log_path.empty()) return nullptr;
-  CanTrafficLogger::Options o(spec.can_log_path, iface);
-  // Real buses: monotonic stamps shifted to wall-clock time, as candump writes them.
-  if (wall_time) o.timestamp_offset_ns = wallMinusMonotonicNs();
-  auto opened = CanTrafficLogger::open(o);
-  if (!opened.logger) throw RigSetupError("CAN traffic log: " + opened.error);
-  return std::shared_ptr<CanTrafficLogger>(std::move(opened.logger));
+// Every CAN rig gets a traffic tap between the master and its bus, so recording can be switched on
+// and off at any time; with a log path it records from the first frame.
+TrafficTap& addTap(CanBus& bus, std::shared_ptr<CycleClock> clock, std::int64_t offset_ns, const std::string& iface,
+                   std::shared_ptr<TrafficTap>& holder) {
+  holder = std::make_shared<TrafficTap>(bus, std::move(clock), offset_ns, iface);
+  return *holder;
 }
 
-// Puts a LoggingCanBus between the master and `bus` when a logger is given; returns the bus the master
-// must use. The decorator is kept alive by the rig through `holder`.
-CanBus& maybeLogged(CanBus& bus, const std::shared_ptr<CanTrafficLogger>& logger, std::shared_ptr<void>& holder,
-                    const VirtualCanHub* hub) {
-  if (!logger) return bus;
-  struct Logged {
-    std::unique_ptr<HubTimeClock> clock;
-    std::unique_ptr<LoggingCanBus> bus;
-  };
-  auto logged = std::make_shared<Logged>();
-  if (hub != nullptr) logged->clock = std::make_unique<HubTimeClock>(*hub);
-  logged->bus = std::make_unique<LoggingCanBus>(bus, *logger, logged->clock.get());
-  holder = logged;
-  return *logged->bus;
+void startLogIfAsked(const RigSpec& spec, TrafficTap& tap) {
+  if (spec.can_log_path.empty()) return;
+  if (auto err = tap.startLog(spec.can_log_path)) throw RigSetupError("CAN traffic log: " + *err);
 }
 
 }  // namespace
@@ -110,15 +97,14 @@ BuiltRig makeRig(const RigSpec& spec) {
       } catch (const std::exception& e) {
         throw RigSetupError(std::string("digital twin over CAN: ") + e.what());
       }
-      auto logger = openLogger(spec, "vcan0", false);
-      std::shared_ptr<void> logged_holder;
-      CanBus& bus = maybeLogged(vr->masterBus(), logger, logged_holder, &vr->hub());
-      auto io = std::make_unique<cia402::CanRigIo>(bus, simdrive::canRigIoConfigFor(cfg));
+      std::shared_ptr<TrafficTap> tap;
+      addTap(vr->masterBus(), std::make_shared<HubTimeClock>(vr->hub()), 0, "vcan0", tap);
+      startLogIfAsked(spec, *tap);
+      auto io = std::make_unique<cia402::CanRigIo>(*tap, simdrive::canRigIoConfigFor(cfg));
       simdrive::VirtualCanRig::attach(vr, *io);
-      if (logged_holder) io->keepAlive(logged_holder);
-      if (logger) io->keepAlive(logger);
+      io->keepAlive(tap);
       out.can = io.get();
-      out.logger = logger;
+      out.tap = tap.get();
       out.virtual_rig = vr.get();
       out.io = std::move(io);
       out.description = "digital twin over a virtual CAN bus (2 simulated CiA 402 drives)";
@@ -130,15 +116,15 @@ BuiltRig makeRig(const RigSpec& spec) {
       auto opened = SocketCanBus::open(SocketCanOptions(spec.iface));
       if (!opened.bus) throw RigSetupError(opened.error);
       std::shared_ptr<SocketCanBus> socket_bus(std::move(opened.bus));
-      auto logger = openLogger(spec, spec.iface, true);
-      std::shared_ptr<void> logged_holder;
-      CanBus& bus = maybeLogged(*socket_bus, logger, logged_holder, nullptr);
-      auto io = std::make_unique<cia402::CanRigIo>(bus, cia402::canRigConfigFor(spec.twin, spec.rate_hz));
+      // Real buses: monotonic stamps shifted to wall-clock time, as candump writes them.
+      std::shared_ptr<TrafficTap> tap;
+      addTap(*socket_bus, nullptr, wallMinusMonotonicNs(), spec.iface, tap);
+      startLogIfAsked(spec, *tap);
+      auto io = std::make_unique<cia402::CanRigIo>(*tap, cia402::canRigConfigFor(spec.twin, spec.rate_hz));
       io->keepAlive(socket_bus);
-      if (logged_holder) io->keepAlive(logged_holder);
-      if (logger) io->keepAlive(logger);
+      io->keepAlive(tap);
       out.can = io.get();
-      out.logger = logger;
+      out.tap = tap.get();
       out.io = std::move(io);
       out.description = "CiA 402 drives on SocketCAN interface " + spec.iface;
       return out;

@@ -11,9 +11,9 @@
 #include <string>
 #include <string_view>
 
-#include "can/can_traffic_log.hpp"
 #include "cia402/can_rig_io.hpp"
 #include "engine/rig_io.hpp"
+#include "rig/traffic_tap.hpp"
 #include "twin/ground_contact.hpp"
 #include "twin/twin_params.hpp"
 
@@ -49,7 +49,7 @@ class RigSetupError : public std::runtime_error {
 struct BuiltRig {
   std::unique_ptr<RigIo> io;
   cia402::CanRigIo* can = nullptr;                 // the CAN rig inside io, when it is one (io owns it)
-  std::shared_ptr<CanTrafficLogger> logger;        // when logging; also kept alive by io
+  TrafficTap* tap = nullptr;                       // CAN rigs: start/stop recording the traffic (io owns it)
   simdrive::VirtualCanRig* virtual_rig = nullptr;  // VirtualCan: the hub and the simulated drives (io owns them)
   std::string description;                         // "digital twin over a virtual CAN bus (2 simulated CiA 402 drives)"
 };

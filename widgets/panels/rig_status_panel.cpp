@@ -79,6 +79,8 @@ RigStatusPanel::RigStatusPanel(QWidget* parent) : QWidget(parent) {
                                       tr("Mode (req / drive)"), tr("Torque"), tr("Last emergency"), tr("Identity"),
                                       tr("Problem")});
   drives_->horizontalHeader()->setStretchLastSection(true);
+  drives_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  drives_->setMinimumHeight(110);  // both drives' rows visible
   drives_->verticalHeader()->hide();
   drives_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   layout->addWidget(rig_);

@@ -1,6 +1,8 @@
 #include "window/main_window.hpp"
 
+#include <QActionGroup>
 #include <QCoreApplication>
+#include <QDateTime>
 #include <QInputDialog>
 #include <QLineEdit>
 #include <QProcess>
@@ -286,6 +288,8 @@ void MainWindow::buildMenus() {
   file->addSeparator();
   connect(file->addAction(tr("Quit")), &QAction::triggered, this, &QWidget::close);
   QMenu* rig = menuBar()->addMenu(tr("&Rig"));
+  auto* rig_group = new QActionGroup(this);
+  rig_group->setExclusive(true);
   const char* names[] = {"action-rig-twin", "action-rig-virtual-can", "action-rig-socketcan"};
   const QString labels[] = {tr("Digital twin (in-process)"), tr("Digital twin over virtual CAN"),
                             tr("CiA 402 drives on SocketCAN...")};
@@ -294,6 +298,7 @@ void MainWindow::buildMenus() {
     a->setObjectName(QString::fromUtf8(names[i]));
     a->setCheckable(true);
     a->setChecked(i == static_cast<int>(session_.options().rig));
+    rig_group->addAction(a);
     connect(a, &QAction::triggered, this, [this, i] { switchRig(i); });
   }
   rig->addSeparator();
@@ -306,6 +311,33 @@ void MainWindow::buildMenus() {
     if (hw::cia402::CanRigIo* can = session_.canRig()) {
       can->requestBringUp();
       events_->addItem(tr("drives: bring-up requested (honoured while no axis is powered)"));
+    }
+  });
+
+  QAction* record = rig->addAction(tr("Record CAN traffic..."));
+  record->setObjectName(QStringLiteral("action-record-can-traffic"));
+  record->setCheckable(true);
+  record->setEnabled(session_.trafficTap() != nullptr);
+  record->setChecked(session_.trafficTap() != nullptr && session_.trafficTap()->logging());
+  record->setToolTip(
+      tr("Record every CAN frame in can-utils' candump -L format (rrf-trial can-replay FILE decodes it)"));
+  connect(record, &QAction::toggled, this, [this, record](bool on) {
+    hw::TrafficTap* tap = session_.trafficTap();
+    if (tap == nullptr) return;
+    if (on) {
+      const QString dir = QFileInfo(workspace_.path()).absolutePath();
+      const QString name = QStringLiteral("%1/can-%2.log")
+                               .arg(dir, QDateTime::currentDateTime().toString(QStringLiteral("yyyyMMdd-HHmmss")));
+      const QString log_file = can_log_path_override_.isEmpty()
+                                   ? QFileDialog::getSaveFileName(this, tr("Record CAN traffic to"), name,
+                                                                  tr("candump logs (*.log);;All files (*)"))
+                                   : can_log_path_override_;
+      if (log_file.isEmpty() || !startCanLog(log_file)) {
+        const QSignalBlocker block(record);
+        record->setChecked(false);
+      }
+    } else {
+      stopCanLog();
     }
   });
 
@@ -336,6 +368,28 @@ std::optional<QString> MainWindow::openWorkspace(const QString& path) {
   workspace_message_.clear();
   statusBar()->showMessage(tr("Workspace: %1").arg(workspace_.path()));
   return std::nullopt;
+}
+
+bool MainWindow::startCanLog(const QString& file) {
+  hw::TrafficTap* tap = session_.trafficTap();
+  if (tap == nullptr) return false;
+  if (auto err = tap->startLog(file.toStdString())) {
+    events_->addItem(tr("CAN traffic not recorded: %1").arg(QString::fromStdString(*err)));
+    return false;
+  }
+  events_->addItem(tr("recording the CAN traffic into %1").arg(file));
+  return true;
+}
+
+void MainWindow::stopCanLog() {
+  hw::TrafficTap* tap = session_.trafficTap();
+  if (tap == nullptr) return;
+  if (const auto s = tap->stopLog()) {
+    QString text = tr("CAN traffic: %1 frames written to %2").arg(s->written).arg(QString::fromStdString(s->path));
+    if (s->dropped != 0) text += tr(" (%1 frames could not be queued)").arg(s->dropped);
+    if (!s->write_error.empty()) text += tr(" - write error: %1").arg(QString::fromStdString(s->write_error));
+    events_->addItem(text);
+  }
 }
 
 QStringList MainWindow::restartArgumentsForRig(int rig_index, const QString& iface) const {

@@ -67,6 +67,12 @@ class MainWindow : public QMainWindow {
   // The command line that restarts the workbench on another rig (the current arguments with --rig,
   // --iface replaced); empty when the engine is not idle (a rig is never switched mid-trial).
   QStringList restartArgumentsForRig(int rig_index, const QString& iface) const;
+  // Rig > Record CAN traffic: start (false and the reason in the event log when the file cannot be
+  // written) and stop a candump -L recording of the CAN rig's traffic.
+  bool startCanLog(const QString& file);
+  void stopCanLog();
+  // Tests: the file Record CAN traffic uses instead of asking.
+  void setCanLogPathForTests(const QString& file) { can_log_path_override_ = file; }
   const std::array<LivePlot*, 5>& plots() const { return plots_; }
   QListWidget* eventLog() const { return events_; }
   QAction* eStopAction() const { return estop_; }
@@ -108,6 +114,7 @@ class MainWindow : public QMainWindow {
   ProfilePanel* profile_ = nullptr;
   StatusPanel* status_ = nullptr;
   RigStatusPanel* rig_status_ = nullptr;
+  QString can_log_path_override_;
   QListWidget* events_ = nullptr;
   QAction* estop_ = nullptr;
   QAction* pause_ = nullptr;

@@ -34,6 +34,7 @@ WorkbenchSession::WorkbenchSession(const SessionOptions& o) : options_(o) {
   hw::BuiltRig built = hw::makeRig(rig);
   can_ = built.can;
   virtual_rig_ = built.virtual_rig;
+  tap_ = built.tap;
   rig_description_ = built.description;
   engine_ = std::make_unique<Engine>(c, std::move(built.io), std::move(clock));
   hub_ = std::make_unique<SampleHub>(*engine_);  // samples and events

@@ -59,6 +59,8 @@ class WorkbenchSession {
   const std::string& rigDescription() const noexcept { return rig_description_; }
   // The simulated drives and their hub, on the twin over virtual CAN (fault injection in tests).
   hw::simdrive::VirtualCanRig* virtualCanRig() noexcept { return virtual_rig_; }
+  // The CAN rig's traffic tap (start/stop a candump -L recording); null on the in-process twin.
+  hw::TrafficTap* trafficTap() noexcept { return tap_; }
   // The MTP's reference the session starts with (the ankle starts with the paper's sine).
   static SineParams defaultMtpSine() { return SineParams{degToRad(15.0), 1.157, degToRad(10.0)}; }
   // Moves what the engine published into the plots, the event log and the recorder (GUI thread, from
@@ -70,6 +72,7 @@ class WorkbenchSession {
   hw::cia402::CanRigIo* can_ = nullptr;  // owned by the engine
   std::string rig_description_;
   hw::simdrive::VirtualCanRig* virtual_rig_ = nullptr;  // owned by the engine's rig
+  hw::TrafficTap* tap_ = nullptr;                       // owned by the engine's rig
   std::unique_ptr<Engine> engine_;
   std::unique_ptr<SampleHub> hub_;
   std::unique_ptr<PlotDataModel> data_;

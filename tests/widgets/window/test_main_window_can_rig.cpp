@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <QAction>
+#include <QDir>
+#include <QFile>
 #include <QLabel>
+#include <QListWidget>
 #include <QPushButton>
 #include <QTableWidget>
 #include <QTest>
@@ -113,6 +116,29 @@ TEST(WorkbenchCanRig, ATrialRunsThroughTheDrivesAndAFaultIsShownDecoded) {
   reconnect->trigger();
   b.run(660);
   EXPECT_TRUE(b.session.canRig()->ready()) << b.window.rigStatusPanel()->busText().toStdString();
+}
+
+TEST(WorkbenchCanRig, RecordCanTrafficFromTheRigMenuWritesACandumpLog) {
+  CanBench b;
+  QAction* record = b.window.findChild<QAction*>(QStringLiteral("action-record-can-traffic"));
+  ASSERT_NE(record, nullptr);
+  ASSERT_TRUE(record->isEnabled());
+  const QString file = QDir::temp().filePath(QStringLiteral("rrf-gui-can-traffic.log"));
+  QFile::remove(file);
+  b.window.setCanLogPathForTests(file);
+  record->setChecked(true);
+  b.run(330);
+  record->setChecked(false);
+  QFile f(file);
+  ASSERT_TRUE(f.open(QIODevice::ReadOnly)) << file.toStdString();
+  const QByteArray text = f.readAll();
+  EXPECT_TRUE(text.startsWith("(")) << text.left(80).toStdString();
+  EXPECT_TRUE(text.contains(" vcan0 080#"));  // SYNC
+  EXPECT_TRUE(text.contains(" vcan0 602#"));  // SDO to the ankle drive during bring-up
+  bool logged = false;
+  for (int i = 0; i < b.window.eventLog()->count(); ++i)
+    logged = logged || b.window.eventLog()->item(i)->text().contains(QStringLiteral("frames written to"));
+  EXPECT_TRUE(logged);
 }
 
 TEST(WorkbenchCanRig, SwitchingTheRigRestartsWithTheRigOptionsReplaced) {
