@@ -249,6 +249,7 @@ void MainWindow::buildToolBar() {
 
   tb->addSeparator();
   pause_ = tb->addAction(tr("Pause plots"));
+  pause_->setObjectName(QStringLiteral("action-pause-plots"));
   pause_->setCheckable(true);
   connect(pause_, &QAction::toggled, this, [this](bool on) {
     for (auto* p : plots_) p->setPaused(on);

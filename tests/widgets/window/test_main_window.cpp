@@ -173,10 +173,8 @@ TEST(WorkbenchWindow, PauseActionFollowsAPlotPausedByZoomAndResumesAll) {
   b.startTrial();
   b.run(500);
   b.window.plots()[2]->setPaused(true);  // as a wheel zoom does
-  EXPECT_TRUE(b.window.findChild<QAction*>() != nullptr);
-  QAction* pause = nullptr;
-  for (QAction* a : b.window.findChildren<QAction*>())
-    if (a->isCheckable()) pause = a;
+  // (found by name: the window has other checkable actions, e.g. the Rig menu's)
+  QAction* pause = b.window.findChild<QAction*>(QStringLiteral("action-pause-plots"));
   ASSERT_NE(pause, nullptr);
   EXPECT_TRUE(pause->isChecked());
   pause->setChecked(false);  // "Resume plots"
