@@ -28,6 +28,7 @@
 #include <QToolBar>
 
 #include "common/version.hpp"
+#include "engine/param_change.hpp"
 #include "panels/control_panel.hpp"
 #include "panels/gains_panel.hpp"
 #include "panels/profile_panel.hpp"
@@ -45,13 +46,39 @@ namespace {
 
 const QColor kAnkle(0x1f, 0x77, 0xb4), kAnkleRef(0x9e, 0xc6, 0xe8), kMtp(0xd6, 0x27, 0x28), kMtpRef(0xf2, 0xa6, 0xa6);
 
+QString paramKindText(std::uint32_t kind) {
+  switch (static_cast<ParamKind>(kind)) {
+    case ParamKind::Pid:
+      return QObject::tr("PID gains");
+    case ParamKind::Adaptive:
+      return QObject::tr("adaptive gains");
+    case ParamKind::Torque:
+      return QObject::tr("torque-loop gains");
+    case ParamKind::Law:
+      return QObject::tr("position law");
+    case ParamKind::Mode:
+      return QObject::tr("control mode");
+    case ParamKind::Reference:
+      return QObject::tr("reference");
+    case ParamKind::TorqueReference:
+      return QObject::tr("torque reference");
+    case ParamKind::Limits:
+      return QObject::tr("safety limits");
+    case ParamKind::Enabled:
+      return QObject::tr("axis enabled");
+    case ParamKind::Command:
+      return QObject::tr("command (arm/start/stop/reset)");
+  }
+  return QObject::tr("kind %1").arg(kind);
+}
+
 QString eventText(const EngineEvent& e) {
   const QString joint = QString::fromUtf8(jointName(e.joint).data(), static_cast<int>(jointName(e.joint).size()));
   switch (e.kind) {
     case EventKind::StateChanged:
       return QObject::tr("engine %1").arg(QString::fromUtf8(stateName(static_cast<EngineState>(e.a))));
     case EventKind::ParamsApplied:
-      return QObject::tr("parameters applied (%1, kind %2)").arg(joint).arg(e.a);
+      return QObject::tr("applied: %1 (%2)").arg(paramKindText(e.a), joint);
     case EventKind::ParamsRejected:
       return QObject::tr("parameters rejected (%1)").arg(joint);
     case EventKind::ModeSwitched:

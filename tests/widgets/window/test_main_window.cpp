@@ -132,8 +132,7 @@ TEST(WorkbenchWindow, GainChangedLiveIsAppliedByTheEngine) {
               1e-9);
   bool logged = false;
   for (int i = 0; i < b.window.eventLog()->count(); ++i)
-    logged =
-        logged || b.window.eventLog()->item(i)->text().contains(QStringLiteral("parameters applied (ankle, kind 0)"));
+    logged = logged || b.window.eventLog()->item(i)->text().contains(QStringLiteral("applied: PID gains (ankle)"));
   EXPECT_TRUE(logged);
   EXPECT_EQ(b.session.engine().status().state, EngineState::Running);  // the run went on
   // A rejected value says why and leaves the applied gains alone.
