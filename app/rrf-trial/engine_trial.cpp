@@ -10,7 +10,6 @@
 #include "control/paper_presets.hpp"
 #include "engine/engine.hpp"
 #include "engine/sample_hub.hpp"
-#include "engine/twin_rig_io.hpp"
 
 namespace rrf::cli {
 

@@ -1,7 +1,6 @@
 #include "window/workbench_session.hpp"
 
 #include "control/paper_presets.hpp"
-#include "engine/twin_rig_io.hpp"
 #include "reference/sine_reference.hpp"
 #include "reference/torque_reference.hpp"
 
