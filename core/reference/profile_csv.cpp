@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/units.hpp"
+#include "reference/csv_records.hpp"
 
 namespace rrf {
 
@@ -22,13 +23,6 @@ namespace {
 std::string_view trim(std::string_view s) noexcept {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-  return s;
-}
-
-// A cell without surrounding blanks or one pair of double quotes (spreadsheets quote header names).
-std::string_view cellText(std::string_view s) noexcept {
-  s = trim(s);
-  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = trim(s.substr(1, s.size() - 2));
   return s;
 }
 
@@ -190,7 +184,9 @@ std::string locatedMessage(const std::string& file, std::size_t line, std::size_
   std::string s = file;
   if (line > 0) s += ":" + std::to_string(line);
   s += ": ";
-  if (column > 0) s += "column " + std::to_string(column) + " '" + column_name + "': ";
+  // A cell of the header, or beyond the header's cells, has no name to show.
+  if (column > 0)
+    s += "column " + std::to_string(column) + (column_name.empty() ? "" : " '" + column_name + "'") + ": ";
   return s + detail;
 }
 
@@ -341,63 +337,6 @@ std::string formatColumnMapping(const ColumnMapping& m) {
 // ---------------------------------------------------------------------------------------------------
 namespace {
 
-struct Line {
-  std::size_t number = 0;  // 1-based
-  std::string_view text;
-};
-
-// Yields the lines that carry content: comments ('#' first) and blank lines are skipped, CR of CRLF and a
-// UTF-8 byte-order mark are dropped.
-class LineReader {
- public:
-  explicit LineReader(std::string_view text) : text_(text) {
-    if (text_.substr(0, 3) == "\xEF\xBB\xBF") text_.remove_prefix(3);
-  }
-  bool next(Line& out) {
-    while (pos_ < text_.size()) {
-      const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
-      std::string_view l = text_.substr(pos_, end - pos_);
-      pos_ = end + 1;
-      ++number_;
-      if (!l.empty() && l.back() == '\r') l.remove_suffix(1);
-      if (trim(l).empty() || l.front() == '#') continue;
-      out = Line{number_, l};
-      return true;
-    }
-    return false;
-  }
-
- private:
-  std::string_view text_;
-  std::size_t pos_ = 0;
-  std::size_t number_ = 0;
-};
-
-// The separator is whichever of ',', ';', tab the header uses most (',' on a tie or when none appears).
-char detectSeparator(std::string_view header) noexcept {
-  char best = ',';
-  std::ptrdiff_t best_count = std::count(header.begin(), header.end(), ',');
-  for (const char c : {';', '\t'}) {
-    const std::ptrdiff_t n = std::count(header.begin(), header.end(), c);
-    if (n > best_count) {
-      best = c;
-      best_count = n;
-    }
-  }
-  return best;
-}
-
-void splitCells(std::string_view line, char sep, std::vector<std::string_view>& out) {
-  out.clear();
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t p = line.find(sep, start);
-    out.push_back(cellText(line.substr(start, p == std::string_view::npos ? std::string_view::npos : p - start)));
-    if (p == std::string_view::npos) return;
-    start = p + 1;
-  }
-}
-
 std::string separatorName(char sep) {
   if (sep == '\t') return "tab";
   return std::string("'") + sep + "'";
@@ -420,8 +359,8 @@ struct ResolvedColumns {
 
 class HeaderResolver {
  public:
-  HeaderResolver(const std::string& file, const Line& header, const std::vector<std::string_view>& cells)
-      : file_(file), line_(header.number), cells_(cells) {}
+  HeaderResolver(const std::string& file, std::size_t header_line, const std::vector<std::string_view>& cells)
+      : file_(file), line_(header_line), cells_(cells) {}
 
   // The column called name, or nothing; two columns of that name are an error (which one is meant?).
   std::optional<Column> find(std::string_view name, std::string_view what) const {
@@ -528,15 +467,16 @@ class RowParser {
             char sep, double stride_s)
       : file_(file), cols_(cols), limits_(limits), n_cells_(n_cells), sep_(sep), stride_s_(stride_s) {}
 
-  void parse(const Line& l, Table& t) {
-    line_ = l.number;
+  // One data record; its line is where it starts (a quoted cell before may have spanned lines).
+  void parse(const csv::Record& row, Table& t) {
+    line_ = row.line;
     if (t.line.size() >= kMaxProfileDataRows)
       throw ProfileError(file_, line_, "more than " + std::to_string(kMaxProfileDataRows) + " data rows (the limit)");
-    splitCells(l.text, sep_, cells_);
-    if (cells_.size() != n_cells_)
+    if (row.cells.size() != n_cells_)
       throw ProfileError(file_, line_,
-                         "row has " + std::to_string(cells_.size()) + " cells but the header has " +
+                         "row has " + std::to_string(row.cells.size()) + " cells but the header has " +
                              std::to_string(n_cells_) + " (separator " + separatorName(sep_) + ")");
+    row_ = &row;
 
     const double axis = number(cols_.time);
     if (cols_.is_pct && !(axis >= 0.0 && axis <= 100.0))
@@ -559,7 +499,7 @@ class RowParser {
       t.angle_rad[jointIndex(j)].push_back(rad);
     }
     if (cols_.contact) {
-      const std::string_view cell = cells_[cols_.contact->index];
+      const std::string_view cell = row.cells[cols_.contact->index].text;
       const std::optional<bool> flag = parseContact(cell);
       if (!flag) fail(*cols_.contact, quoted(cell) + " is not a contact flag (0, 1, true or false)");
       t.contact.push_back(*flag);
@@ -568,8 +508,9 @@ class RowParser {
   }
 
  private:
+  // At the line where the cell starts (the row's line unless a quoted cell before it spans lines).
   [[noreturn]] void fail(const Column& c, const std::string& detail) const {
-    throw ProfileError(file_, line_, c.number(), c.name, detail);
+    throw ProfileError(file_, row_->cells[c.index].line, c.number(), c.name, detail);
   }
 
   // The step from the previous row in s: at least kMinProfileTimeStepS (steps of 1e-300 s would make the
@@ -597,7 +538,7 @@ class RowParser {
   }
 
   double number(const Column& c) const {
-    const std::string_view cell = cells_[c.index];
+    const std::string_view cell = row_->cells[c.index].text;
     double v = 0.0;
     switch (parseNumber(cell, v)) {
       case NumberStatus::Ok:
@@ -630,7 +571,7 @@ class RowParser {
   char sep_;
   double stride_s_;
   std::size_t line_ = 0;
-  std::vector<std::string_view> cells_;  // reused across rows
+  const csv::Record* row_ = nullptr;  // the record being parsed
 };
 
 // ---------------------------------------------------------------------------------------------------
@@ -811,6 +752,19 @@ class MotionChecker {
   bool is_pct_;
 };
 
+// The next record, or false at the end; a record that cannot be split is refused at the line and cell
+// where the problem is, with the header's name for that cell when there is one (none for the header).
+bool nextRecord(const std::string& file, csv::RecordReader& records, char sep,
+                const std::vector<std::string_view>* header, csv::Record& out) {
+  try {
+    return records.next(sep, out);
+  } catch (const csv::SyntaxError& e) {
+    const bool named = header != nullptr && e.cell() <= header->size();
+    throw ProfileError(file, e.line(), e.cell(), named ? std::string((*header)[e.cell() - 1]) : std::string(),
+                       e.detail());
+  }
+}
+
 // Exact bytes: a file just over the limit must not read "64 MiB, over the 64 MiB limit".
 [[noreturn]] void failTooLarge(const std::string& file, std::uintmax_t bytes) {
   throw ProfileError(file, 0,
@@ -833,23 +787,24 @@ GaitProfile parseGaitProfileCsv(std::string_view text, std::string source_name, 
     throw ProfileError(file, 0, "not a text CSV file: " + problem);
   if (const std::string problem = mappingProblem(mapping); !problem.empty()) throw ProfileError(file, 0, problem);
 
-  LineReader lines(text);
-  Line header;
-  if (!lines.next(header))
+  csv::RecordReader records(text);
+  const char sep = records.detectSeparator();
+  csv::Record header;
+  if (!nextRecord(file, records, sep, nullptr, header))
     throw ProfileError(file, 0,
                        text.empty() ? "no header line: the file is empty"
                                     : "no header line: the file holds only comments or blank lines");
-  const char sep = detectSeparator(header.text);
   std::vector<std::string_view> header_cells;
-  splitCells(header.text, sep, header_cells);
-  const HeaderResolver resolver(file, header, header_cells);
+  header_cells.reserve(header.cells.size());
+  for (const csv::Cell& c : header.cells) header_cells.emplace_back(c.text);
+  const HeaderResolver resolver(file, header.line, header_cells);
   const ResolvedColumns cols = mapping.namesColumns() ? resolveMapped(resolver, mapping) : resolveNative(resolver);
-  checkCycleKeys(file, cols, mapping, header.number);
+  checkCycleKeys(file, cols, mapping, header.line);
 
   Table table;
   RowParser rows(file, cols, limits, header_cells.size(), sep, mapping.stride_period_s);
-  for (Line l; lines.next(l);) rows.parse(l, table);
-  if (table.line.empty()) throw ProfileError(file, header.number, "no data rows after the header");
+  for (csv::Record r; nextRecord(file, records, sep, &header_cells, r);) rows.parse(r, table);
+  if (table.line.empty()) throw ProfileError(file, header.line, "no data rows after the header");
 
   Cycle cycle = cols.is_pct ? pctCycle(file, cols, mapping, table) : timeCycle(file, cols, mapping, table);
   if (table.line.size() < kMinProfilePoints)
