@@ -59,10 +59,12 @@ TrialId TrialRecorder::begin(const TrialMeta& meta) {
     std::lock_guard lock(mutex_);
     error_kind_.reset();
     error_.clear();
+    end_ = TrialEnd{};
     finishing_ = false;
     committed_ = 0;
   }
   for (auto* c : {&recorded_, &dropped_, &events_recorded_, &events_dropped_, &discarded_}) c->store(0);
+  tracker_.reset();
   stop_requested_.store(false);
   trial_id_.store(id.value);
   state_.store(RecorderState::Recording, std::memory_order_release);
@@ -95,8 +97,10 @@ void TrialRecorder::onEvents(const EngineEvent* events, std::size_t count) {
     return;
   }
   std::uint64_t lost = 0;
-  for (std::size_t i = 0; i < count; ++i)
+  for (std::size_t i = 0; i < count; ++i) {
+    tracker_.observe(events[i]);  // also an event the ring has no room for: the outcome must not miss a trip
     if (!event_ring_->tryPush(events[i])) ++lost;
+  }
   if (lost) events_dropped_.fetch_add(lost, std::memory_order_relaxed);
 }
 
@@ -132,8 +136,9 @@ void TrialRecorder::fail(const TrialStoreError& e) {
     std::lock_guard lock(mutex_);
     error_kind_ = e.kind();
     error_ = e.what();
+    end_ = TrialEnd{TrialOutcome::Incomplete, TripCause::None, std::string("the recording failed: ") + e.what()};
     try {
-      store_.abandonTrial(id);
+      store_.abandonTrial(id, end_.reason);
     } catch (const TrialStoreError&) {  // the store has ended the recording anyway; next open marks it
     }
     try {
@@ -161,7 +166,12 @@ void TrialRecorder::writerLoop() {
       // No producer pushes any more (finish() closed the gate): one last drain empties the rings.
       if (!drainOnce()) return;
       try {
-        store_.finishTrial(TrialId{trial_id_.load()});
+        TrialEnd end;
+        {
+          std::lock_guard end_lock(mutex_);
+          end = end_;
+        }
+        store_.finishTrial(TrialId{trial_id_.load()}, end);
       } catch (const TrialStoreError& e) {
         fail(e);
         return;
@@ -177,7 +187,11 @@ void TrialRecorder::writerLoop() {
   }
 }
 
-RecorderStatus TrialRecorder::finish() {
+RecorderStatus TrialRecorder::finish(TrialOutcome otherwise) { return finishWith(std::nullopt, otherwise); }
+
+RecorderStatus TrialRecorder::finish(const TrialEnd& end) { return finishWith(end, TrialOutcome::Completed); }
+
+RecorderStatus TrialRecorder::finishWith(const std::optional<TrialEnd>& end, TrialOutcome otherwise) {
   {
     std::lock_guard gate(gate_);
     if (state_.load() != RecorderState::Recording) {
@@ -185,6 +199,7 @@ RecorderStatus TrialRecorder::finish() {
       return status();
     }
     std::lock_guard lock(mutex_);
+    end_ = end ? *end : tracker_.conclude(otherwise);  // every event is in: the gate is held
     finishing_ = true;  // onSamples checks state_ under the gate: set it "not recording" for them
     state_.store(RecorderState::Idle, std::memory_order_release);
   }
@@ -218,6 +233,7 @@ RecorderStatus TrialRecorder::status() const {
   s.error_kind = error_kind_;
   s.error = error_;
   s.committed = committed_;
+  if (s.state == RecorderState::Finished || s.state == RecorderState::Failed) s.end = end_;
   return s;
 }
 

@@ -16,8 +16,14 @@
 //   hub.addSink(&rec);                      // the hub must be SampleHub(engine) to see events
 //   TrialId id = rec.begin(buildTrialMeta(engine.acceptedConfig(), context));
 //   ... arm, start, run; poll rec.status() for the counters ...
-//   RecorderStatus st = rec.finish();      // writes the rest, marks the trial 'complete'
+//   RecorderStatus st = rec.finish();      // writes the rest, marks the trial 'complete' with its outcome
 //   hub.removeSink(&rec);
+//
+// Outcome (trial_outcome.hpp): the recorder watches the trial's events (TrialEndTracker); finish()
+// records the first trip as the end (an E-stop, or a trip with its reason) and otherwise the outcome
+// it is given (default 'completed': the trial ran to its planned end). finish(TrialEnd) records the
+// caller's own verdict instead (the workbench: its own trip text, 'stopped', 'quit'). A failure
+// records 'incomplete' with the store's message.
 //
 // Failure (disk full, I/O error, the workspace's size limit): the writer stops writing, the store keeps
 // every batch committed so far (the trial stays 'incomplete' in the file, since it could not be
@@ -71,6 +77,7 @@ struct RecorderStatus {
   bool stop_requested = false;  // the trial must be stopped (after a failure)
   std::optional<TrialStoreError::Kind> error_kind;
   std::string error;  // the store's message (names the file and SQLite's reason); empty unless Failed
+  TrialEnd end;       // how the trial ended, as recorded: after finish() or a failure (Unknown before)
 };
 
 class TrialRecorder final : public SampleSink {
@@ -93,9 +100,12 @@ class TrialRecorder final : public SampleSink {
   // is recording. A recorder may record several trials one after the other; counters restart at 0.
   TrialId begin(const TrialMeta& meta);
   // Stops recording, waits for the writer to hand everything in the ring to the store and marks the
-  // trial complete. Returns the final status (state Finished, or Failed when a write failed: then the
-  // trial stays incomplete with what was committed). Does nothing (returns status()) when not recording.
-  RecorderStatus finish();
+  // trial complete with its outcome: the first trip among the trial's events (E-stop or trip), else
+  // `otherwise`. Returns the final status (state Finished, or Failed when a write failed: then the trial
+  // stays incomplete with what was committed). Does nothing (returns status()) when not recording.
+  RecorderStatus finish(TrialOutcome otherwise = TrialOutcome::Completed);
+  // The same with the outcome the caller decided (not Unknown or Incomplete).
+  RecorderStatus finish(const TrialEnd& end);
 
   // SampleSink (the hub's thread): copy into the ring, count drops. Real-time safe (no allocation,
   // lock or I/O), though it is called on the non-real-time side.
@@ -124,6 +134,7 @@ class TrialRecorder final : public SampleSink {
   // Moves what the ring holds to the store; returns false after a failure.
   bool drainOnce();
   void fail(const TrialStoreError& e);
+  RecorderStatus finishWith(const std::optional<TrialEnd>& end, TrialOutcome otherwise);
 
   TrialStore& store_;
   std::chrono::milliseconds writer_period_;
@@ -146,6 +157,8 @@ class TrialRecorder final : public SampleSink {
   std::optional<TrialStoreError::Kind> error_kind_;
   std::string error_;
   std::function<void(const RecorderStatus&)> on_failure_;
+  TrialEndTracker tracker_;  // under gate_
+  TrialEnd end_;             // under mutex_: what finishTrial records, then what was recorded
   bool finishing_ = false;
   std::uint64_t committed_ = 0;
   std::thread writer_;

@@ -56,6 +56,25 @@ TrialStatus parseStatus(const Db& db, const std::string& s) {
   db.fail(Kind::Corrupt, "unknown trial status '" + s + "'");
 }
 
+TrialEnd readEnd(const Db& db, const Stmt& st, int col) {
+  TrialEnd e;
+  const std::string code = st.text(col);
+  const auto o = parseTrialOutcome(code);
+  if (!o) db.fail(Kind::Corrupt, "unknown trial outcome '" + code + "'");
+  e.outcome = *o;
+  e.trip_cause = static_cast<TripCause>(st.int64(col + 1) & 0xff);
+  e.reason = st.text(col + 2);
+  return e;
+}
+
+// A trip cause this build can name (tripName knows it): new causes are accepted as soon as the engine
+// names them, a code no build wrote is corruption.
+bool knownTripCause(std::int64_t v) noexcept {
+  return v >= 0 && v <= 0xff && std::string_view(tripName(static_cast<TripCause>(v))) != "?";
+}
+
+constexpr const char* kDiedReason = "no end was recorded: the process ended during the trial";
+
 // Sorted, without duplicates (the order tags read back in).
 std::vector<std::string> normalisedTags(const std::vector<std::string>& tags) {
   std::vector<std::string> t = tags;
@@ -103,7 +122,9 @@ struct TrialStore::Impl {
       }
       try {
         const std::string now = utcNow();
-        Stmt st(*db, "UPDATE trials SET status = 'incomplete', ended_utc = ?1 WHERE id = ?2 AND status = 'recording'");
+        Stmt st(*db,
+                "UPDATE trials SET status = 'incomplete', ended_utc = ?1, outcome = 'incomplete', outcome_reason = "
+                "'the workspace was closed while the trial recorded' WHERE id = ?2 AND status = 'recording'");
         st.bind(1, now).bind(2, id).run("closing an unfinished trial");
       } catch (...) {  // the next open marks it
       }
@@ -261,7 +282,10 @@ TrialStore TrialStore::open(const std::filesystem::path& file, const TrialStoreO
     }
     // Trials still recording were left by a process that died (or is still running: one recorder
     // per workspace). They keep what was committed.
-    Stmt(db, "UPDATE trials SET status = 'incomplete' WHERE status = 'recording'").run("marking unfinished trials");
+    Stmt died(db,
+              "UPDATE trials SET status = 'incomplete', outcome = 'incomplete', outcome_reason = ?1 "
+              "WHERE status = 'recording'");
+    died.bind(1, std::string_view(kDiedReason)).run("marking unfinished trials");
     tx.commit();
   }
   if (!create) journal_wal();
@@ -365,23 +389,59 @@ void TrialStore::flush(TrialId id) {
   impl_->pump(id, impl_->recording(id), true);
 }
 
-void TrialStore::finishTrial(TrialId id) {
+void TrialStore::finishTrial(TrialId id, const TrialEnd& end) {
   std::lock_guard lock(impl_->mutex);
   Impl::Recording& rec = impl_->recording(id);
+  if (end.outcome == TrialOutcome::Unknown || end.outcome == TrialOutcome::Incomplete)
+    impl_->db->fail(Kind::InvalidArgument, "finishing " + trialName(id) +
+                                               ": a finished trial needs an outcome (completed, stopped, e-stop, "
+                                               "trip or quit; abandonTrial records 'incomplete')");
   impl_->pump(id, rec, true);
   const std::string now = utcNow();
-  Stmt st(*impl_->db, "UPDATE trials SET status = 'complete', ended_utc = ?1 WHERE id = ?2");
-  st.bind(1, now).bind(2, id.value).run("finishing " + trialName(id));
+  Stmt st(*impl_->db,
+          "UPDATE trials SET status = 'complete', ended_utc = ?1, outcome = ?2, outcome_trip_cause = ?3, "
+          "outcome_reason = ?4 WHERE id = ?5");
+  st.bind(1, now)
+      .bind(2, trialOutcomeName(end.outcome))
+      .bind(3, static_cast<std::int64_t>(end.trip_cause))
+      .bind(4, end.reason)
+      .bind(5, id.value)
+      .run("finishing " + trialName(id));
   impl_->recordings.erase(id.value);
 }
 
-void TrialStore::abandonTrial(TrialId id) {
+void TrialStore::abandonTrial(TrialId id, std::string_view why) {
   std::lock_guard lock(impl_->mutex);
   impl_->recording(id);
   impl_->recordings.erase(id.value);  // first: the recording ends even when the update below fails
   const std::string now = utcNow();
-  Stmt st(*impl_->db, "UPDATE trials SET status = 'incomplete', ended_utc = ?1 WHERE id = ?2");
-  st.bind(1, now).bind(2, id.value).run("marking " + trialName(id) + " incomplete");
+  Stmt st(*impl_->db,
+          "UPDATE trials SET status = 'incomplete', ended_utc = ?1, outcome = 'incomplete', outcome_reason = ?2 "
+          "WHERE id = ?3");
+  st.bind(1, now).bind(2, why).bind(3, id.value).run("marking " + trialName(id) + " incomplete");
+}
+
+void TrialStore::deleteTrial(TrialId id) {
+  std::lock_guard lock(impl_->mutex);
+  const Db& db = *impl_->db;
+  const std::string what = "deleting " + trialName(id);
+  if (impl_->recordings.count(id.value) != 0)
+    db.fail(Kind::InvalidArgument, "cannot delete " + trialName(id) + ": it is being recorded");
+  Transaction tx(db, what);
+  {
+    Stmt st(db, "SELECT status FROM trials WHERE id = ?1");
+    st.bind(1, id.value);
+    if (!st.step(what)) db.fail(Kind::NotFound, trialName(id) + " does not exist");
+    if (st.text(0) == "recording")
+      db.fail(Kind::InvalidArgument, "cannot delete " + trialName(id) + ": another program is recording it");
+  }
+  // Explicitly, not through ON DELETE CASCADE: the rows go whether or not foreign keys are on.
+  for (const char* sql : {"DELETE FROM sample_batches WHERE trial_id = ?1", "DELETE FROM events WHERE trial_id = ?1",
+                          "DELETE FROM trial_tags WHERE trial_id = ?1", "DELETE FROM trials WHERE id = ?1"}) {
+    Stmt del(db, sql);
+    del.bind(1, id.value).run(what);
+  }
+  tx.commit();
 }
 
 std::vector<TrialSummary> TrialStore::listTrials() const {
@@ -397,7 +457,8 @@ std::vector<TrialSummary> TrialStore::listTrials() const {
           "t.operator, t.footwear_id, "
           "(SELECT COALESCE(SUM(b.sample_count), 0) FROM sample_batches b WHERE b.trial_id = t.id), "
           "(SELECT b.last_t_s FROM sample_batches b WHERE b.trial_id = t.id ORDER BY b.seq DESC LIMIT 1), "
-          "(SELECT COUNT(*) FROM events e WHERE e.trial_id = t.id) "
+          "(SELECT COUNT(*) FROM events e WHERE e.trial_id = t.id), "
+          "t.outcome, t.outcome_trip_cause, t.outcome_reason "
           "FROM trials t ORDER BY t.id");
   std::vector<TrialSummary> out;
   while (st.step("listing trials")) {
@@ -415,6 +476,7 @@ std::vector<TrialSummary> TrialStore::listTrials() const {
     s.sample_count = asUint(st.int64(10));
     s.last_t_s = st.real(11);
     s.event_count = asUint(st.int64(12));
+    s.end = readEnd(db, st, 13);
     if (const auto it = tags.find(s.id.value); it != tags.end()) s.tags = std::move(it->second);
     out.push_back(std::move(s));
   }
@@ -426,8 +488,8 @@ TrialMeta TrialStore::meta(TrialId id) const {
   const Db& db = *impl_->db;
   Stmt st(db,
           "SELECT started_utc, ended_utc, status, controller, mode, rate_hz, profile_name, profile_hash, "
-          "twin_params_json, drive_identity, software_version, operator, footwear_id, notes, config_json "
-          "FROM trials WHERE id = ?1");
+          "twin_params_json, drive_identity, software_version, operator, footwear_id, notes, config_json, "
+          "outcome, outcome_trip_cause, outcome_reason FROM trials WHERE id = ?1");
   st.bind(1, id.value);
   if (!st.step("reading " + trialName(id))) db.fail(Kind::NotFound, trialName(id) + " does not exist");
   TrialMeta m;
@@ -446,6 +508,7 @@ TrialMeta TrialStore::meta(TrialId id) const {
   m.footwear_id = st.text(12);
   m.notes = st.text(13);
   m.config_json = st.text(14);
+  m.end = readEnd(db, st, 15);
   Stmt tags(db, "SELECT tag FROM trial_tags WHERE trial_id = ?1 ORDER BY tag");
   tags.bind(1, id.value);
   while (tags.step("reading the tags of " + trialName(id))) m.tags.push_back(tags.text(0));
@@ -498,7 +561,9 @@ std::vector<EngineEvent> TrialStore::loadEvents(TrialId id) const {
     e.joint = static_cast<Joint>(code(3, static_cast<std::int64_t>(kJointCount) - 1));
     e.a = static_cast<std::uint32_t>(code(4, 0xffffffffLL));
     e.value = st.exact(5);
-    e.trip.cause = static_cast<TripCause>(code(6, static_cast<std::int64_t>(TripCause::Overrun)));
+    if (!knownTripCause(st.int64(6)))
+      db.fail(Kind::Corrupt, what + ": trip cause " + std::to_string(st.int64(6)) + " is not one this build knows");
+    e.trip.cause = static_cast<TripCause>(st.int64(6));
     e.trip.cycle = asUint(st.int64(7));
     e.trip.t_s = st.exact(8);
     e.trip.joint = static_cast<Joint>(code(9, static_cast<std::int64_t>(kJointCount) - 1));

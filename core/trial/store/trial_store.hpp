@@ -12,6 +12,9 @@
 // moment leaves a valid workspace holding every committed batch; on the next open its trial reads
 // 'incomplete'. Write failures (disk full, I/O error) throw and leave what was committed intact.
 //
+// Every finished trial records how it ended (TrialEnd, trial_outcome.hpp): finishTrial takes it,
+// abandonTrial and the next open after a crash record 'incomplete'.
+//
 // Thread safety: all methods may be called from any thread (one mutex inside); none is real-time safe.
 // One process at a time should record into a workspace: opening it marks every trial still
 // 'recording' as 'incomplete'.
@@ -28,6 +31,7 @@
 #include <vector>
 
 #include "engine/engine_types.hpp"
+#include "trial/store/trial_outcome.hpp"
 
 namespace rrf {
 
@@ -64,7 +68,7 @@ struct TrialId {
 enum class TrialStatus { Recording, Complete, Incomplete };
 std::string_view trialStatusName(TrialStatus s) noexcept;  // "recording" | "complete" | "incomplete"
 
-// What a trial was. beginTrial() stores every field except status and ended_utc, which the store
+// What a trial was. beginTrial() stores every field except status, ended_utc and end, which the store
 // keeps; it fills started_utc (now) and software_version (this build) when they are empty.
 struct TrialMeta {
   std::string started_utc;  // ISO 8601 UTC, "2025-01-31T14:05:09.123Z"
@@ -83,6 +87,7 @@ struct TrialMeta {
   std::string notes;
   std::string config_json;        // the engine configuration (gains, limits, references)
   std::vector<std::string> tags;  // sorted, without duplicates, when read back
+  TrialEnd end;                   // how it ended (set by finishTrial / abandonTrial / open)
 };
 
 // One row of the trial list: what a browser shows without loading samples.
@@ -101,6 +106,7 @@ struct TrialSummary {
   std::uint64_t sample_count = 0;                              // committed samples (not those still buffered)
   double last_t_s = std::numeric_limits<double>::quiet_NaN();  // trial time of the last committed sample
   std::uint64_t event_count = 0;
+  TrialEnd end;  // how it ended; outcome Unknown while recording
 };
 
 struct TrialStoreOptions {
@@ -121,7 +127,7 @@ class TrialStore {
  public:
   // The workspace schema this build writes (PRAGMA user_version) and the application_id that marks
   // an RRF workspace ("RRFW").
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
   static constexpr std::int32_t kApplicationId = 0x52524657;
 
   // Opens the workspace, creating it when the file is missing (or empty). Throws TrialStoreError.
@@ -146,13 +152,18 @@ class TrialStore {
   void appendEvents(TrialId id, const EngineEvent* events, std::size_t n);
   // Writes the buffered samples now.
   void flush(TrialId id);
-  // Writes the buffered samples, sets the status 'complete' and ended_utc.
-  void finishTrial(TrialId id);
+  // Writes the buffered samples, sets the status 'complete', ended_utc and how the trial ended (any
+  // outcome but Unknown and Incomplete, which abandonTrial records; InvalidArgument otherwise).
+  void finishTrial(TrialId id, const TrialEnd& end = TrialEnd{TrialOutcome::Completed, TripCause::None, {}});
   // Ends a trial that cannot go on (the recorder calls it after a failed write): drops the samples still
-  // buffered, sets the status 'incomplete' and ended_utc, and ends its recording. Committed batches stay.
-  // Throws TrialStoreError when the status cannot be written (the recording has ended all the same; the
-  // next open marks the trial 'incomplete').
-  void abandonTrial(TrialId id);
+  // buffered, sets the status 'incomplete', the outcome 'incomplete' (with `why` as its reason) and
+  // ended_utc, and ends its recording. Committed batches stay. Throws TrialStoreError when the status
+  // cannot be written (the recording has ended all the same; the next open marks the trial 'incomplete').
+  void abandonTrial(TrialId id, std::string_view why = {});
+  // Deletes the trial with its samples, events and tags, in one transaction (all or nothing). Refuses
+  // (InvalidArgument, saying so) a trial recording in this store or marked 'recording' in the file (by
+  // another process); NotFound for an unknown id. Other trials and their ids are untouched.
+  void deleteTrial(TrialId id);
 
   std::vector<TrialSummary> listTrials() const;
   TrialMeta meta(TrialId id) const;

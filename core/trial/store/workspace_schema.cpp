@@ -3,6 +3,9 @@
 #include <array>
 #include <cstdio>
 #include <string>
+#include <vector>
+
+#include "trial/store/trial_outcome.hpp"
 
 namespace rrf::store_detail {
 namespace {
@@ -12,15 +15,18 @@ using Kind = TrialStoreError::Kind;
 // PRAGMA arguments cannot be bound: the header values are literals below, checked here against the
 // constants the rest of the store uses.
 static_assert(TrialStore::kApplicationId == 1381123671, "update the PRAGMA application_id literals");
-static_assert(TrialStore::kSchemaVersion == 1, "add a migration step and update the schema literals");
+static_assert(TrialStore::kSchemaVersion == 2, "add a migration step and update the schema literals");
 
-// The current schema (version 1), as a new workspace gets it.
+// The current schema (version 2), as a new workspace gets it.
 //
 // STRICT tables: SQLite enforces the column types. The event doubles are ANY, not REAL, so SQLite
 // keeps them as IEEE doubles bit for bit (a REAL column stores an integral value such as -0.0 as the
 // integer 0); a NaN, which SQLite cannot hold as a number, is stored as its 8 bytes (big-endian) in a
 // BLOB. Samples live in sample_batches.data (format: sample_batch_codec.hpp).
-constexpr const char* kSchemaV1 = R"sql(
+//
+// The outcome columns (trial_outcome.hpp) come last, as version 1 -> 2 adds them, so that a migrated
+// workspace has exactly a new one's columns. outcome is NULL while a trial records.
+constexpr const char* kSchemaV2 = R"sql(
 CREATE TABLE trials (
   id INTEGER PRIMARY KEY,
   started_utc TEXT NOT NULL,
@@ -37,7 +43,10 @@ CREATE TABLE trials (
   operator TEXT NOT NULL,
   footwear_id TEXT NOT NULL,
   notes TEXT NOT NULL,
-  config_json TEXT NOT NULL
+  config_json TEXT NOT NULL,
+  outcome TEXT CHECK (outcome IN ('completed', 'stopped', 'e-stop', 'trip', 'quit', 'incomplete')),
+  outcome_trip_cause INTEGER NOT NULL DEFAULT 0,
+  outcome_reason TEXT NOT NULL DEFAULT ''
 ) STRICT;
 CREATE TABLE trial_tags (
   trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
@@ -73,7 +82,7 @@ CREATE TABLE events (
 ) STRICT;
 CREATE INDEX events_by_trial ON events (trial_id, id);
 PRAGMA application_id = 1381123671;
-PRAGMA user_version = 1;
+PRAGMA user_version = 2;
 )sql";
 
 // Version 0 -> 1. Version 0 was the prototype recorder's layout: trials without the provenance
@@ -150,9 +159,66 @@ PRAGMA user_version = 1;
 
 void migrate0to1(const Db& db) { db.script(kMigrate0To1, "migrating the workspace from schema 0 to 1"); }
 
+// Version 1 -> 2: how each trial ended (trial_outcome.hpp). Version 1 kept only whether the recording
+// finished, so the outcome is the best that can be known from it: a finished trial whose events hold a
+// trip ended in that trip (the first one; an E-stop when its cause is the E-stop), any other finished
+// trial reads 'completed' (version 1 did not tell an operator's stop from a planned end), and an
+// unfinished one 'incomplete'. This step is frozen: it writes version 2 whatever the current schema is.
+constexpr const char* kMigrate1To2 = R"sql(
+ALTER TABLE trials ADD COLUMN outcome TEXT
+  CHECK (outcome IN ('completed', 'stopped', 'e-stop', 'trip', 'quit', 'incomplete'));
+ALTER TABLE trials ADD COLUMN outcome_trip_cause INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE trials ADD COLUMN outcome_reason TEXT NOT NULL DEFAULT '';
+UPDATE trials SET outcome = 'completed' WHERE status = 'complete';
+UPDATE trials SET outcome = 'incomplete',
+                  outcome_reason = 'no end was recorded (a workspace of schema 1 kept no outcome)'
+  WHERE status = 'incomplete';
+PRAGMA user_version = 2;
+)sql";
+
+// The event codes as schema 1 stored them (EventKind::Trip, TripCause::EStop).
+static_assert(static_cast<int>(EventKind::Trip) == 5 && static_cast<int>(TripCause::EStop) == 5,
+              "the 1 -> 2 migration reads schema 1's codes: keep them");
+
+void migrate1to2(const Db& db) {
+  const char* what = "migrating the workspace from schema 1 to 2";
+  db.script(kMigrate1To2, what);
+  // Finished trials that tripped: the first Trip event of each.
+  struct Tripped {
+    std::int64_t trial;
+    TripRecord trip;
+  };
+  std::vector<Tripped> tripped;
+  {
+    Stmt st(db,
+            "SELECT e.trial_id, e.trip_cause, e.trip_cycle, e.trip_t_s, e.trip_joint, e.a FROM events e "
+            "JOIN trials t ON t.id = e.trial_id "
+            "WHERE t.status = 'complete' AND e.kind = 5 AND e.id = "
+            "(SELECT MIN(f.id) FROM events f WHERE f.trial_id = e.trial_id AND f.kind = 5)");
+    while (st.step(what)) {
+      Tripped t{st.int64(0), {}};
+      t.trip.cause = static_cast<TripCause>(st.int64(1) & 0xff);
+      t.trip.cycle = static_cast<std::uint64_t>(st.int64(2));
+      t.trip.t_s = st.exact(3);
+      t.trip.joint = st.int64(4) == 0 ? Joint::Ankle : Joint::Mtp;
+      t.trip.detail = static_cast<std::uint32_t>(st.int64(5));
+      tripped.push_back(t);
+    }
+  }
+  Stmt up(db, "UPDATE trials SET outcome = ?1, outcome_trip_cause = ?2, outcome_reason = ?3 WHERE id = ?4");
+  for (const Tripped& t : tripped) {
+    const std::string reason = tripReasonText(t.trip);
+    up.bind(1, t.trip.cause == TripCause::EStop ? std::string_view("e-stop") : std::string_view("trip"))
+        .bind(2, static_cast<std::int64_t>(t.trip.cause))
+        .bind(3, reason)
+        .bind(4, t.trial)
+        .run(what);
+  }
+}
+
 // kMigrationSteps[v] upgrades version v to v + 1.
 using MigrationStep = void (*)(const Db&);
-constexpr std::array<MigrationStep, TrialStore::kSchemaVersion> kMigrationSteps{&migrate0to1};
+constexpr std::array<MigrationStep, TrialStore::kSchemaVersion> kMigrationSteps{&migrate0to1, &migrate1to2};
 
 std::int64_t pragmaInt(const Db& db, const char* sql, const char* what) {
   Stmt st(db, sql);
@@ -204,7 +270,7 @@ void checkHeader(const Db& db, const WorkspaceHeader& h) {
 }
 
 void createSchema(const Db& db) {
-  db.script(kSchemaV1, "creating the workspace schema");
+  db.script(kSchemaV2, "creating the workspace schema");
   const WorkspaceHeader h = readHeader(db);
   if (h.application_id != TrialStore::kApplicationId || h.schema_version != TrialStore::kSchemaVersion)
     db.fail(Kind::Sql, "creating the workspace schema: the header did not read back");

@@ -64,7 +64,7 @@ TEST(TrialStore, NewWorkspaceHasTheRrfHeaderWalAndSchemaVersion) {
   ASSERT_TRUE(std::filesystem::exists(file));
   RawDb raw(file, SQLITE_OPEN_READONLY);
   EXPECT_EQ(raw.value("PRAGMA application_id"), std::to_string(TrialStore::kApplicationId));
-  EXPECT_EQ(raw.value("PRAGMA user_version"), "1");
+  EXPECT_EQ(raw.value("PRAGMA user_version"), std::to_string(TrialStore::kSchemaVersion));
   EXPECT_EQ(raw.value("PRAGMA journal_mode"), "wal");
   EXPECT_EQ(raw.column("SELECT name FROM sqlite_schema WHERE type = 'table' ORDER BY name"),
             (std::vector<std::string>{"events", "sample_batches", "trial_tags", "trials"}));

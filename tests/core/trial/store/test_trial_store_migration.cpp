@@ -1,4 +1,5 @@
-// Schema migration: a workspace written by the version-0 prototype recorder opens as version 1.
+// Schema migration: a workspace written by the version-0 prototype recorder, or by a build of schema 1
+// (no trial outcomes), opens as the current version with its data and the outcomes as best known.
 #include <gtest/gtest.h>
 
 #include "store_test_support.hpp"
@@ -60,6 +61,63 @@ INSERT INTO events (trial_id, cycle, t_s, kind, joint, a, value_si, trip_cause, 
   sqlite3_finalize(st);
 }
 
+// The version-1 schema exactly as that build created it (workspace_schema.cpp before version 2).
+constexpr const char* kSchemaV1 = R"sql(
+CREATE TABLE trials (
+  id INTEGER PRIMARY KEY,
+  started_utc TEXT NOT NULL,
+  ended_utc TEXT,
+  status TEXT NOT NULL CHECK (status IN ('recording', 'complete', 'incomplete')),
+  controller TEXT NOT NULL,
+  mode TEXT NOT NULL,
+  rate_hz REAL NOT NULL,
+  profile_name TEXT NOT NULL,
+  profile_hash TEXT NOT NULL,
+  twin_params_json TEXT NOT NULL,
+  drive_identity TEXT NOT NULL,
+  software_version TEXT NOT NULL,
+  operator TEXT NOT NULL,
+  footwear_id TEXT NOT NULL,
+  notes TEXT NOT NULL,
+  config_json TEXT NOT NULL
+) STRICT;
+CREATE TABLE trial_tags (
+  trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+  tag TEXT NOT NULL,
+  PRIMARY KEY (trial_id, tag)
+) STRICT, WITHOUT ROWID;
+CREATE TABLE sample_batches (
+  trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL,
+  first_cycle INTEGER NOT NULL,
+  last_cycle INTEGER NOT NULL,
+  first_t_s REAL,
+  last_t_s REAL,
+  sample_count INTEGER NOT NULL,
+  data BLOB NOT NULL,
+  PRIMARY KEY (trial_id, seq)
+) STRICT;
+CREATE TABLE events (
+  id INTEGER PRIMARY KEY,
+  trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+  cycle INTEGER NOT NULL,
+  t_s ANY,
+  kind INTEGER NOT NULL,
+  joint INTEGER NOT NULL,
+  a INTEGER NOT NULL,
+  value_si ANY,
+  trip_cause INTEGER NOT NULL,
+  trip_cycle INTEGER NOT NULL,
+  trip_t_s ANY,
+  trip_joint INTEGER NOT NULL,
+  trip_value_si ANY,
+  trip_limit_si ANY
+) STRICT;
+CREATE INDEX events_by_trial ON events (trial_id, id);
+PRAGMA application_id = 1381123671;
+PRAGMA user_version = 1;
+)sql";
+
 // Every table's and index's columns, types, constraints: "table|cid|name|type|notnull|default|pk".
 std::vector<std::string> schemaShape(const std::filesystem::path& file) {
   RawDb raw(file, SQLITE_OPEN_READONLY);
@@ -86,7 +144,7 @@ std::vector<std::string> schemaShape(const std::filesystem::path& file) {
   return shape;
 }
 
-TEST(TrialStoreMigration, AVersion0WorkspaceOpensAsVersion1WithItsData) {
+TEST(TrialStoreMigration, AVersion0WorkspaceOpensAsTheCurrentVersionWithItsData) {
   TempDir dir;
   const auto file = dir / "v0.rrf";
   const auto samples = syntheticSamples(0, 1500);
@@ -131,6 +189,13 @@ TEST(TrialStoreMigration, AVersion0WorkspaceOpensAsVersion1WithItsData) {
     EXPECT_EQ(ev[1].trip.value, 341.5);
     EXPECT_EQ(ev[1].trip.limit, 340.0);
 
+    // Outcomes as best known: the finished trial tripped; the others never finished.
+    EXPECT_EQ(list[0].end.outcome, TrialOutcome::Trip);
+    EXPECT_EQ(list[0].end.trip_cause, TripCause::MotorSpeedLimit);
+    EXPECT_EQ(list[0].end.reason, "motor speed limit on the mtp at t = 1.500 s (cycle 1500)");
+    EXPECT_EQ(list[1].end.outcome, TrialOutcome::Incomplete);
+    EXPECT_EQ(list[2].end.outcome, TrialOutcome::Incomplete);
+
     // What version 1 added works on the migrated trials, and new trials go beside them.
     store.setTags(TrialId{1}, {"legacy"});
     EXPECT_EQ(store.meta(TrialId{1}).tags, std::vector<std::string>{"legacy"});
@@ -140,7 +205,7 @@ TEST(TrialStoreMigration, AVersion0WorkspaceOpensAsVersion1WithItsData) {
     EXPECT_EQ(store.checkIntegrity(), "ok");
   }
   RawDb raw(file, SQLITE_OPEN_READONLY);
-  EXPECT_EQ(raw.value("PRAGMA user_version"), "1");
+  EXPECT_EQ(raw.value("PRAGMA user_version"), std::to_string(TrialStore::kSchemaVersion));
   EXPECT_EQ(raw.value("PRAGMA application_id"), std::to_string(TrialStore::kApplicationId));
   EXPECT_EQ(raw.value("PRAGMA journal_mode"), "wal");
 
@@ -165,6 +230,63 @@ TEST(TrialStoreMigration, AFailedMigrationLeavesTheWorkspaceAtVersion0) {
   EXPECT_EQ(raw.value("PRAGMA user_version"), "0");
   EXPECT_EQ(raw.value("SELECT count(*) FROM pragma_table_info('trials')"), "10");  // the old layout
   EXPECT_EQ(raw.value("SELECT status FROM trials WHERE id = 2"), "recording");     // nothing was written
+}
+
+TEST(TrialStoreMigration, AVersion1WorkspaceGetsTheOutcomeOfEachTrialAsBestKnown) {
+  TempDir dir;
+  const auto file = dir / "v1.rrf";
+  {
+    RawDb raw(file);
+    raw.exec(kSchemaV1);
+    // 1: finished, no trip; 2: finished after an E-stop; 3: finished after a torque trip (then an E-stop
+    // during the stop: the first trip is how it ended); 4: never finished; 5: recording when that build died.
+    raw.exec(R"sql(
+INSERT INTO trials VALUES (1, '2025-01-01T10:00:00.000Z', '2025-01-01T10:01:00.000Z', 'complete', 'pid', 'position',
+                           1000.0, 'sine', '', '', '', '1.0', '', '', '', '{}');
+INSERT INTO trials VALUES (2, '2025-01-01T11:00:00.000Z', '2025-01-01T11:01:00.000Z', 'complete', 'pid', 'position',
+                           1000.0, 'sine', '', '', '', '1.0', '', '', '', '{}');
+INSERT INTO trials VALUES (3, '2025-01-01T12:00:00.000Z', '2025-01-01T12:01:00.000Z', 'complete', 'adaptive',
+                           'position', 1000.0, 'sine', '', '', '', '1.0', '', '', '', '{}');
+INSERT INTO trials VALUES (4, '2025-01-01T13:00:00.000Z', NULL, 'incomplete', 'pid', 'position', 1000.0, 'sine', '',
+                           '', '', '1.0', '', '', '', '{}');
+INSERT INTO trials VALUES (5, '2025-01-01T14:00:00.000Z', NULL, 'recording', 'pid', 'position', 1000.0, 'sine', '',
+                           '', '', '1.0', '', '', '', '{}');
+INSERT INTO events (trial_id, cycle, t_s, kind, joint, a, value_si, trip_cause, trip_cycle, trip_t_s, trip_joint,
+                    trip_value_si, trip_limit_si) VALUES
+  (1, 10, 0.0, 0, 0, 2, 0.0, 0, 0, 0.0, 0, 0.0, 0.0),
+  (1, 5000, 5.0, 0, 0, 3, 0.0, 0, 0, 0.0, 0, 0.0, 0.0),
+  (2, 2500, 2.5, 5, 0, 0, 0.0, 5, 2500, 2.5, 0, 0.0, 0.0),
+  (3, 1234, 1.234, 5, 1, 0, 0.0, 3, 1234, 1.234, 1, 12.5, 10.0),
+  (3, 1300, 1.3, 5, 0, 0, 0.0, 5, 1300, 1.3, 0, 0.0, 0.0);
+PRAGMA application_id = 1381123671;
+PRAGMA user_version = 1;
+)sql");
+  }
+  {
+    auto store = TrialStore::open(file);
+    const auto list = store.listTrials();
+    ASSERT_EQ(list.size(), 5u);
+    EXPECT_EQ(list[0].end.outcome, TrialOutcome::Completed);
+    EXPECT_EQ(list[0].end.reason, "");
+    EXPECT_EQ(list[1].end.outcome, TrialOutcome::EStop);
+    EXPECT_EQ(list[1].end.trip_cause, TripCause::EStop);
+    EXPECT_EQ(list[2].end.outcome, TrialOutcome::Trip);
+    EXPECT_EQ(list[2].end.trip_cause, TripCause::TorqueLimit);
+    EXPECT_EQ(list[2].end.reason, "torque limit on the mtp at t = 1.234 s (cycle 1234)");
+    EXPECT_EQ(list[3].end.outcome, TrialOutcome::Incomplete);
+    EXPECT_NE(list[3].end.reason.find("schema 1"), std::string::npos) << list[3].end.reason;
+    EXPECT_EQ(list[4].status, TrialStatus::Incomplete);
+    EXPECT_EQ(list[4].end.outcome, TrialOutcome::Incomplete);
+    EXPECT_NE(list[4].end.reason.find("process ended"), std::string::npos) << list[4].end.reason;
+    EXPECT_EQ(store.meta(TrialId{3}).end, list[2].end);
+    EXPECT_EQ(store.loadEvents(TrialId{3}).size(), 2u);
+    EXPECT_EQ(store.checkIntegrity(), "ok");
+  }
+  RawDb raw(file, SQLITE_OPEN_READONLY);
+  EXPECT_EQ(raw.value("PRAGMA user_version"), std::to_string(TrialStore::kSchemaVersion));
+  const auto fresh = dir / "fresh.rrf";
+  { TrialStore::open(fresh); }
+  EXPECT_EQ(schemaShape(file), schemaShape(fresh));
 }
 
 }  // namespace

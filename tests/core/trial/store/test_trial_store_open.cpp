@@ -45,7 +45,7 @@ TEST(TrialStoreOpen, CreatesAMissingFileAndAcceptsAnEmptyOne) {
     EXPECT_TRUE(store.listTrials().empty());
   }
   RawDb raw(dir / "empty.rrf", SQLITE_OPEN_READONLY);
-  EXPECT_EQ(raw.value("PRAGMA user_version"), "1");
+  EXPECT_EQ(raw.value("PRAGMA user_version"), std::to_string(TrialStore::kSchemaVersion));
 
   // Names that mean something in a URI or to a shell are just names.
   const auto odd = dir / "trials 100% ?#&=.rrf";
@@ -131,14 +131,15 @@ TEST(TrialStoreOpen, ANewerSchemaIsRefusedAndLeftUnchanged) {
   }
   {
     RawDb raw(file);  // what a future build would have written
-    raw.exec("PRAGMA user_version = 2; CREATE TABLE future_things (x);");
+    raw.exec("PRAGMA user_version = 3; CREATE TABLE future_things (x);");
   }
+  static_assert(TrialStore::kSchemaVersion == 2, "this test writes the version after this build's");
   const auto bytes = test::readBytes(file);
-  EXPECT_TRUE(refuses(file, Kind::NewerSchema, "schema version 2 is newer than this build reads (1)"));
+  EXPECT_TRUE(refuses(file, Kind::NewerSchema, "schema version 3 is newer than this build reads (2)"));
   EXPECT_EQ(test::readBytes(file), bytes);
   EXPECT_EQ(test::listFolder(dir.path()), std::vector<std::string>{"future.rrf"});
   RawDb raw(file, SQLITE_OPEN_READONLY);
-  EXPECT_EQ(raw.value("PRAGMA user_version"), "2");
+  EXPECT_EQ(raw.value("PRAGMA user_version"), "3");
   EXPECT_EQ(raw.value("SELECT status FROM trials"), "complete");
 }
 
