@@ -234,6 +234,8 @@ std::string mappingProblem(const ColumnMapping& m) {
   return {};
 }
 
+constexpr std::string_view kZeroWidthSpace = "\xE2\x80\x8B";
+
 constexpr std::string_view kKnownKeys = "time, pct, stride, period, ankle, mtp, contact, unit";
 
 double parseSeconds(std::string_view key, std::string_view value) {
@@ -253,7 +255,13 @@ bool ColumnMapping::namesColumns() const noexcept {
          !contact_column.empty();
 }
 
-ColumnMapping parseColumnMapping(std::string_view spec) {
+ColumnMapping parseColumnMapping(std::string_view spec_text) {
+  // Zero-width spaces (U+200B) are dropped: a wrapped label that shows a spec breaks its long lines with
+  // them, and a spec copied from there must still mean what it shows.
+  std::string cleaned(spec_text);
+  for (std::size_t p; (p = cleaned.find(kZeroWidthSpace)) != std::string::npos;)
+    cleaned.erase(p, kZeroWidthSpace.size());
+  std::string_view spec = cleaned;
   ColumnMapping m;
   std::vector<std::string> seen;
   bool unit_given = false;
@@ -772,39 +780,68 @@ bool nextRecord(const std::string& file, csv::RecordReader& records, char sep,
                          std::to_string(kMaxProfileFileBytes) + " bytes)");
 }
 
+// The header record, its names and the columns the mapping (or the native format) picks from it.
+struct Header {
+  Header() = default;
+  Header(const Header&) = delete;  // names view into record
+  Header& operator=(const Header&) = delete;
+  char sep = ',';
+  csv::Record record;
+  std::vector<std::string_view> names;
+  ResolvedColumns cols;
+};
+
+void readHeader(const std::string& file, std::string_view text, const ColumnMapping& mapping,
+                csv::RecordReader& records, Header& h) {
+  h.sep = records.detectSeparator();
+  if (!nextRecord(file, records, h.sep, nullptr, h.record))
+    throw ProfileError(file, 0,
+                       text.empty() ? "no header line: the file is empty"
+                                    : "no header line: the file holds only comments or blank lines");
+  h.names.clear();
+  h.names.reserve(h.record.cells.size());
+  for (const csv::Cell& c : h.record.cells) h.names.emplace_back(c.text);
+  const HeaderResolver resolver(file, h.record.line, h.names);
+  h.cols = mapping.namesColumns() ? resolveMapped(resolver, mapping) : resolveNative(resolver);
+}
+
+// What is checked before the header is read: the size, that the file is text, the mapping as a whole.
+void checkTextAndMapping(const std::string& file, std::string_view text, const ColumnMapping& mapping) {
+  if (text.size() > kMaxProfileFileBytes) failTooLarge(file, text.size());
+  // Before anything is parsed, so a binary file is named as such rather than as a bad header.
+  if (const std::string problem = nonTextProblem(text); !problem.empty())
+    throw ProfileError(file, 0, "not a text CSV file: " + problem);
+  if (const std::string problem = mappingProblem(mapping); !problem.empty()) throw ProfileError(file, 0, problem);
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------------
 // Entry points
 // ---------------------------------------------------------------------------------------------------
 
+ProfileTimeAxis profileTimeAxis(std::string_view text, const std::string& source_name, const ColumnMapping& mapping) {
+  checkTextAndMapping(source_name, text, mapping);
+  csv::RecordReader records(text);
+  Header header;
+  readHeader(source_name, text, mapping, records, header);
+  return header.cols.is_pct ? ProfileTimeAxis::PctOfCycle : ProfileTimeAxis::Seconds;
+}
+
 GaitProfile parseGaitProfileCsv(std::string_view text, std::string source_name, const ColumnMapping& mapping,
                                 const ProfileLimits& limits) {
   const std::string& file = source_name;
-  if (text.size() > kMaxProfileFileBytes) failTooLarge(file, text.size());
-  // Before anything is parsed, so a binary file is named as such rather than as a bad header.
-  if (const std::string problem = nonTextProblem(text); !problem.empty())
-    throw ProfileError(file, 0, "not a text CSV file: " + problem);
-  if (const std::string problem = mappingProblem(mapping); !problem.empty()) throw ProfileError(file, 0, problem);
-
+  checkTextAndMapping(file, text, mapping);
   csv::RecordReader records(text);
-  const char sep = records.detectSeparator();
-  csv::Record header;
-  if (!nextRecord(file, records, sep, nullptr, header))
-    throw ProfileError(file, 0,
-                       text.empty() ? "no header line: the file is empty"
-                                    : "no header line: the file holds only comments or blank lines");
-  std::vector<std::string_view> header_cells;
-  header_cells.reserve(header.cells.size());
-  for (const csv::Cell& c : header.cells) header_cells.emplace_back(c.text);
-  const HeaderResolver resolver(file, header.line, header_cells);
-  const ResolvedColumns cols = mapping.namesColumns() ? resolveMapped(resolver, mapping) : resolveNative(resolver);
-  checkCycleKeys(file, cols, mapping, header.line);
+  Header header;
+  readHeader(file, text, mapping, records, header);
+  const ResolvedColumns& cols = header.cols;
+  checkCycleKeys(file, cols, mapping, header.record.line);
 
   Table table;
-  RowParser rows(file, cols, limits, header_cells.size(), sep, mapping.stride_period_s);
-  for (csv::Record r; nextRecord(file, records, sep, &header_cells, r);) rows.parse(r, table);
-  if (table.line.empty()) throw ProfileError(file, header.line, "no data rows after the header");
+  RowParser rows(file, cols, limits, header.names.size(), header.sep, mapping.stride_period_s);
+  for (csv::Record r; nextRecord(file, records, header.sep, &header.names, r);) rows.parse(r, table);
+  if (table.line.empty()) throw ProfileError(file, header.record.line, "no data rows after the header");
 
   Cycle cycle = cols.is_pct ? pctCycle(file, cols, mapping, table) : timeCycle(file, cols, mapping, table);
   if (table.line.size() < kMinProfilePoints)
@@ -831,8 +868,7 @@ GaitProfile parseGaitProfileCsv(std::string_view text, std::string source_name, 
   return std::move(*profile);
 }
 
-GaitProfile loadGaitProfileCsv(const std::filesystem::path& path, const ColumnMapping& mapping,
-                               const ProfileLimits& limits) {
+std::string readProfileFile(const std::filesystem::path& path) {
   const std::string name = path.filename().string();
   std::error_code ec;
   const std::filesystem::file_status st = std::filesystem::status(path, ec);
@@ -849,7 +885,12 @@ GaitProfile loadGaitProfileCsv(const std::filesystem::path& path, const ColumnMa
   in.read(bytes.data(), static_cast<std::streamsize>(size));
   if (in.bad()) throw ProfileError(path.string(), 0, "read error");
   bytes.resize(static_cast<std::size_t>(in.gcount()));
-  return parseGaitProfileCsv(bytes, name, mapping, limits);
+  return bytes;
+}
+
+GaitProfile loadGaitProfileCsv(const std::filesystem::path& path, const ColumnMapping& mapping,
+                               const ProfileLimits& limits) {
+  return parseGaitProfileCsv(readProfileFile(path), path.filename().string(), mapping, limits);
 }
 
 }  // namespace rrf

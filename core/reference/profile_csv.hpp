@@ -35,7 +35,8 @@ struct ColumnMapping {
 
 // Parses a CLI-style spec, e.g. "time=time_s,ankle=ankle_angle_r_deg,contact=contact_r,unit=deg" or
 // "pct=pct_gait_cycle,stride=0.864,ankle=R_ankle_deg_3p5ms". Keys: time, pct, stride (s), period (s),
-// ankle, mtp, contact, unit=deg|rad. Throws std::invalid_argument naming the offending key.
+// ankle, mtp, contact, unit=deg|rad. Blanks around keys and values and zero-width spaces are ignored.
+// Throws std::invalid_argument naming the offending key.
 ColumnMapping parseColumnMapping(std::string_view spec);
 // The spec that parses back to the same mapping (for trial records and messages).
 std::string formatColumnMapping(const ColumnMapping& mapping);
@@ -82,6 +83,16 @@ inline constexpr double kMinProfileTimeStepS = 1e-6;  // the longest step is kMa
 inline constexpr double kProfileUniformStepTolerance = 0.01;
 // Only this much of the start of a file is checked for being text (UTF-8, no NUL or control bytes).
 inline constexpr std::size_t kProfileTextCheckBytes = 1024;
+
+// The bytes of a profile file, after the checks every load makes (it exists, is a regular file, is at most
+// kMaxProfileFileBytes). Throws ProfileError naming the path (the file name for the size).
+std::string readProfileFile(const std::filesystem::path& path);
+
+// Whether a file's time axis is time in s or % of the gait cycle, from its header and the mapping alone
+// (no data row is read): a caller that offers a stride can tell whether it applies before loading.
+// Throws ProfileError as the loader would for the text, the mapping or the header.
+enum class ProfileTimeAxis { Seconds, PctOfCycle };
+ProfileTimeAxis profileTimeAxis(std::string_view text, const std::string& source_name, const ColumnMapping& mapping);
 
 // Reads and validates a profile file. Errors name the file by its file name. Throws ProfileError.
 GaitProfile loadGaitProfileCsv(const std::filesystem::path& path, const ColumnMapping& mapping,

@@ -428,6 +428,38 @@ TEST(ColumnMappingSpec, FormatsBackToAnEquivalentSpec) {
   EXPECT_EQ(back.unit, m.unit);
 }
 
+TEST(ColumnMappingSpec, IgnoresZeroWidthSpacesAsCopiedFromAWrappedLabel) {
+  const std::string zw = "\xE2\x80\x8B";
+  const ColumnMapping m =
+      parseColumnMapping("pct=pct_gait_cycle," + zw + "stride=0.70," + zw + "ankle=R_ankle" + zw + "_deg_3p5ms");
+  EXPECT_EQ(m.pct_cycle_column, "pct_gait_cycle");
+  EXPECT_DOUBLE_EQ(m.stride_period_s, 0.70);
+  EXPECT_EQ(m.ankle_column, "R_ankle_deg_3p5ms");
+}
+
+TEST(ProfileTimeAxisOfAHeader, IsReadFromTheHeaderAndTheMappingAlone) {
+  const std::string pct = pctSine().text();
+  // No stride is needed to ask (loading this file without one is refused).
+  EXPECT_EQ(profileTimeAxis(pct, "walk.csv", {}), ProfileTimeAxis::PctOfCycle);
+  EXPECT_EQ(profileTimeAxis("time_s,ankle_deg\n0,1\n", "walk.csv", {}), ProfileTimeAxis::Seconds);
+  EXPECT_EQ(profileTimeAxis("t,a\n", "walk.csv", parseColumnMapping("time=t,ankle=a")), ProfileTimeAxis::Seconds);
+  EXPECT_EQ(profileTimeAxis("p;a\n", "walk.csv", parseColumnMapping("pct=p,ankle=a")), ProfileTimeAxis::PctOfCycle);
+  // The header's own errors, as the loader gives them.
+  EXPECT_MESSAGE_HAS(
+      profileError([] { (void)profileTimeAxis("t,a\n", "walk.csv", parseColumnMapping("time=x,ankle=a")); }),
+      "walk.csv:1: no column 'x' (mapped by time=)");
+  EXPECT_MESSAGE_HAS(profileError([] { (void)profileTimeAxis("", "walk.csv", {}); }), "walk.csv: no header line");
+}
+
+TEST(ProfileFileBytes, AreReadWithTheLoadersChecks) {
+  const fs::path file = kTestData / "profiles" / "foreign_time_ankle_r.csv";
+  EXPECT_EQ(readProfileFile(file), readFile(file));
+  EXPECT_MESSAGE_HAS(profileError([] { (void)readProfileFile(kTestData / "profiles" / "no_such_profile.csv"); }),
+                     "no_such_profile.csv: cannot open: no such file");
+  EXPECT_MESSAGE_HAS(profileError([] { (void)readProfileFile(kTestData / "profiles"); }),
+                     "cannot open: not a regular file");
+}
+
 void expectSpecError(const std::string& spec, const std::string& needle) {
   try {
     (void)parseColumnMapping(spec);
