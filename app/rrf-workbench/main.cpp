@@ -118,8 +118,7 @@ int main(int argc, char** argv) {
   }
   rrf::gui::WorkbenchSession& session = *session_ptr;
   rrf::gui::MainWindow window(session, cli.value(resources), cli.value(workspace));
-  window.resize(1500, 950);
-  window.show();
+  window.show();  // at its saved size, or on a first start as large as the screen allows
   if (cli.isSet(workspace) && !window.lastWorkspaceMessage().isEmpty()) {
     std::cerr << "rrf-workbench: " << window.lastWorkspaceMessage().toStdString() << "\n";
     if (cli.isSet(shot)) return 1;
@@ -138,8 +137,6 @@ int main(int argc, char** argv) {
 
   if (cli.isSet(shot) && view == QStringLiteral("trials")) {
     const QString file = cli.value(shot);
-    // The docks that made the window wider have stepped aside: back to the size asked for.
-    QTimer::singleShot(0, &window, [&window] { window.resize(1500, 950); });
     QTimer::singleShot(static_cast<int>(quit_after_s * 1000.0), &window, [&window, &ids, file] {
       // Once more now the window has its final size, timed from the selection to the painted view.
       window.trialsView()->selectTrials(ids);

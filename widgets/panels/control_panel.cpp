@@ -5,6 +5,7 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QPushButton>
+#include <QShortcut>
 #include <QSignalBlocker>
 #include <QVBoxLayout>
 
@@ -40,6 +41,22 @@ ControlPanel::ControlPanel(Engine& engine, QWidget* parent) : QWidget(parent), e
   start_ = new QPushButton(tr("Start"), this);
   stop_ = new QPushButton(tr("Stop"), this);
   reset_ = new QPushButton(tr("Reset"), this);
+  // Keys for the three steps of a trial, anywhere in the workbench (Esc is the E-stop); a key does
+  // what its button does, and nothing while the button is disabled.
+  const std::pair<QPushButton*, QKeySequence> keys[] = {
+      {arm_, QKeySequence(Qt::Key_F5)}, {start_, QKeySequence(Qt::Key_F6)}, {stop_, QKeySequence(Qt::Key_F7)}};
+  const QString what[] = {tr("Arm: enable the drives, hold the start pose"), tr("Start the trial"),
+                          tr("Stop: ramp the torque down and end the trial")};
+  for (std::size_t i = 0; i < 3; ++i) {
+    auto* sc = new QShortcut(keys[i].second, this);
+    sc->setContext(Qt::ApplicationShortcut);
+    QPushButton* b = keys[i].first;
+    connect(sc, &QShortcut::activated, b, [b] {
+      if (b->isEnabled()) b->click();
+    });
+    b->setToolTip(QStringLiteral("%1 (%2)").arg(what[i], keys[i].second.toString(QKeySequence::NativeText)));
+  }
+  reset_->setToolTip(tr("Reset after an E-stop or a trip (the reason stays in the Status panel)"));
   for (auto* b : {arm_, start_, stop_, reset_}) buttons->addWidget(b);
   layout->addLayout(buttons);
 
@@ -47,7 +64,13 @@ ControlPanel::ControlPanel(Engine& engine, QWidget* parent) : QWidget(parent), e
   error_->setWordWrap(true);
   error_->setStyleSheet(QStringLiteral("color: #b00020;"));
   layout->addWidget(error_);
-  layout->addStretch();
+  // As narrow as the side panel: the selectors show what fits and their lists show it all.
+  for (QComboBox* box : {rig_, law_, mode_}) {
+    box->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+    box->setMinimumContentsLength(16);
+  }
+  // Only as tall as its controls: the side panel's tabs below it get the rest.
+  setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Maximum);
 
   connect(arm_, &QPushButton::clicked, this, [this] {
     if (arm_guard_)

@@ -33,6 +33,15 @@ QString describeTrip(const TripRecord& t) {
                    .arg(t.value * 1e3, 0, 'f', 1)
                    .arg(t.limit * 1e3, 0, 'f', 1);
       break;
+    case TripCause::TorqueChattering:
+      values = QObject::tr(
+                   "the command sat at the torque clamp %1 % of the window (limit %2 %) and swung from clamp "
+                   "to clamp %3 times: a limit cycle, the gains are too high for the rig; lower them "
+                   "(Gains panel) before the next trial")
+                   .arg(100.0 * t.value, 0, 'f', 0)
+                   .arg(100.0 * t.limit, 0, 'f', 0)
+                   .arg(t.detail);
+      break;
     case TripCause::IoFault:
       // The rig says why (a lost heartbeat, a drive's emergency decoded, bus-off...): see docs/rig-setup.md.
       if (t.detail != 0) values = QString::fromStdString(describeIoFault(t.detail));

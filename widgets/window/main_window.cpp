@@ -11,19 +11,24 @@
 #include <QCloseEvent>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
+#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QGridLayout>
+#include <QGuiApplication>
 #include <QLabel>
 #include <QListWidget>
 #include <QMenu>
 #include <QMenuBar>
 #include <QMessageBox>
+#include <QPushButton>
+#include <QScreen>
 #include <QScrollArea>
 #include <QSettings>
-#include <QShortcut>
 #include <QSignalBlocker>
 #include <QSplitter>
 #include <QStatusBar>
+#include <QTabBar>
 #include <QTabWidget>
 #include <QToolBar>
 
@@ -40,9 +45,15 @@
 #include "trials/trial_info_panel.hpp"
 #include "trials/trials_view.hpp"
 #include "window/about_box.hpp"
+#include "window/estop_guard.hpp"
 
 namespace rrf::gui {
 namespace {
+
+// The saved layout's version: a layout saved with other docks is not restored.
+constexpr int kLayoutVersion = 2;
+// The side panel's width: the panels are laid out for it (and scroll when the screen is short).
+constexpr int kSidePanelWidth = 400;
 
 const QColor kAnkle(0x1f, 0x77, 0xb4), kAnkleRef(0x9e, 0xc6, 0xe8), kMtp(0xd6, 0x27, 0x28), kMtpRef(0xf2, 0xa6, 0xa6);
 
@@ -131,19 +142,28 @@ MainWindow::MainWindow(WorkbenchSession& session, const QString& resources_dir, 
   timer_.start();
 }
 
-MainWindow::~MainWindow() = default;
+MainWindow::~MainWindow() {
+  delete estop_guard_;  // off the application's events before the button it watches goes
+}
 
 void MainWindow::buildPlots() {
-  auto* split = new QSplitter(Qt::Vertical, this);
+  // A grid, so all five fit a 1920x1080 screen without scrolling: the angles (the plot operators watch)
+  // across the top, the other four two by two below. View > Plots hides any of them; the Live tab
+  // scrolls only when the window is smaller than the plots' minimum.
+  auto* grid_host = new QWidget(this);
+  grid_host->setObjectName(QStringLiteral("live-plot-grid"));
+  plot_grid_ = new QGridLayout(grid_host);
+  plot_grid_->setContentsMargins(0, 0, 0, 0);
+  plot_grid_->setSpacing(4);
   const PlotDataModel& model = session_.data();
   for (auto& p : plots_) {
-    p = new LivePlot(model, split);
-    // Qwt plots take their size hint as their minimum (MinimumExpanding): five of them would make the
-    // window taller than a screen. Their minimum is their minimum size hint instead (a readable canvas
-    // with its legend), and the Live tab scrolls when the window is smaller than that.
+    p = new LivePlot(model, grid_host);
+    // Qwt plots take their size hint as their minimum (MinimumExpanding); here the minimum is small (a
+    // readable canvas with its legend) and the grid shares the room out.
     p->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
-    split->addWidget(p);
+    p->setMinimumSize(320, 160);
   }
+  layoutPlots();
   plots_[0]->setTitle(tr("Angle: reference vs feedback (deg)"));
   plots_[0]->addCurve(Joint::Ankle, PlotChannel::RefAngle, tr("ankle ref"), kAnkleRef);
   plots_[0]->addCurve(Joint::Ankle, PlotChannel::Angle, tr("ankle"), kAnkle);
@@ -174,7 +194,7 @@ void MainWindow::buildPlots() {
   live->setObjectName(QStringLiteral("live-plots"));
   live->setWidgetResizable(true);
   live->setFrameShape(QFrame::NoFrame);
-  live->setWidget(split);
+  live->setWidget(grid_host);
   tabs_->addTab(live, tr("Live"));
   trials_ = new TrialsView(workspace_, tabs_);
   tabs_->addTab(trials_, tr("Trials"));
@@ -206,6 +226,14 @@ void MainWindow::buildDocks(const QString& resources_dir) {
     addDockWidget(area, d);
     return d;
   };
+  auto scrolled = [this](QWidget* panel) {
+    auto* area = new QScrollArea(this);
+    area->setWidgetResizable(true);
+    area->setFrameShape(QFrame::NoFrame);
+    area->setHorizontalScrollBarPolicy(Qt::ScrollBarAsNeeded);
+    area->setWidget(panel);
+    return area;
+  };
   control_ = new ControlPanel(session_.engine(), this);
   gains_ = new GainsPanel(session_.engine(), this);
   profile_ = new ProfilePanel(session_.engine(), resources_dir, this);
@@ -229,22 +257,25 @@ void MainWindow::buildDocks(const QString& resources_dir) {
     return why;
   });
   connect(control_, &ControlPanel::rigRequested, this, &MainWindow::switchRig);
-  auto* operate = dock(control_, tr("Operate"), "dock-operate", Qt::LeftDockWidgetArea);
-  auto* status = dock(status_, tr("Status"), "dock-status", Qt::LeftDockWidgetArea);
-  auto* rig = dock(rig_status_, tr("Rig"), "dock-rig", Qt::BottomDockWidgetArea);
+  // One side panel: Operate on top (Arm, Start, Stop are never behind a tab), below it every other
+  // panel as a tab, so the plots get the rest of the screen. Each panel scrolls inside its dock when the
+  // screen is short, instead of making the window taller than the screen.
+  auto* operate = dock(control_, tr("Operate"), "dock-operate", Qt::RightDockWidgetArea);
+  operate_dock_ = operate;
+  operate->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
+  auto* gains = dock(scrolled(gains_), tr("Gains"), "dock-gains", Qt::RightDockWidgetArea);
+  auto* profile = dock(scrolled(profile_), tr("Profile"), "dock-profile", Qt::RightDockWidgetArea);
   trial_info_ = new TrialInfoPanel(this);
-  dock(trial_info_, tr("Trial info"), "dock-trial-info", Qt::LeftDockWidgetArea);
-  auto* profile = dock(profile_, tr("Profile"), "dock-profile", Qt::RightDockWidgetArea);
-  auto* gains = dock(gains_, tr("Gains"), "dock-gains", Qt::RightDockWidgetArea);
-  auto* events = dock(events_, tr("Events"), "dock-events", Qt::BottomDockWidgetArea);
-  tabifyDockWidget(events, rig);
-  events->raise();
-  // The plots get the room: profile and gains share the right side as tabs (gains in front, the panel
-  // operators touch during a run); the default widths leave the centre about half the window.
-  tabifyDockWidget(profile, gains);
-  gains->raise();
-  resizeDocks({operate, profile}, {330, 430}, Qt::Horizontal);
-  (void)status;
+  auto* info = dock(scrolled(trial_info_), tr("Trial info"), "dock-trial-info", Qt::RightDockWidgetArea);
+  auto* status = dock(scrolled(status_), tr("Status"), "dock-status", Qt::RightDockWidgetArea);
+  auto* rig = dock(scrolled(rig_status_), tr("Rig"), "dock-rig", Qt::RightDockWidgetArea);
+  auto* events = dock(events_, tr("Events"), "dock-events", Qt::RightDockWidgetArea);
+  for (QDockWidget* d : {profile, info, status, rig, events}) tabifyDockWidget(gains, d);
+  gains->raise();  // the panel operators touch during a run
+  setTabPosition(Qt::RightDockWidgetArea, QTabWidget::North);
+  showDockTabsInFull();
+  resizeDocks({operate}, {kSidePanelWidth}, Qt::Horizontal);
+  resizeDocks({operate, gains}, {control_->sizeHint().height(), 2000}, Qt::Vertical);
   // A profile with contact phases brings its own torque reference for torque and hybrid modes: the
   // synthetic half-sine plantarflexion moment over its contact phases (peak 5 N m, scaled to the rig).
   connect(profile_, &ProfilePanel::referenceChanged, this, [this](const QString&) {
@@ -262,19 +293,39 @@ void MainWindow::buildDocks(const QString& resources_dir) {
 }
 
 void MainWindow::buildToolBar() {
-  auto* tb = addToolBar(tr("Trial"));
-  tb->setObjectName(QStringLiteral("toolbar-trial"));
-  estop_ = tb->addAction(tr("E-STOP (Esc)"));
-  estop_->setToolTip(tr("Software emergency stop: torque off at once; a reset is needed before the next arm"));
-  if (auto* w = tb->widgetForAction(estop_))
-    w->setStyleSheet(QStringLiteral("background: #c62828; color: white; font-weight: bold; padding: 6px 14px;"));
+  // The E-STOP is not on a toolbar (a toolbar can be hidden, moved or pushed into its overflow menu):
+  // it sits in the menu bar's corner, which no menu drops over, no context menu hides and every window
+  // width keeps. The application-wide guard (EStopGuard) makes Esc and a click on it work whatever
+  // dialog, menu or popup is open, and puts an E-STOP strip on every dialog.
+  estop_ = new QAction(tr("E-STOP"), this);
+  estop_->setObjectName(QStringLiteral("action-estop"));
+  estop_->setToolTip(tr("Software emergency stop (Esc): torque off at once; a reset is needed before the next arm"));
   connect(estop_, &QAction::triggered, this, &MainWindow::eStop);
-  // Bound to Esc everywhere in the application, whichever widget has the focus.
-  auto* sc = new QShortcut(QKeySequence(Qt::Key_Escape), this);
-  sc->setContext(Qt::ApplicationShortcut);
-  connect(sc, &QShortcut::activated, this, &MainWindow::eStop);
+  addAction(estop_);
+  estop_button_ = new QPushButton(tr("E-STOP (Esc)"), this);
+  estop_button_->setObjectName(QStringLiteral("estop-button"));
+  estop_button_->setToolTip(estop_->toolTip());
+  estop_button_->setFocusPolicy(Qt::NoFocus);
+  estop_button_->setMinimumHeight(34);
+  estop_button_->setStyleSheet(QStringLiteral(
+      "QPushButton { background: #c62828; color: white; font-weight: bold; padding: 4px 22px; border: none; }"
+      "QPushButton:pressed { background: #8e0000; }"));
+  connect(estop_button_, &QPushButton::clicked, estop_, &QAction::trigger);
+  menuBar()->setNativeMenuBar(false);  // a desktop's global menu bar would take the corner with it
+  menuBar()->setCornerWidget(estop_button_, Qt::TopRightCorner);
+  estop_guard_ =
+      new EStopGuard([this] { estop_->trigger(); },
+                     [this] {
+                       const EngineState st = session_.engine().status().state;
+                       return st == EngineState::Armed || st == EngineState::Running || st == EngineState::Stopping;
+                     },
+                     this);
+  estop_guard_->setMainButton(estop_button_);
 
-  tb->addSeparator();
+  auto* tb = addToolBar(tr("Plots"));
+  tb->setObjectName(QStringLiteral("toolbar-plots"));
+  tb->setMovable(false);
+  tb->setFloatable(false);
   pause_ = tb->addAction(tr("Pause plots"));
   pause_->setObjectName(QStringLiteral("action-pause-plots"));
   pause_->setCheckable(true);
@@ -305,8 +356,19 @@ void MainWindow::buildToolBar() {
 
 void MainWindow::buildMenus() {
   QMenu* file = menuBar()->addMenu(tr("&File"));
+  QAction* create = file->addAction(tr("New workspace..."));
+  create->setObjectName(QStringLiteral("action-new-workspace"));
+  create->setShortcut(QKeySequence::New);
+  connect(create, &QAction::triggered, this, [this] {
+    QString f = QFileDialog::getSaveFileName(this, tr("New workspace"), QFileInfo(workspace_.path()).absolutePath(),
+                                             tr("RRF workspaces (*.rrfw)"));
+    if (f.isEmpty()) return;
+    if (!f.endsWith(QStringLiteral(".rrfw"))) f += QStringLiteral(".rrfw");
+    (void)newWorkspace(f);
+  });
   QAction* open = file->addAction(tr("Open workspace..."));
   open->setObjectName(QStringLiteral("action-open-workspace"));
+  open->setShortcut(QKeySequence::Open);
   connect(open, &QAction::triggered, this, [this] {
     const QString f = QFileDialog::getOpenFileName(
         this, tr("Open workspace"), QFileInfo(workspace_.path()).absolutePath(),
@@ -314,7 +376,9 @@ void MainWindow::buildMenus() {
     if (!f.isEmpty()) (void)openWorkspace(f);
   });
   file->addSeparator();
-  connect(file->addAction(tr("Quit")), &QAction::triggered, this, &QWidget::close);
+  QAction* quit = file->addAction(tr("Quit"));
+  quit->setShortcut(QKeySequence::Quit);
+  connect(quit, &QAction::triggered, this, &QWidget::close);
   QMenu* rig = menuBar()->addMenu(tr("&Rig"));
   auto* rig_group = new QActionGroup(this);
   rig_group->setExclusive(true);
@@ -325,10 +389,11 @@ void MainWindow::buildMenus() {
     QAction* a = rig->addAction(labels[i]);
     a->setObjectName(QString::fromUtf8(names[i]));
     a->setCheckable(true);
-    a->setChecked(i == static_cast<int>(session_.options().rig));
     rig_group->addAction(a);
+    rig_actions_[static_cast<std::size_t>(i)] = a;
     connect(a, &QAction::triggered, this, [this, i] { switchRig(i); });
   }
+  showCurrentRig();
   rig->addSeparator();
   QAction* reconnect = rig->addAction(tr("Reconnect drives"));
   reconnect->setObjectName(QStringLiteral("action-reconnect-drives"));
@@ -373,8 +438,23 @@ void MainWindow::buildMenus() {
   connect(view->addAction(tr("Live plots")), &QAction::triggered, this, [this] { showTrialsView(false); });
   connect(view->addAction(tr("Trials")), &QAction::triggered, this, [this] { showTrialsView(true); });
   view->addSeparator();
-  // The docks can be hidden to give the Trials view the room (and brought back here).
+  QMenu* shown = view->addMenu(tr("Plots"));
+  for (std::size_t i = 0; i < plots_.size(); ++i) {
+    QAction* a = shown->addAction(plots_[i]->title().text());
+    a->setObjectName(QStringLiteral("action-show-plot-%1").arg(i));
+    a->setCheckable(true);
+    a->setChecked(true);
+    plot_actions_[i] = a;
+    connect(a, &QAction::toggled, this, [this] { layoutPlots(); });
+  }
+  // The docks and the toolbar can be hidden to give the plots or the Trials view the room, and are
+  // brought back here; Reset layout puts everything where it was on the first start.
+  for (QToolBar* t : findChildren<QToolBar*>()) view->addAction(t->toggleViewAction());
   for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
+  view->addSeparator();
+  QAction* reset = view->addAction(tr("Reset layout"));
+  reset->setObjectName(QStringLiteral("action-reset-layout"));
+  connect(reset, &QAction::triggered, this, &MainWindow::resetLayout);
   QMenu* help = menuBar()->addMenu(tr("&Help"));
   QAction* about = help->addAction(tr("About RRF Workbench"));
   about->setObjectName(QStringLiteral("action-about"));
@@ -447,21 +527,21 @@ void MainWindow::switchRig(int rig_index) {
     iface = QInputDialog::getText(this, tr("SocketCAN interface"), tr("Interface (e.g. can0, vcan0):"),
                                   QLineEdit::Normal, iface, &ok);
     if (!ok || iface.trimmed().isEmpty()) {
-      control_->setRigChoice(static_cast<int>(session_.options().rig),
-                             QString::fromStdString(session_.rigDescription()));
+      showCurrentRig();
       return;
     }
   }
   const QStringList args = restartArgumentsForRig(rig_index, iface.trimmed());
   if (args.isEmpty()) {
     events_->addItem(tr("The rig is switched only while the engine is idle or faulted: stop the trial first."));
-    control_->setRigChoice(static_cast<int>(session_.options().rig), QString::fromStdString(session_.rigDescription()));
+    showCurrentRig();
     return;
   }
   // The engine owns its rig for its whole life: a new rig is a new workbench process (the layout,
   // gains sets and the workspace come back from the settings).
   if (!QProcess::startDetached(QCoreApplication::applicationFilePath(), args)) {
     events_->addItem(tr("Could not restart the workbench on the new rig."));
+    showCurrentRig();
     return;
   }
   close();
@@ -538,21 +618,159 @@ void MainWindow::frame() {
 
 bool MainWindow::saveScreenshot(const QString& png_path) { return grab().save(png_path, "PNG"); }
 
+void MainWindow::showCurrentRig() {
+  // The rig this window runs on, never one that was asked for and refused (a trial running, a cancelled
+  // interface prompt, a restart that failed): the menu's check and the Operate selector agree.
+  const int current = static_cast<int>(session_.options().rig);
+  for (std::size_t i = 0; i < rig_actions_.size(); ++i)
+    if (rig_actions_[i] != nullptr) rig_actions_[i]->setChecked(static_cast<int>(i) == current);
+  control_->setRigChoice(current, QString::fromStdString(session_.rigDescription()));
+}
+
+void MainWindow::layoutPlots() {
+  // The shown plots in order; with an odd count the first spans both columns.
+  std::vector<LivePlot*> shown;
+  for (std::size_t i = 0; i < plots_.size(); ++i) {
+    const bool on = plot_actions_[i] == nullptr || plot_actions_[i]->isChecked();
+    plot_grid_->removeWidget(plots_[i]);
+    plots_[i]->setVisible(on);
+    if (on) shown.push_back(plots_[i]);
+  }
+  int row = 0;
+  std::size_t k = 0;
+  if (shown.size() % 2 == 1) plot_grid_->addWidget(shown[k++], row++, 0, 1, 2);
+  for (; k < shown.size(); k += 2, ++row) {
+    plot_grid_->addWidget(shown[k], row, 0);
+    plot_grid_->addWidget(shown[k + 1], row, 1);
+  }
+  for (int r = 0; r < plot_grid_->rowCount(); ++r) plot_grid_->setRowStretch(r, r < row ? 1 : 0);
+}
+
+void MainWindow::showDockTabsInFull() {
+  // The dock tabs' titles are short words: shown whole, with scroll arrows if the panel is narrower than
+  // they are (QMainWindow's tab bars elide them by default, "Gai..." for Gains).
+  for (QTabBar* bar : findChildren<QTabBar*>(QString(), Qt::FindDirectChildrenOnly)) {
+    bar->setElideMode(Qt::ElideNone);
+    bar->setUsesScrollButtons(true);
+  }
+}
+
+void MainWindow::resetLayout() {
+  showTrialsView(false);
+  restoreState(default_state_, kLayoutVersion);
+  showDockTabsInFull();
+  for (QAction* a : plot_actions_) a->setChecked(true);
+  window_s_->setValue(10.0);
+  fitToScreen();
+}
+
+void MainWindow::fitToScreen() {
+  // Never larger than the screen's free area (the window manager's panels excluded), however the
+  // saved geometry or the docks would have it.
+  const QScreen* screen = this->screen() != nullptr ? this->screen() : QGuiApplication::primaryScreen();
+  if (screen == nullptr) return;
+  const QRect avail = screen->availableGeometry();
+  const QSize frame_extra = frameGeometry().size() - geometry().size();
+  const QSize room(avail.width() - frame_extra.width(), avail.height() - frame_extra.height());
+  if (width() > room.width() || height() > room.height())
+    resize(std::min(width(), room.width()), std::min(height(), room.height()));
+  if (!avail.contains(frameGeometry().topLeft())) move(avail.topLeft());
+}
+
+std::optional<QString> MainWindow::newWorkspace(const QString& path) {
+  if (QFileInfo::exists(path)) {
+    const QString m =
+        tr("A file %1 already exists: New workspace makes a new file only (use Open workspace).").arg(path);
+    showWorkspaceMessage(m, false);
+    return m;
+  }
+  return openWorkspace(path);
+}
+
+bool MainWindow::trialActive() const {
+  const EngineState st = session_.engine().status().state;
+  return st == EngineState::Armed || st == EngineState::Running || st == EngineState::Stopping ||
+         recording_->recording();
+}
+
+void MainWindow::askToQuitDuringTrial() {
+  if (QMessageBox* open_box = quit_box_.data(); open_box != nullptr) {
+    open_box->raise();
+    return;
+  }
+  // Not exec(): the frame timer keeps the plots, the recorder and the E-stop state going meanwhile.
+  auto* box = new QMessageBox(QMessageBox::Warning, tr("Quit during a trial"),
+                              tr("A trial is armed or running. Quit stops it the normal way (the torque ramps "
+                                 "down), records it as ended by quitting, and then closes the workbench."),
+                              QMessageBox::NoButton, this);
+  box->setObjectName(QStringLiteral("quit-during-trial"));
+  QPushButton* stop_quit = box->addButton(tr("Stop the trial and quit"), QMessageBox::AcceptRole);
+  stop_quit->setObjectName(QStringLiteral("quit-confirm"));
+  box->addButton(tr("Keep running"), QMessageBox::RejectRole);
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  connect(box, &QMessageBox::buttonClicked, this, [this, stop_quit](QAbstractButton* b) {
+    if (b == stop_quit) beginQuit();
+  });
+  box->open();
+  quit_box_ = box;
+}
+
+void MainWindow::beginQuit() {
+  quit_confirmed_ = true;
+  events_->addItem(tr("quit asked during a trial: stopping it first"));
+  (void)session_.engine().stop();
+  // Closes once the engine is idle (or faulted) and the recorder has written the trial; an engine that
+  // does not stop within the limit is E-stopped.
+  auto* wait = new QTimer(this);
+  auto started = std::make_shared<QElapsedTimer>();
+  started->start();
+  connect(wait, &QTimer::timeout, this, [this, wait, started] {
+    if (!trialActive()) {
+      wait->stop();
+      close();
+    } else if (started->elapsed() > 5000) {
+      eStop();
+    }
+  });
+  wait->start(30);
+}
+
 void MainWindow::restoreSettings() {
+  // The layout as built is the one View > Reset layout brings back.
+  default_state_ = saveState(kLayoutVersion);
   QSettings s;
-  restoreGeometry(s.value(QStringLiteral("window/geometry")).toByteArray());
-  restoreState(s.value(QStringLiteral("window/state")).toByteArray());
+  if (!restoreGeometry(s.value(QStringLiteral("window/geometry")).toByteArray())) {
+    const QScreen* screen = QGuiApplication::primaryScreen();
+    const QRect avail = screen != nullptr ? screen->availableGeometry() : QRect(0, 0, 1500, 950);
+    // A first start takes the screen's free area (less the window frame), up to 1920x1080.
+    resize(std::min(1920, avail.width() - 8), std::min(1080, avail.height() - 32));
+  }
+  // A layout saved by another version of the window is not restored (its docks may no longer exist).
+  (void)restoreState(s.value(QStringLiteral("window/state")).toByteArray(), kLayoutVersion);
+  showDockTabsInFull();
+  // Arm, Start and Stop are there on every start, whatever was hidden when the workbench was closed.
+  operate_dock_->show();
+  for (std::size_t i = 0; i < plot_actions_.size(); ++i)
+    plot_actions_[i]->setChecked(s.value(QStringLiteral("plots/shown/%1").arg(i), true).toBool());
   window_s_->setValue(s.value(QStringLiteral("plots/window_s"), 10.0).toDouble());
+  fitToScreen();
 }
 
 void MainWindow::saveSettings() {
   QSettings s;
   s.setValue(QStringLiteral("window/geometry"), saveGeometry());
-  s.setValue(QStringLiteral("window/state"), saveState());
+  s.setValue(QStringLiteral("window/state"), saveState(kLayoutVersion));
+  for (std::size_t i = 0; i < plot_actions_.size(); ++i)
+    s.setValue(QStringLiteral("plots/shown/%1").arg(i), plot_actions_[i]->isChecked());
   s.setValue(QStringLiteral("plots/window_s"), window_s_->value());
 }
 
 void MainWindow::closeEvent(QCloseEvent* e) {
+  if (!quit_confirmed_ && trialActive()) {
+    e->ignore();
+    askToQuitDuringTrial();
+    return;
+  }
   showTrialsView(false);  // the docks back first, so the saved layout has them
   saveSettings();
   QMainWindow::closeEvent(e);

@@ -7,7 +7,9 @@
 // Every trial started from Operate is recorded into the workspace (File > Open workspace...; by
 // default <AppDataLocation>/workspace.rrfw) with the Trial info panel's operator, footwear, tags and
 // notes; a recording failure stops the trial and is shown (event log, status bar, a message box).
+#include <QByteArray>
 #include <QMainWindow>
+#include <QPointer>
 #include <QTimer>
 #include <array>
 #include <memory>
@@ -22,12 +24,16 @@
 class QAction;
 class QDockWidget;
 class QDoubleSpinBox;
+class QGridLayout;
 class QListWidget;
+class QMessageBox;
+class QPushButton;
 class QTabWidget;
 
 namespace rrf::gui {
 
 class ControlPanel;
+class EStopGuard;
 class GainsPanel;
 class LivePlot;
 class ProfilePanel;
@@ -54,6 +60,10 @@ class MainWindow : public QMainWindow {
   bool saveScreenshot(const QString& png_path);
   // Opens another workspace (refused while a trial records). Returns the error (also shown).
   std::optional<QString> openWorkspace(const QString& path);
+  // Creates a workspace at a path where no file is yet and opens it (File > New workspace...).
+  std::optional<QString> newWorkspace(const QString& path);
+  // View > Reset layout: the docks, toolbar and plots as on the first start.
+  void resetLayout();
   // Shows the Live or the Trials tab.
   void showTrialsView(bool trials);
   // What the record of the next trial says beyond the engine configuration.
@@ -76,6 +86,11 @@ class MainWindow : public QMainWindow {
   const std::array<LivePlot*, 5>& plots() const { return plots_; }
   QListWidget* eventLog() const { return events_; }
   QAction* eStopAction() const { return estop_; }
+  QPushButton* eStopButton() const { return estop_button_; }
+  EStopGuard* eStopGuard() const { return estop_guard_; }
+  const std::array<QAction*, 5>& plotActions() const { return plot_actions_; }
+  // Armed, running, stopping, or a trial still being written.
+  bool trialActive() const;
   TrialInfoPanel* trialInfoPanel() const { return trial_info_; }
   TrialsView* trialsView() const { return trials_; }
   Workspace& workspace() { return workspace_; }
@@ -93,6 +108,12 @@ class MainWindow : public QMainWindow {
   void buildToolBar();
   void buildMenus();
   void switchRig(int rig_index);
+  void showCurrentRig();
+  void layoutPlots();
+  void fitToScreen();
+  void showDockTabsInFull();
+  void askToQuitDuringTrial();
+  void beginQuit();
   void showWorkspaceMessage(const QString& text, bool modal_box);
   void logEvents();
   void restoreSettings();
@@ -117,6 +138,15 @@ class MainWindow : public QMainWindow {
   QString can_log_path_override_;
   QListWidget* events_ = nullptr;
   QAction* estop_ = nullptr;
+  QPushButton* estop_button_ = nullptr;
+  QDockWidget* operate_dock_ = nullptr;
+  EStopGuard* estop_guard_ = nullptr;
+  QGridLayout* plot_grid_ = nullptr;
+  std::array<QAction*, 5> plot_actions_{};
+  std::array<QAction*, 3> rig_actions_{};
+  QByteArray default_state_;
+  QPointer<QMessageBox> quit_box_;  // the quit question while it is open
+  bool quit_confirmed_ = false;
   QAction* pause_ = nullptr;
   QDoubleSpinBox* window_s_ = nullptr;
   std::uint64_t frames_ = 0;

@@ -26,38 +26,10 @@
 
 #include "plot/live_plot.hpp"
 #include "window/main_window.hpp"
+#include "window/window_test_support.hpp"
 
 namespace rrf::gui {
 namespace {
-
-struct Bench {
-  Bench() : session(options()), window(session, QStringLiteral(RRF_RESOURCES_DIR)) {
-    window.resize(1400, 900);
-    window.show();
-  }
-  static SessionOptions options() {
-    SessionOptions o;
-    o.realtime_thread = false;
-    return o;
-  }
-  // Runs the engine for `cycles` and lets the window draw a frame after every 33 of them.
-  void run(int cycles) {
-    for (int done = 0; done < cycles; done += 33) {
-      session.engine().runCycles(33);
-      window.frame();
-    }
-  }
-  void startTrial() {
-    QTest::mouseClick(window.controlPanel()->armButton(), Qt::LeftButton);
-    run(33);
-    ASSERT_EQ(session.engine().status().state, EngineState::Armed) << window.controlPanel()->lastError().toStdString();
-    QTest::mouseClick(window.controlPanel()->startButton(), Qt::LeftButton);
-    run(33);
-    ASSERT_EQ(session.engine().status().state, EngineState::Running);
-  }
-  WorkbenchSession session;
-  MainWindow window;
-};
 
 TEST(WorkbenchWindow, StartingATrialFromTheUiFillsTheCurves) {
   Bench b;
