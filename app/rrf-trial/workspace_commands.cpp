@@ -1,5 +1,6 @@
 #include "workspace_commands.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <nlohmann/json.hpp>
@@ -67,7 +68,18 @@ json summaryJson(const TrialSummary& t) {
           {"tags", t.tags},
           {"sample_count", t.sample_count},
           {"last_t_s", std::isfinite(t.last_t_s) ? json(t.last_t_s) : json(nullptr)},
-          {"event_count", t.event_count}};
+          {"event_count", t.event_count},
+          {"outcome",
+           t.end.outcome == TrialOutcome::Unknown ? json(nullptr) : json(std::string(trialOutcomeName(t.end.outcome)))},
+          {"outcome_trip_cause",
+           t.end.trip_cause == TripCause::None ? json(nullptr) : json(std::string(tripName(t.end.trip_cause)))},
+          {"outcome_reason", t.end.reason},
+          {"ended_as", describeTrialEnd(t.end)}};
+}
+
+// The outcome's code for a table column: "-" while recording.
+std::string outcomeCell(const TrialEnd& e) {
+  return e.outcome == TrialOutcome::Unknown ? std::string("-") : std::string(trialOutcomeName(e.outcome));
 }
 
 }  // namespace
@@ -89,25 +101,26 @@ void listTrials(const TrialStore& store, TableFormat format, std::ostream& out) 
   }
   if (format == TableFormat::Csv) {
     out << "id,started_utc,status,controller,mode,rate_hz,profile_name,operator,footwear_id,tags,sample_count,"
-           "last_t_s,event_count\n";
+           "last_t_s,event_count,outcome,outcome_reason\n";
     for (const auto& t : trials)
       out << t.id.value << ',' << t.started_utc << ',' << trialStatusName(t.status) << ',' << csvCell(t.controller)
           << ',' << t.mode << ',' << t.rate_hz << ',' << csvCell(t.profile_name) << ',' << csvCell(t.operator_name)
           << ',' << csvCell(t.footwear_id) << ',' << csvCell(t.tags.empty() ? "" : tagsText(t.tags)) << ','
           << t.sample_count << ',' << (std::isfinite(t.last_t_s) ? fixed(t.last_t_s, 3) : "") << ',' << t.event_count
-          << "\n";
+          << ',' << trialOutcomeName(t.end.outcome) << ',' << csvCell(t.end.reason) << "\n";
     return;
   }
   out << "Workspace " << store.file().string() << ": " << trials.size() << " trial(s)\n";
-  out << pad("id", 6) << pad("started (UTC)", 26) << pad("status", 12) << pad("controller", 12) << pad("rate", 8)
-      << pad("length", 10) << pad("samples", 10) << pad("events", 8) << pad("footwear", 12) << pad("operator", 12)
-      << "tags\n";
+  out << pad("id", 6) << pad("started (UTC)", 26) << pad("status", 12) << pad("outcome", 12) << pad("controller", 12)
+      << pad("rate", 8) << pad("length", 10) << pad("samples", 10) << pad("events", 8) << pad("footwear", 12)
+      << pad("operator", 12) << "tags\n";
   for (const auto& t : trials) {
     // Every recorded sample (armed, running, stopping) at the trial's rate.
     const double duration = t.rate_hz > 0.0 ? static_cast<double>(t.sample_count) / t.rate_hz : 0.0;
     out << pad(std::to_string(t.id.value), 6) << pad(t.started_utc, 26)
-        << pad(std::string(trialStatusName(t.status)), 12) << pad(t.controller.empty() ? "-" : t.controller, 12)
-        << pad(fixed(t.rate_hz, 0), 8) << pad(fixed(duration, 1, " s"), 10) << pad(std::to_string(t.sample_count), 10)
+        << pad(std::string(trialStatusName(t.status)), 12) << pad(outcomeCell(t.end), 12)
+        << pad(t.controller.empty() ? "-" : t.controller, 12) << pad(fixed(t.rate_hz, 0), 8)
+        << pad(fixed(duration, 1, " s"), 10) << pad(std::to_string(t.sample_count), 10)
         << pad(std::to_string(t.event_count), 8) << pad(t.footwear_id.empty() ? "-" : t.footwear_id, 12)
         << pad(t.operator_name.empty() ? "-" : t.operator_name, 12) << tagsText(t.tags) << "\n";
   }
@@ -142,6 +155,7 @@ void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ost
   const TrialSummary& s = t.summary;
   out << "Trial #" << s.id.value << " (" << trialStatusName(s.status) << ") in " << store.file().string() << "\n";
   out << "  started      " << s.started_utc << "\n  ended        " << (s.ended_utc.empty() ? "-" : s.ended_utc) << "\n";
+  out << "  outcome      " << describeTrialEnd(s.end) << "\n";
   out << "  controller   " << s.controller << ", mode " << s.mode << ", " << fixed(s.rate_hz, 0, " Hz") << "\n";
   out << "  profile      " << (s.profile_name.empty() ? "-" : s.profile_name) << " ("
       << (t.meta.profile_hash.empty() ? "no hash" : t.meta.profile_hash) << ")\n";
@@ -171,6 +185,11 @@ void writeComparisonText(const TrialComparison& c, std::ostream& out) {
   out << "Comparison of " << c.rows.size() << " trial(s), grouped by " << groupByName(c.group_by);
   if (c.baseline) out << "; baseline (golden) trial #" << c.baseline->value;
   out << "\nRMSE over the steady state (t >= each trial's steady start); SD: sample SD (n - 1) across the group\n";
+  if (!c.differs_in.empty()) out << "Note: the compared trials differ in: " << setupAspectList(c.differs_in) << "\n";
+  for (const auto& g : c.groups)
+    if (!g.differs_in.empty())
+      out << "WARNING: group " << g.key << ": these trials differ in: " << setupAspectList(g.differs_in)
+          << " (its mean and SD mix different setups)\n";
   for (Joint j : kAllJoints) {
     const std::size_t ji = jointIndex(j);
     std::vector<const ComparisonGroup*> cols;
@@ -241,6 +260,16 @@ void writeComparisonText(const TrialComparison& c, std::ostream& out) {
     }
   }
   if (c.baseline) out << "(* the baseline; d: trial minus baseline; de: RMS difference of the tracking errors)\n";
+  out << "\nSetup and outcome per trial\n";
+  for (const auto& row : c.rows) {
+    out << pad("#" + std::to_string(row.summary.id.value), 8) << describeTrialEnd(row.summary.end) << "\n";
+    for (SetupAspect a : kAllSetupAspects) {
+      const bool differs = std::find(c.differs_in.begin(), c.differs_in.end(), a) != c.differs_in.end();
+      out << "        " << pad(std::string(setupAspectName(a)) + (differs ? " *" : ""), 14) << row.setup[a].text
+          << "\n";
+    }
+  }
+  if (!c.differs_in.empty()) out << "(* differs between the compared trials)\n";
 }
 
 std::vector<ReportTrialCycles> reportCycles(const TrialStore& store, const TrialComparison& c) {

@@ -241,6 +241,7 @@ TrialComparison compareLoadedTrials(const std::vector<LoadedTrial>& trials, cons
     ComparisonRow row;
     row.summary = t.summary;
     row.metrics = computeTrialMetrics(t.samples, t.meta, options.steady_start_s);
+    row.setup = trialSetup(t.meta);
     row.is_baseline = baseline && baseline->summary.id == t.summary.id;
     if (baseline) {
       const GaitCycleSet cycles = trialGaitCycles(t, options.cycle_grid_points, options.steady_start_s);
@@ -267,13 +268,21 @@ TrialComparison compareLoadedTrials(const std::vector<LoadedTrial>& trials, cons
     for (const std::string& key : groupKeys(c.rows[r].summary, options.group_by)) {
       auto it = std::find_if(c.groups.begin(), c.groups.end(), [&](const ComparisonGroup& g) { return g.key == key; });
       if (it == c.groups.end()) {
-        c.groups.push_back(ComparisonGroup{key, {}, {}});
+        c.groups.push_back(ComparisonGroup{key, {}, {}, {}});
         it = c.groups.end() - 1;
       }
       it->rows.push_back(r);
     }
   }
+  {
+    std::vector<const TrialSetup*> all;
+    for (const ComparisonRow& r : c.rows) all.push_back(&r.setup);
+    c.differs_in = setupDifferences(all);
+  }
   for (ComparisonGroup& g : c.groups) {
+    std::vector<const TrialSetup*> members;
+    for (std::size_t r : g.rows) members.push_back(&c.rows[r].setup);
+    g.differs_in = setupDifferences(members);
     for (std::size_t ji = 0; ji < kJointCount; ++ji) {
       std::vector<double> steady, whole, contact, swing, range;
       for (std::size_t r : g.rows) {

@@ -25,6 +25,10 @@
 // sample at equal t_s: both trials run at the same rate; with different rates the baseline is linearly
 // interpolated at the trial's times) and aligned by gait cycle (RMS difference of the two mean cycles on
 // the phase grid, gait_cycles.hpp).
+//
+// What differed: each row carries its trial's setup (trial_setup.hpp: profile, gains, rig, controller),
+// and the comparison and each group say in which respects their trials differ, so that a group of
+// trials that do not share their profile or gains is flagged rather than averaged silently.
 #include <array>
 #include <cstddef>
 #include <limits>
@@ -37,6 +41,7 @@
 #include "metrics/tracking_metrics.hpp"
 #include "trial/gait_cycles.hpp"
 #include "trial/store/trial_store.hpp"
+#include "trial/trial_setup.hpp"
 
 namespace rrf {
 
@@ -84,6 +89,7 @@ struct BaselineDeviation {
 struct ComparisonRow {
   TrialSummary summary;  // id, controller, footwear, tags, status, ...
   TrialMetrics metrics;
+  TrialSetup setup;  // from the trial's record
   bool is_baseline = false;
   std::array<std::optional<BaselineDeviation>, kJointCount>
       deviation;  // when a baseline is set and both have the joint
@@ -102,6 +108,7 @@ struct ComparisonGroup {
   std::string key;                // controller name, footwear id, tag, or "(none)"; "all" for GroupBy::None
   std::vector<std::size_t> rows;  // indices into TrialComparison::rows, in the order given
   std::array<GroupJointStatistics, kJointCount> joints;
+  std::vector<SetupAspect> differs_in;  // the respects in which the group's trials differ (none: all alike)
 };
 
 struct ComparisonOptions {
@@ -117,6 +124,7 @@ struct TrialComparison {
   std::optional<TrialId> baseline;
   std::vector<ComparisonRow> rows;      // in the order the ids were given
   std::vector<ComparisonGroup> groups;  // in order of first appearance
+  std::vector<SetupAspect> differs_in;  // the respects in which the compared trials differ
 };
 
 // Loads each trial's committed samples and compares them. Throws TrialStoreError (NotFound naming the

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "common/units.hpp"
+#include "trial/chart_ticks.hpp"
 
 namespace rrf {
 namespace {
@@ -332,6 +333,12 @@ void writeComparisonJson(std::ostream& out, const TrialComparison& c) {
   j["group_by"] = groupByName(c.group_by);
   j["baseline"] = c.baseline ? json(c.baseline->value) : json(nullptr);
   j["units"] = "SI (rad)";
+  const auto aspects = [](const std::vector<SetupAspect>& list) {
+    json names = json::array();
+    for (SetupAspect x : list) names.push_back(setupAspectName(x));
+    return names;
+  };
+  j["differs_in"] = aspects(c.differs_in);
   json rows = json::array();
   for (const ComparisonRow& r : c.rows) {
     json jr;
@@ -340,6 +347,12 @@ void writeComparisonJson(std::ostream& out, const TrialComparison& c) {
     jr["footwear_id"] = r.summary.footwear_id;
     jr["tags"] = r.summary.tags;
     jr["status"] = trialStatusName(r.summary.status);
+    jr["outcome"] =
+        r.summary.end.outcome == TrialOutcome::Unknown ? json(nullptr) : json(trialOutcomeName(r.summary.end.outcome));
+    jr["ended_as"] = describeTrialEnd(r.summary.end);
+    json setup = json::object();
+    for (SetupAspect a : kAllSetupAspects) setup[setupAspectName(a)] = r.setup[a].text;
+    jr["setup"] = setup;
     jr["steady_start_s"] = r.metrics.steady_start_s;
     jr["running_duration_s"] = r.metrics.running_duration_s;
     jr["is_baseline"] = r.is_baseline;
@@ -371,6 +384,7 @@ void writeComparisonJson(std::ostream& out, const TrialComparison& c) {
     json ids = json::array();
     for (std::size_t r : g.rows) ids.push_back(c.rows[r].summary.id.value);
     jg["trials"] = ids;
+    jg["differs_in"] = aspects(g.differs_in);
     json joints = json::object();
     for (Joint jt : kAllJoints) {
       const GroupJointStatistics& st = g.joints[jointIndex(jt)];
@@ -399,17 +413,26 @@ struct Box {
 
 double mapY(const Box& b, double v, double lo, double hi) { return b.y0 + b.h - (v - lo) / (hi - lo) * b.h; }
 
-void svgAxes(std::ostream& o, const Box& b, double lo, double hi, const std::string& y_label,
-             const std::string& x_label) {
+// Axes with round y ticks (chart_ticks.hpp) across the plot area as grid lines; with x_axis, round x
+// ticks below it (the x axis then maps x_axis->lo .. hi onto the box's width).
+void svgAxes(std::ostream& o, const Box& b, const ChartAxis& y_axis, const std::string& y_label,
+             const std::string& x_label, const ChartAxis* x_axis = nullptr) {
   o << "<line x1='" << b.x0 << "' y1='" << b.y0 + b.h << "' x2='" << b.x0 + b.w << "' y2='" << b.y0 + b.h
     << "' stroke='#000'/>\n<line x1='" << b.x0 << "' y1='" << b.y0 << "' x2='" << b.x0 << "' y2='" << b.y0 + b.h
     << "' stroke='#000'/>\n";
-  for (int k = 0; k <= 4; ++k) {
-    const double v = lo + (hi - lo) * k / 4.0;
-    const double y = mapY(b, v, lo, hi);
+  for (double v : y_axis.ticks) {
+    const double y = mapY(b, v, y_axis.lo, y_axis.hi);
     o << "<line x1='" << b.x0 - 4 << "' y1='" << y << "' x2='" << b.x0 + b.w << "' y2='" << y
-      << "' stroke='#ddd'/><text x='" << b.x0 - 6 << "' y='" << y + 4 << "' font-size='10' text-anchor='end'>"
-      << num(v, 3) << "</text>\n";
+      << "' stroke='#ddd'/><text class='ytick' x='" << b.x0 - 6 << "' y='" << y + 4
+      << "' font-size='10' text-anchor='end'>" << tickLabel(v, y_axis) << "</text>\n";
+  }
+  if (x_axis) {
+    for (double v : x_axis->ticks) {
+      const double x = b.x0 + (v - x_axis->lo) / (x_axis->hi - x_axis->lo) * b.w;
+      o << "<line x1='" << x << "' y1='" << b.y0 + b.h << "' x2='" << x << "' y2='" << b.y0 + b.h + 4
+        << "' stroke='#000'/><text class='xtick' x='" << x << "' y='" << b.y0 + b.h + 16
+        << "' font-size='10' text-anchor='middle'>" << tickLabel(v, *x_axis) << "</text>\n";
+    }
   }
   o << "<text x='12' y='" << b.y0 + b.h / 2 << "' font-size='11' transform='rotate(-90 12 " << b.y0 + b.h / 2
     << ")' text-anchor='middle'>" << htmlEscape(y_label) << "</text>\n";
@@ -424,12 +447,13 @@ void rmseBarChart(std::ostream& o, const TrialComparison& c, Joint j, ExportUnit
     if (r.metrics.joints[ji].present && std::isfinite(r.metrics.joints[ji].metrics.steady_rmse_rad))
       bars.emplace_back(trialLabel(r.summary), angle(r.metrics.joints[ji].metrics.steady_rmse_rad, unit));
   if (bars.empty()) return;
-  double hi = 0.0;
-  for (const auto& b : bars) hi = std::max(hi, b.second);
-  hi = hi > 0.0 ? hi * 1.1 : 1.0;
+  double top = 0.0;
+  for (const auto& b : bars) top = std::max(top, b.second);
+  const ChartAxis y_axis = niceAxis(0.0, top > 0.0 ? top * 1.05 : 1.0, 5);
+  const double hi = y_axis.hi;
   Box b;
   o << "<figure><svg xmlns='http://www.w3.org/2000/svg' width='560' height='290' class='chart'>\n";
-  svgAxes(o, b, 0.0, hi, std::string("steady RMSE (") + unitName(unit) + ")", "trial");
+  svgAxes(o, b, y_axis, std::string("steady RMSE (") + unitName(unit) + ")", "trial");
   const double slot = b.w / static_cast<double>(bars.size());
   for (std::size_t i = 0; i < bars.size(); ++i) {
     const double x = b.x0 + slot * static_cast<double>(i) + slot * 0.15;
@@ -456,13 +480,14 @@ void bandChart(std::ostream& o, const std::vector<double>& phase, const PhaseBan
     lo -= 1.0;
     hi += 1.0;
   }
-  const double pad = 0.05 * (hi - lo);
-  lo -= pad;
-  hi += pad;
+  const ChartAxis y = niceAxis(lo, hi, 5);
+  lo = y.lo;
+  hi = y.hi;
+  const ChartAxis x = niceAxis(0.0, 100.0, 5);  // 0, 20, ..., 100 % of the gait cycle
   Box b;
   const auto X = [&](double p) { return b.x0 + p / 100.0 * b.w; };
   o << "<figure><svg xmlns='http://www.w3.org/2000/svg' width='560' height='290' class='chart'>\n";
-  svgAxes(o, b, lo, hi, y_label, "gait cycle (%)");
+  svgAxes(o, b, y, y_label, "gait cycle (%)", &x);
   o << "<polygon fill='#1f77b4' fill-opacity='0.25' stroke='none' points='";
   for (std::size_t i = 0; i < phase.size(); ++i)
     o << X(phase[i]) << ',' << mapY(b, angle(band.mean[i] + band.sd[i], unit), lo, hi) << ' ';
@@ -493,7 +518,8 @@ void writeHtmlReport(std::ostream& o, const TrialComparison& c, const HtmlReport
     << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:1em 0}"
        "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}td:first-child,"
        "th:first-child{text-align:left}tr.group td{font-weight:bold;background:#f6f6f6}figure{display:inline-block;"
-       "margin:0.5em}</style></head><body>\n";
+       "margin:0.5em}table.setup td{text-align:left}td.differs{background:#fff3cd}p.warning{color:#8a4b00}"
+       "</style></head><body>\n";
   o << "<h1>" << htmlEscape(opt.title) << "</h1>\n";
   if (!opt.workspace.empty()) o << "<p>Workspace: <code>" << htmlEscape(opt.workspace) << "</code></p>\n";
   o << "<p>Grouped by " << groupByName(c.group_by)
@@ -501,6 +527,29 @@ void writeHtmlReport(std::ostream& o, const TrialComparison& c, const HtmlReport
        "sample SD (n - 1) across the group's trials; % of range = mean RMSE / mean reference range.";
   if (c.baseline) o << " Baseline (golden): trial #" << c.baseline->value << ".";
   o << "</p>\n";
+  // What differed between the trials: their setup, and a warning for every group that mixes setups.
+  if (!c.differs_in.empty())
+    o << "<p class='differs'><strong>These trials differ in: " << htmlEscape(setupAspectList(c.differs_in))
+      << ".</strong></p>\n";
+  for (const ComparisonGroup& g : c.groups)
+    if (!g.differs_in.empty())
+      o << "<p class='differs warning'><strong>Group " << htmlEscape(g.key)
+        << ": these trials differ in: " << htmlEscape(setupAspectList(g.differs_in))
+        << "</strong> - its mean and SD mix different setups.</p>\n";
+  o << "<h2>Trials</h2>\n<table class='setup'><tr><th>trial</th><th>outcome</th>";
+  for (SetupAspect aspect : kAllSetupAspects) o << "<th>" << setupAspectName(aspect) << "</th>";
+  o << "</tr>\n";
+  for (const ComparisonRow& row : c.rows) {
+    o << "<tr>";
+    tableCell(o, trialLabel(row.summary) + (row.is_baseline ? " (golden)" : ""));
+    tableCell(o, describeTrialEnd(row.summary.end));
+    for (SetupAspect aspect : kAllSetupAspects) {
+      const bool differs = std::find(c.differs_in.begin(), c.differs_in.end(), aspect) != c.differs_in.end();
+      o << (differs ? "<td class='differs'>" : "<td>") << htmlEscape(row.setup[aspect].text) << "</td>";
+    }
+    o << "</tr>\n";
+  }
+  o << "</table>\n";
   for (Joint j : kAllJoints) {
     const std::size_t ji = jointIndex(j);
     bool any = false;

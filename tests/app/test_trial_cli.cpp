@@ -209,6 +209,7 @@ TEST_F(Workspace, RunSavesEveryTrialAndCompareReportsTheSameRmse) {
   ASSERT_EQ(l["trials"].size(), 4u);
   for (const auto& t : l["trials"]) {
     EXPECT_EQ(t["status"], "complete");
+    EXPECT_EQ(t["outcome"], "completed");                      // ran its --duration and was stopped there
     EXPECT_GE(t["sample_count"].get<std::uint64_t>(), 6000u);  // every cycle: armed, 6 s running, stopping
     EXPECT_GE(t["event_count"].get<std::uint64_t>(), 6u);      // arm, start, stop: state change + command each
   }
@@ -243,6 +244,11 @@ TEST_F(Workspace, RunSavesEveryTrialAndCompareReportsTheSameRmse) {
   const CliRun text = run({"show", "--workspace", ws_, "3"});
   ASSERT_EQ(text.code, 0);
   EXPECT_NE(text.out.find("Trial #3 (complete)"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("  outcome      completed\n"), std::string::npos) << text.out;
+  const CliRun listed = run({"list", "--workspace", ws_});
+  ASSERT_EQ(listed.code, 0) << listed.err;
+  EXPECT_NE(listed.out.find("outcome"), std::string::npos) << listed.out;
+  EXPECT_NE(listed.out.find("complete    completed   pid"), std::string::npos) << listed.out;
 }
 
 TEST_F(Workspace, CompareTextIsTable3WithGroupsAndTheGoldenBaseline) {
@@ -258,6 +264,16 @@ TEST_F(Workspace, CompareTextIsTable3WithGroupsAndTheGoldenBaseline) {
   for (const char* s : {"Table 3 (ankle)", "Control Trials", "Average", "% to Max Range", "SD",
                         "baseline (golden) trial #2", "#2*", "dRMSE", "grouped by footwear"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s << "\n" << r.out;
+  // What differed: pid and adaptive differ in their gains and law; each footwear group is alike.
+  EXPECT_NE(r.out.find("Note: the compared trials differ in: gains, controller"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Setup and outcome per trial"), std::string::npos) << r.out;
+  r = run({"compare", "--workspace", ws_, "1", "3", "--group-by", "none"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("WARNING: group all: these trials differ in: gains, controller"), std::string::npos) << r.out;
+  r = run({"compare", "--workspace", ws_, "1", "3", "--group-by", "none", "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["groups"][0]["differs_in"], (std::vector<std::string>{"gains", "controller"}));
   r = run({"compare", "--workspace", ws_, "1", "3", "--baseline", "3", "--format", "csv"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out.rfind("row_kind,group,trial_id", 0), 0u);
