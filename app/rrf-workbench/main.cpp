@@ -9,6 +9,7 @@
 // With --screenshot and --show trials it runs no trial: it selects --select in the Trials view, grabs
 // the window after --quit-after seconds and prints how long the selection took to compare and paint.
 #include <QApplication>
+#include <QSize>
 #include <QCommandLineParser>
 #include <QDir>
 #include <QMessageBox>
@@ -56,7 +57,11 @@ int main(int argc, char** argv) {
   QCommandLineOption select(QStringLiteral("select"),
                             QStringLiteral("Trials to select in the Trials view: all, or ids like 1,2,5."),
                             QStringLiteral("IDS"));
-  cli.addOptions({resources, workspace, show, select, shot, after, rig_opt, iface_opt, can_log_opt});
+  QCommandLineOption size_opt(QStringLiteral("size"),
+                              QStringLiteral("The window's size, e.g. 1366x768 (screenshots; default: the saved "
+                                             "size, or the screen's free area on a first start)."),
+                              QStringLiteral("WxH"));
+  cli.addOptions({resources, workspace, show, select, shot, after, rig_opt, iface_opt, can_log_opt, size_opt});
   cli.process(app);
 
   bool ok = false;
@@ -90,6 +95,19 @@ int main(int argc, char** argv) {
     }
   }
 
+  QSize window_size;
+  if (cli.isSet(size_opt)) {
+    const QStringList wh = cli.value(size_opt).split(QLatin1Char('x'));
+    bool w_ok = false, h_ok = false;
+    if (wh.size() == 2) window_size = QSize(wh[0].toInt(&w_ok), wh[1].toInt(&h_ok));
+    if (!w_ok || !h_ok || window_size.width() < 640 || window_size.height() < 480 || window_size.width() > 7680 ||
+        window_size.height() > 4320) {
+      std::cerr << "rrf-workbench: --size: expected WIDTHxHEIGHT between 640x480 and 7680x4320, got '"
+                << cli.value(size_opt).toStdString() << "'\n";
+      return 2;
+    }
+  }
+
   rrf::gui::SessionOptions session_options;
   const auto rig_kind = rrf::hw::parseRigKind(cli.value(rig_opt).toStdString());
   if (!rig_kind) {
@@ -118,6 +136,7 @@ int main(int argc, char** argv) {
   }
   rrf::gui::WorkbenchSession& session = *session_ptr;
   rrf::gui::MainWindow window(session, cli.value(resources), cli.value(workspace));
+  if (window_size.isValid()) window.resize(window_size);
   window.show();  // at its saved size, or on a first start as large as the screen allows
   if (cli.isSet(workspace) && !window.lastWorkspaceMessage().isEmpty()) {
     std::cerr << "rrf-workbench: " << window.lastWorkspaceMessage().toStdString() << "\n";

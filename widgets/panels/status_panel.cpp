@@ -72,11 +72,21 @@ StatusPanel::StatusPanel(Engine& engine, QWidget* parent) : QWidget(parent), eng
   form->addRow(tr("Loop"), loop_);
   form->addRow(tr("Dropped"), drops_);
   form->addRow(tr("Real-time"), rt_);
+  overrun_warning_ = new QLabel(this);
+  overrun_warning_->setObjectName(QStringLiteral("overrun-warning"));
+  overrun_warning_->setWordWrap(true);
+  overrun_warning_->setStyleSheet(QStringLiteral("color: #a05a00;"));
+  overrun_warning_->hide();
+  form->addRow(overrun_warning_);
+  clock_.start();
   refresh();
 }
 
 QString StatusPanel::stateText() const { return state_->text(); }
 QString StatusPanel::tripText() const { return trip_->text(); }
+QString StatusPanel::overrunWarning() const {
+  return overrun_warning_->isHidden() ? QString() : overrun_warning_->text();
+}
 
 void StatusPanel::refresh() {
   const EngineStatus s = engine_.status();
@@ -96,6 +106,22 @@ void StatusPanel::refresh() {
                      .arg(static_cast<double>(c.compute.p99_ns) / 1000.0, 0, 'f', 1)
                      .arg(c.overruns)
                      .arg(policy));
+  // Missed deadlines lately: said in words with what to do, whether this rig trips on them or not.
+  const qint64 now_ms = clock_.elapsed();
+  if (overrun_history_.empty() || now_ms - overrun_history_.back().first >= 1000)
+    overrun_history_.emplace_back(now_ms, c.overruns);
+  while (overrun_history_.size() > 1 && now_ms - overrun_history_.front().first > 10000) overrun_history_.pop_front();
+  recent_overruns_ = c.overruns - std::min(c.overruns, overrun_history_.front().second);
+  overrun_warning_->setVisible(recent_overruns_ > 0);
+  if (recent_overruns_ > 0)
+    overrun_warning_->setText(
+        tr("%1 missed control deadlines in the last %2 s (the worst wake-up so far was %3 ms late). %4 Close other programs "
+           "and see the real-time setup in docs/engine.md.")
+            .arg(recent_overruns_)
+            .arg(std::max<qint64>(1, (now_ms - overrun_history_.front().first + 500) / 1000))
+            .arg(static_cast<double>(c.latency.max_ns) * 1e-6, 0, 'f', 1)
+            .arg(max_stall_s > 0.0 ? tr("The trial trips if one stall exceeds %1 ms.").arg(max_stall_s * 1e3, 0, 'f', 0)
+                                   : tr("On this rig the plant steps with the cycle, so the trial goes on.")));
   drops_->setText(tr("%1 samples, %2 events").arg(s.samples_dropped).arg(s.events_dropped));
   const auto& rt = engine_.realtimeReport();
   rt_->setText(rt.warning.empty() ? (rt.fifo_ok ? tr("SCHED_FIFO") : tr("not running"))

@@ -11,7 +11,6 @@
 #include <QCloseEvent>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
-#include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QGridLayout>
@@ -718,21 +717,10 @@ void MainWindow::askToQuitDuringTrial() {
 void MainWindow::beginQuit() {
   quit_confirmed_ = true;
   events_->addItem(tr("quit asked during a trial: stopping it first"));
-  (void)session_.engine().stop();
-  // Closes once the engine is idle (or faulted) and the recorder has written the trial; an engine that
-  // does not stop within the limit is E-stopped.
-  auto* wait = new QTimer(this);
-  auto started = std::make_shared<QElapsedTimer>();
-  started->start();
-  connect(wait, &QTimer::timeout, this, [this, wait, started] {
-    if (!trialActive()) {
-      wait->stop();
-      close();
-    } else if (started->elapsed() > 5000) {
-      eStop();
-    }
-  });
-  wait->start(30);
+  // A controlled stop (the torque ramps down), the hub pumped until the engine has left Running and
+  // Stopping, the trial recorded as ended by quitting; then the window closes.
+  recording_->stopForQuit();
+  close();
 }
 
 void MainWindow::restoreSettings() {
