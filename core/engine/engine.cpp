@@ -53,6 +53,7 @@ std::optional<std::string> validate(const EngineConfig& c) {
     return "ramp-in time must be within 0-60 s";
   if (!(std::isfinite(c.supervisor.max_stall_s) && c.supervisor.max_stall_s >= 0.0 && c.supervisor.max_stall_s <= 10.0))
     return "overrun limit (longest stall) must be within 0-10 s (0: never trip on overruns)";
+  if (auto e = validate(c.supervisor.chatter)) return *e;
   bool any = false;
   for (Joint j : kAllJoints) {
     const AxisConfig& a = c.axes[jointIndex(j)];
@@ -95,6 +96,9 @@ Engine::Engine(EngineConfig config, std::unique_ptr<RigIo> io, std::unique_ptr<C
     shadow_.axes[jointIndex(j)].torque = tg;
     ax.control = std::make_unique<AxisController>(a.pid, a.adaptive, tg);
     ax.control->setBlendCycles(blend_cycles);
+    ax.pid_clamp_Nm = a.pid.output_limit_Nm;
+    ax.adaptive_clamp_Nm = a.adaptive.output_limit_Nm;
+    ax.torque_clamp_Nm = tg.output_limit_Nm;
     supervisor_.setLimits(j, a.limits);
     if (a.reference) keep_alive_.push_back(a.reference);
     if (a.torque_reference) keep_alive_.push_back(a.torque_reference);
@@ -403,13 +407,16 @@ void Engine::apply(const ParamChange& c) noexcept {
         } else {
           Axis& ax = axes_[jointIndex(v.joint)];
           e.joint = v.joint;
-          if constexpr (std::is_same_v<T, SetPid>)
+          if constexpr (std::is_same_v<T, SetPid>) {
             ax.control->setPidGains(v.gains);
-          else if constexpr (std::is_same_v<T, SetAdaptive>)
+            ax.pid_clamp_Nm = v.gains.output_limit_Nm;
+          } else if constexpr (std::is_same_v<T, SetAdaptive>) {
             ax.control->setAdaptiveGains(v.gains);
-          else if constexpr (std::is_same_v<T, SetTorque>)
+            ax.adaptive_clamp_Nm = v.gains.output_limit_Nm;
+          } else if constexpr (std::is_same_v<T, SetTorque>) {
             ax.control->setTorqueGains(v.gains);
-          else if constexpr (std::is_same_v<T, SetLaw>)
+            ax.torque_clamp_Nm = v.gains.output_limit_Nm;
+          } else if constexpr (std::is_same_v<T, SetLaw>)
             ax.law = v.law;
           else if constexpr (std::is_same_v<T, SetReference>)
             ax.reference = v.reference;
@@ -497,7 +504,7 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::int64_t stall_ns) noexcept
       in.joint_torque_Nm = joint_torque_est_Nm;
       in.torque_ref_Nm = torque_ref[i];
       const AxisStepResult res = ax.control->step(in, mode_, ax.law);
-      if (auto tr = supervisor_.checkCommand(cycle_, t, j, res.out.torque_cmd_Nm)) {
+      if (auto tr = supervisor_.checkCommand(cycle_, t, j, res.out.torque_cmd_Nm, ax.clampNm(res.active), dt)) {
         trip(*tr);
       } else {
         drive.torque_cmd_Nm = res.out.torque_cmd_Nm;

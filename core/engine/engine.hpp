@@ -178,6 +178,14 @@ class Engine {
     std::unique_ptr<AxisController> control;
     bool last_contact = false;
     double hold_angle_rad = 0.0;  // measured when the trial started, for the ramp-in
+    // Each law's output limit (its clamp), for the supervisor's chattering check; kept in step with
+    // the gains the loop applies.
+    double pid_clamp_Nm = 0.0;
+    double adaptive_clamp_Nm = 0.0;
+    double torque_clamp_Nm = 0.0;
+    double clampNm(ActiveLaw a) const noexcept {
+      return a == ActiveLaw::Torque ? torque_clamp_Nm : a == ActiveLaw::Adaptive ? adaptive_clamp_Nm : pid_clamp_Nm;
+    }
   };
   std::array<Axis, kJointCount> axes_;
   SafetySupervisor supervisor_;

@@ -54,6 +54,8 @@ const char* tripName(TripCause c) noexcept {
       return "stuck sensor";
     case TripCause::Overrun:
       return "overrun";
+    case TripCause::TorqueChattering:
+      return "torque chattering";
   }
   return "?";
 }

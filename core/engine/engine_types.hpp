@@ -68,7 +68,14 @@ enum class TripCause : std::uint8_t {
   SensorJump,
   SensorStuck,
   Overrun,  // a real-time rig's cycle ran later than the drives tolerate (SupervisorConfig::max_stall_s)
+  // The command swung between its clamps (a limit cycle or chattering: gains too high for the rig;
+  // SupervisorConfig::chatter). value: share of the window at the clamp, limit: the share that trips,
+  // detail: the clamp-to-clamp reversals in the window.
+  TorqueChattering,
 };
+// The numeric codes are stored (trial store: events.trip_cause): new causes are appended, never
+// renumbered. The highest code a reader must accept:
+inline constexpr TripCause kLastTripCause = TripCause::TorqueChattering;
 const char* tripName(TripCause c) noexcept;
 
 struct TripRecord {
@@ -78,7 +85,7 @@ struct TripRecord {
   Joint joint = Joint::Ankle;
   double value = 0.0;        // the value that tripped (SI)
   double limit = 0.0;        // the limit it crossed (SI)
-  std::uint32_t detail = 0;  // IoFault: why (engine/io_fault.hpp); 0 otherwise
+  std::uint32_t detail = 0;  // IoFault: why (engine/io_fault.hpp); TorqueChattering: the reversals; 0 otherwise
 };
 
 enum class EventKind : std::uint8_t {

@@ -19,7 +19,16 @@ std::optional<std::string> validate(const AxisSafetyLimits& l) {
   return std::nullopt;
 }
 
-void SafetySupervisor::rearm() noexcept { h_ = {}; }
+std::optional<std::string> validate(const SupervisorConfig& c) {
+  for (const AxisSafetyLimits& l : c.axes)
+    if (auto e = validate(l)) return e;
+  return validate(c.chatter);
+}
+
+void SafetySupervisor::rearm() noexcept {
+  h_ = {};
+  for (auto& d : chatter_) d.reset();
+}
 
 std::optional<TripRecord> SafetySupervisor::checkInputs(std::uint64_t cycle, double t_s, double dt_s,
                                                         const std::array<SupervisedAxis, kJointCount>& axes,
@@ -71,11 +80,19 @@ std::optional<TripRecord> SafetySupervisor::checkInputs(std::uint64_t cycle, dou
   return std::nullopt;
 }
 
-std::optional<TripRecord> SafetySupervisor::checkCommand(std::uint64_t cycle, double t_s, Joint j,
-                                                         double torque_cmd_Nm) const noexcept {
+std::optional<TripRecord> SafetySupervisor::checkCommand(std::uint64_t cycle, double t_s, Joint j, double torque_cmd_Nm,
+                                                         double clamp_Nm, double dt_s) noexcept {
   const double lim = c_.axes[jointIndex(j)].max_torque_cmd_Nm;
   if (!std::isfinite(torque_cmd_Nm) || std::abs(torque_cmd_Nm) > lim)
     return TripRecord{TripCause::TorqueLimit, cycle, t_s, j, torque_cmd_Nm, lim};
+  TorqueChatterDetector& d = chatter_[jointIndex(j)];
+  if (d.update(c_.chatter, torque_cmd_Nm, clamp_Nm, dt_s)) {
+    // value: the share of the window at the clamp; limit: the share that trips; detail: the reversals.
+    const TorqueChatterState st = d.state();
+    TripRecord r{TripCause::TorqueChattering, cycle, t_s, j, st.clamp_share, c_.chatter.min_clamp_share};
+    r.detail = st.reversals;
+    return r;
+  }
   return std::nullopt;
 }
 

@@ -6,7 +6,9 @@
 // - joint angle limit, motor speed limit, torque command limit, tracking-error watchdog (|error| > E
 //   for longer than T, position control only), encoder jump (angle step between two cycles beyond
 //   what the joint can move), stuck sensor (the joint encoder reads the same count for T while the
-//   reference moves), overrun (a real-time rig's cycle late by more than max_stall_s): controlled stop;
+//   reference moves), overrun (a real-time rig's cycle late by more than max_stall_s), torque chattering
+//   (the command swings between its clamps: a limit cycle, gains too high; torque_chatter_detector.hpp):
+//   controlled stop;
 // - software E-stop and I/O fault: immediate torque off.
 // A controlled stop commands zero torque with the drive's speed limit at 0, so the drive's own speed
 // regulator brakes the motor to standstill; torque off commands zero torque with the speed limit at 0
@@ -18,6 +20,7 @@
 #include <string>
 
 #include "engine/engine_types.hpp"
+#include "engine/torque_chatter_detector.hpp"
 
 namespace rrf {
 
@@ -45,9 +48,12 @@ struct SupervisorConfig {
   double max_stall_s = 0.0;
   double standstill_rad_s = 2.0;  // motor
   double stop_timeout_s = 1.0;
+  // Chattering or a limit cycle at the torque clamp (torque_chatter_detector.hpp), on every axis.
+  TorqueChatterLimits chatter;
 };
 
 std::optional<std::string> validate(const AxisSafetyLimits& l);
+std::optional<std::string> validate(const SupervisorConfig& c);
 
 // What the supervisor sees of one axis in one cycle.
 struct SupervisedAxis {
@@ -75,8 +81,12 @@ class SafetySupervisor {
   // stall_s: how late this cycle is (missed deadlines x period + wake latency).
   std::optional<TripRecord> checkInputs(std::uint64_t cycle, double t_s, double dt_s,
                                         const std::array<SupervisedAxis, kJointCount>& axes, double stall_s) noexcept;
-  // Checks a computed command before it is written. Real-time safe.
-  std::optional<TripRecord> checkCommand(std::uint64_t cycle, double t_s, Joint j, double torque_cmd_Nm) const noexcept;
+  // Checks a computed command before it is written: the torque limit, and chattering at the clamp of
+  // the law that computed it (clamp_Nm: that law's output limit; dt_s: the period). Real-time safe.
+  std::optional<TripRecord> checkCommand(std::uint64_t cycle, double t_s, Joint j, double torque_cmd_Nm,
+                                         double clamp_Nm, double dt_s) noexcept;
+  // The chattering detector's view of an axis (for the Status panel and tests).
+  TorqueChatterState chatterState(Joint j) const noexcept { return chatter_[jointIndex(j)].state(); }
 
   static bool isControlledStop(TripCause c) noexcept { return c != TripCause::EStop && c != TripCause::IoFault; }
 
@@ -89,6 +99,7 @@ class SafetySupervisor {
     double stuck_time_s = 0.0;
   };
   std::array<History, kJointCount> h_{};
+  std::array<TorqueChatterDetector, kJointCount> chatter_{};
 };
 
 }  // namespace rrf

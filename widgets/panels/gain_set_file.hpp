@@ -15,7 +15,9 @@
 //   adaptive: k_per_s, lambda_per_s, delta_cmd_s4_per_deg3, mu_per_s2, rho_per_deg2, gamma_1_per_rad2_s2,
 //             gamma_2_per_rad2, gamma_3_s2_per_rad2, sigma_per_s, psi_upper_bound_x_psi0,
 //             boundary_layer_deg_s
-// Gains are not range-checked here: the engine validates them when they are applied.
+// Gains are not range-checked here, so a set outside the plausible ranges can still be loaded, looked at
+// and corrected: the Gains panel checks every field against its descriptor (control/gain_limits.hpp) when
+// it is applied, and the engine validates what it is sent.
 #include <array>
 #include <filesystem>
 #include <string>

@@ -5,6 +5,7 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
+#include <QFrame>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QLineEdit>
@@ -19,6 +20,8 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "control/gain_limits.hpp"
 
 namespace rrf::gui {
 namespace {
@@ -189,11 +192,17 @@ GainsPanel::GainsPanel(Engine& engine, QWidget* parent) : QWidget(parent), engin
   updateStatus();
 }
 
-GainSpinBox* GainsPanel::addField(QFormLayout* form, const QString& name, const QString& label, const QString& unit,
-                                  const QString& tip) {
+GainSpinBox* GainsPanel::addField(QFormLayout* form, const QString& name, const QString& label, const QString& tip) {
+  const GainLimit* lim = findGainLimit(name.toStdString());
+  const QString unit = lim ? qstr(lim->unit) : QString();
   auto* box = new GainSpinBox(this);
   box->setObjectName(QStringLiteral("gain_") + name);
-  box->setToolTip(tip);
+  QString full_tip = tip;
+  if (lim)
+    full_tip += tr("\nPlausible: %1 (outside it Apply asks to confirm). Refused beyond: %2.")
+                    .arg(qstr(formatGainRange(*lim, lim->plausible_min, lim->plausible_max)),
+                         qstr(formatGainRange(*lim, lim->hard_min, lim->hard_max)));
+  box->setToolTip(full_tip);
   auto* row = new QHBoxLayout;
   row->addWidget(box, 1);
   auto* u = new QLabel(unit, this);
@@ -233,38 +242,32 @@ void GainsPanel::buildUi() {
   auto* tabs = new QTabWidget(this);
   auto* pid_page = new QWidget(tabs);
   auto* pid = new QFormLayout(pid_page);
-  addField(pid, QStringLiteral("K"), tr("K"), tr("cmd/deg"),
+  addField(pid, QStringLiteral("K"), tr("K"),
            tr("Proportional gain (Eq. 9), paper units: 1 cmd = %1 N m of drive command per degree. Table 2: 18")
                .arg(c_unit));
-  addField(pid, QStringLiteral("K_I"), tr("K_I"), tr("cmd/(deg s)"),
-           tr("Integral gain (Eq. 9), paper units. Table 2: 3"));
-  addField(pid, QStringLiteral("K_D"), tr("K_D"), tr("cmd s/deg"),
-           tr("Derivative gain (Eq. 9), paper units. Table 2: 0.432"));
-  addField(pid, QStringLiteral("derivative_cutoff_hz"), tr("Derivative cutoff"), tr("Hz"),
+  addField(pid, QStringLiteral("K_I"), tr("K_I"), tr("Integral gain (Eq. 9), paper units. Table 2: 3"));
+  addField(pid, QStringLiteral("K_D"), tr("K_D"), tr("Derivative gain (Eq. 9), paper units. Table 2: 0.432"));
+  addField(pid, QStringLiteral("derivative_cutoff_hz"), tr("Derivative cutoff"),
            tr("Bandwidth of the joint velocity filter (at most half the control rate)"));
-  addField(pid, QStringLiteral("output_limit_Nm"), tr("Output limit"), tr("N m"), tr("|u_c| is clamped to this"));
+  addField(pid, QStringLiteral("output_limit_Nm"), tr("Output limit"), tr("|u_c| is clamped to this"));
   tabs->addTab(pid_page, tr("PID (Eq. 9-10)"));
 
   auto* ad_page = new QWidget(tabs);
   auto* ad = new QFormLayout(ad_page);
-  addField(ad, QStringLiteral("k"), tr("k"), tr("1/s"), tr("Feedback gain (Eq. 15). Table 1: 300"));
-  addField(ad, QStringLiteral("lambda"), tr("λ"), tr("1/s"),
-           tr("Sliding variable z2 = z1' + λ z1 (Eq. 12). Table 1: 3.5"));
-  addField(ad, QStringLiteral("delta"), tr("δ"), tr("cmd s⁴/deg³"), tr("ψ^ adaptation (Eq. 16). Table 1: 0.0001"));
-  addField(ad, QStringLiteral("mu"), tr("μ"), tr("1/s²"), tr("H^ adaptation (Eq. 16). Table 1: 0.4"));
-  addField(ad, QStringLiteral("rho"), tr("ρ"), tr("1/deg²"), tr("b^ adaptation (Eq. 16). Table 1: 0.05"));
-  addField(ad, QStringLiteral("gamma_1"), tr("γ₁"), tr("1/(rad² s²)"),
-           tr("θ^₁ adaptation, ξ in rad (Eq. 16). Table 1: 0.1"));
-  addField(ad, QStringLiteral("gamma_2"), tr("γ₂"), tr("1/rad²"),
-           tr("θ^₂ adaptation, ξ in rad (Eq. 16). Table 1: 0.05"));
-  addField(ad, QStringLiteral("gamma_3"), tr("γ₃"), tr("s²/rad²"),
-           tr("θ^₃ adaptation, ξ in rad (Eq. 16). Table 1: 0.01"));
-  addField(ad, QStringLiteral("sigma"), tr("Leakage σ"), tr("1/s"),
+  addField(ad, QStringLiteral("k"), tr("k"), tr("Feedback gain (Eq. 15). Table 1: 300"));
+  addField(ad, QStringLiteral("lambda"), tr("λ"), tr("Sliding variable z2 = z1' + λ z1 (Eq. 12). Table 1: 3.5"));
+  addField(ad, QStringLiteral("delta"), tr("δ"), tr("ψ^ adaptation (Eq. 16). Table 1: 0.0001"));
+  addField(ad, QStringLiteral("mu"), tr("μ"), tr("H^ adaptation (Eq. 16). Table 1: 0.4"));
+  addField(ad, QStringLiteral("rho"), tr("ρ"), tr("b^ adaptation (Eq. 16). Table 1: 0.05"));
+  addField(ad, QStringLiteral("gamma_1"), tr("γ₁"), tr("θ^₁ adaptation, ξ in rad (Eq. 16). Table 1: 0.1"));
+  addField(ad, QStringLiteral("gamma_2"), tr("γ₂"), tr("θ^₂ adaptation, ξ in rad (Eq. 16). Table 1: 0.05"));
+  addField(ad, QStringLiteral("gamma_3"), tr("γ₃"), tr("θ^₃ adaptation, ξ in rad (Eq. 16). Table 1: 0.01"));
+  addField(ad, QStringLiteral("sigma"), tr("Leakage σ"),
            tr("σ-modification of every estimate (\"1 %\" in the paper). Table 1: 0.01"));
-  addField(ad, QStringLiteral("psi_upper_factor"), tr("ψ^ upper bound"), tr("× ψ₀"),
+  addField(ad, QStringLiteral("psi_upper_factor"), tr("ψ^ upper bound"),
            tr("Projection bound of ψ^ as a multiple of its initial value (not in the paper; 1.2 by default: "
               "above about 1.3 ψ₀ the inner loop limit-cycles at the torque clamp)"));
-  addField(ad, QStringLiteral("boundary_layer_deg_s"), tr("Boundary layer"), tr("deg/s"),
+  addField(ad, QStringLiteral("boundary_layer_deg_s"), tr("Boundary layer"),
            tr("sgn(z2) becomes sat(z2 / φ) when > 0 (not in the paper: 0 = the paper's sign function)"));
   tabs->addTab(ad_page, tr("Robust adaptive (Eq. 12-16)"));
   layout->addWidget(tabs);
@@ -305,6 +308,32 @@ void GainsPanel::buildUi() {
   info_->setStyleSheet(QStringLiteral("color: #555;"));
   info_->setVisible(false);
   layout->addWidget(info_);
+
+  // The confirmation banner (inline, never a modal dialog: the E-stop stays reachable meanwhile).
+  auto* banner = new QFrame(this);
+  banner->setObjectName(QStringLiteral("gains_confirm"));
+  banner->setFrameShape(QFrame::StyledPanel);
+  banner->setStyleSheet(QStringLiteral("#gains_confirm { background: #fff3e0; border: 1px solid #e65100; }"));
+  auto* banner_layout = new QVBoxLayout(banner);
+  confirm_text_ = new QLabel(banner);
+  confirm_text_->setObjectName(QStringLiteral("gains_confirm_text"));
+  confirm_text_->setWordWrap(true);
+  confirm_text_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  banner_layout->addWidget(confirm_text_);
+  auto* banner_buttons = new QHBoxLayout;
+  auto* anyway = new QPushButton(tr("Apply anyway"), banner);
+  anyway->setObjectName(QStringLiteral("gains_apply_anyway"));
+  auto* cancel = new QPushButton(tr("Cancel"), banner);
+  cancel->setObjectName(QStringLiteral("gains_cancel_apply"));
+  banner_buttons->addStretch();
+  banner_buttons->addWidget(cancel);
+  banner_buttons->addWidget(anyway);
+  banner_layout->addLayout(banner_buttons);
+  banner->setVisible(false);
+  confirm_ = banner;
+  layout->addWidget(banner);
+  connect(anyway, &QPushButton::clicked, this, &GainsPanel::applyConfirmed);
+  connect(cancel, &QPushButton::clicked, this, &GainsPanel::cancelConfirmation);
 
   auto* buttons = new QHBoxLayout;
   apply_ = new QPushButton(tr("Apply"), this);
@@ -407,11 +436,27 @@ void GainsPanel::setModified(Joint j, bool on) {
   updateStatus();
 }
 
-void GainsPanel::markEdited() { setModified(current_, true); }
+void GainsPanel::markEdited() {
+  hideConfirmation();  // the banner spoke of the values before this edit
+  setModified(current_, true);
+}
 
 // ------------------------------------------------------------------------------------------ actions
 
-bool GainsPanel::apply() {
+bool GainsPanel::apply() { return applyChecked(false); }
+
+bool GainsPanel::applyConfirmed() {
+  if (!confirm_pending_) return false;
+  return applyChecked(true);
+}
+
+void GainsPanel::cancelConfirmation() {
+  if (!confirm_pending_) return;
+  hideConfirmation();
+  showInfo(tr("Not applied: the fields keep your values; correct them or Apply again."));
+}
+
+bool GainsPanel::applyChecked(bool confirmed) {
   commitEditors();
   const EngineConfig& accepted = engine_.acceptedConfig();
   struct Pending {
@@ -422,6 +467,7 @@ bool GainsPanel::apply() {
     bool send_adaptive;
   };
   std::vector<Pending> todo;
+  QStringList warnings;
   // Everything is checked before anything is sent, with the engine's own checks and words, so that a
   // refused joint does not leave the other one half applied.
   for (Joint j : kAllJoints) {
@@ -433,16 +479,40 @@ bool GainsPanel::apply() {
               adaptiveGainsFromFields(draft_[i].adaptive, a.adaptive, units_),
               !sameFields(draft_[i], now, 0, kFirstAdaptiveField),
               !sameFields(draft_[i], now, kFirstAdaptiveField, kFieldCount)};
+    // The descriptors first, in the fields' own units; then the engine's own checks (filter cutoff
+    // against the control rate, ...), with its words.
+    for (std::size_t f = 0; f < kFieldCount; ++f) {
+      if (!(f < kFirstAdaptiveField ? p.send_pid : p.send_adaptive)) continue;
+      const GainLimit* lim = findGainLimit(kFieldNames[f]);
+      if (!lim) continue;
+      const GainCheck c = checkGain(*lim, fieldGet(draft_[i], f));
+      const QString line = qstr(jointName(j)) + QStringLiteral(": ") + QString::fromStdString(c.message);
+      if (c.verdict == GainVerdict::Refused) {
+        hideConfirmation();
+        showError(tr("Not applied: %1. The engine keeps its previous gains.").arg(line));
+        return false;
+      }
+      if (c.verdict == GainVerdict::NeedsConfirmation) warnings << line;
+    }
     std::optional<std::string> why;
     if (p.send_pid) why = validate(p.pid, accepted.rate_hz);
     if (!why && p.send_adaptive) why = validate(p.adaptive, accepted.rate_hz);
     if (why) {
+      hideConfirmation();
       showError(tr("Not applied: %1. The engine keeps its previous gains.")
                     .arg(qstr(jointName(j)) + QStringLiteral(": ") + QString::fromStdString(*why)));
       return false;
     }
     todo.push_back(p);
   }
+  if (!warnings.isEmpty() && !confirmed) {
+    showConfirmation(tr("Confirm before applying: %1. Apply anyway sends these gains to the engine (the "
+                        "supervisor stops a trial whose torque chatters at its clamp); Cancel keeps the engine "
+                        "on its gains.")
+                         .arg(warnings.join(QStringLiteral("; "))));
+    return false;
+  }
+  hideConfirmation();
   QStringList applied;
   for (const Pending& p : todo) {
     std::optional<std::string> why;
@@ -474,6 +544,7 @@ void GainsPanel::revert() {
   }
   fillEditors(draft_[jointIndex(current_)]);
   for (Joint j : kAllJoints) setModified(j, false);
+  hideConfirmation();
   clearMessages();
 }
 
@@ -498,6 +569,7 @@ void GainsPanel::loadPreset(Preset p) {
     f.adaptive = paperTable1Fields();
   fillEditors(f);
   setModified(current_, true);
+  hideConfirmation();
   clearMessages();
   showInfo(tr("%1 filled in for the %2: press Apply to send it.")
                .arg(p == Preset::PaperTable2Pid ? tr("Paper Table 2 (PID)") : tr("Paper Table 1 (adaptive)"),
@@ -536,6 +608,7 @@ bool GainsPanel::loadGainSetFrom(const QString& path) {
   }
   fillEditors(draft_[jointIndex(current_)]);
   for (Joint j : kAllJoints) setModified(j, true);
+  hideConfirmation();
   set_name_->setText(QString::fromStdString(set.name));
   clearMessages();
   showInfo(tr("Loaded gain set '%1' for both joints: press Apply to send it.").arg(QString::fromStdString(set.name)));
@@ -577,6 +650,22 @@ void GainsPanel::clearMessages() {
   error_->setVisible(false);
   info_->clear();
   info_->setVisible(false);
+}
+
+QString GainsPanel::confirmationText() const { return confirm_pending_ ? confirm_text_->text() : QString(); }
+
+void GainsPanel::showConfirmation(const QString& message) {
+  confirm_pending_ = true;
+  confirm_text_->setText(message);
+  confirm_->setVisible(true);
+  info_->setVisible(false);
+  Q_EMIT confirmationRequested(message);
+}
+
+void GainsPanel::hideConfirmation() {
+  confirm_pending_ = false;
+  confirm_->setVisible(false);
+  confirm_text_->clear();
 }
 
 void GainsPanel::updateStatus() {

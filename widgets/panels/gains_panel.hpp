@@ -4,10 +4,17 @@
 // through its validated setters (gain_set_file.hpp holds the one conversion).
 //
 // Editing only marks the panel modified: nothing reaches the engine until Apply, and nothing from the
-// engine overwrites a field being edited. Apply sends every modified joint; a refusal shows the
-// engine's reason and leaves the engine on its old gains (the fields keep the refused values so they
-// can be corrected); Revert refills the fields from engine.acceptedConfig(). Presets (Tables 1-2) and
-// gain set files fill the fields too, and are applied the same way.
+// engine overwrites a field being edited. Apply checks every field of every modified joint against its
+// descriptor (control/gain_limits.hpp), in the field's own unit:
+// - all within their plausible ranges: sent to the engine;
+// - one beyond its hard limit: refused with the field, its value and the limit;
+// - one outside its plausible range but within the hard limit: nothing is sent yet; a warning banner
+//   inside the panel names each such field, its value, its plausible range and the risk, with "Apply
+//   anyway" and "Cancel". The banner is not a modal dialog: the window, its E-stop (Esc) included,
+//   stays live while it shows. Any edit withdraws it.
+// A refusal (the descriptor's or the engine's) leaves the engine on its old gains and the fields keep
+// the refused values so they can be corrected; Revert refills the fields from engine.acceptedConfig().
+// Presets (Tables 1-2) and gain set files fill the fields too, and are applied the same way.
 //
 // GUI thread only: the engine is touched through its front-end calls, never from another thread.
 #include <QDoubleSpinBox>
@@ -81,12 +88,22 @@ class GainsPanel : public QWidget {
   bool isModified() const noexcept;
   bool isModified(Joint j) const noexcept { return modified_[jointIndex(j)]; }
   QString lastError() const { return last_error_; }
+  // The warning banner: shown while Apply waits for the operator to confirm gains outside their
+  // plausible ranges; its text names every such field.
+  bool confirmationPending() const noexcept { return confirm_pending_; }
+  QString confirmationText() const;
   QString gainSetName() const;
 
  public Q_SLOTS:
   // Sends every modified joint to the engine. True when everything was accepted (or nothing was
-  // modified); false with lastError() set when the engine refused (then nothing more is sent).
+  // modified); false with lastError() set when a gain or the engine refused (then nothing more is
+  // sent), or false with confirmationPending() when a gain needs the operator's confirmation first.
   bool apply();
+  // "Apply anyway" on the banner: applies the fields the banner warned about (false, with nothing sent,
+  // when no confirmation is pending).
+  bool applyConfirmed();
+  // "Cancel" on the banner: nothing is sent, the fields stay as they are.
+  void cancelConfirmation();
   // Refills every field from engine.acceptedConfig() and clears modified and the error.
   void revert();
   // Fills the current joint's fields with a table of the paper (then Apply).
@@ -102,6 +119,7 @@ class GainsPanel : public QWidget {
  Q_SIGNALS:
   void gainsApplied(rrf::Joint joint);
   void errorShown(const QString& message);
+  void confirmationRequested(const QString& message);
   void modifiedChanged(bool modified);
 
  private:
@@ -111,8 +129,11 @@ class GainsPanel : public QWidget {
   };
 
   void buildUi();
-  GainSpinBox* addField(QFormLayout* form, const QString& name, const QString& label, const QString& unit,
-                        const QString& tip);
+  // The unit label and the ranges in the tip come from the field's descriptor (gain_limits.hpp).
+  GainSpinBox* addField(QFormLayout* form, const QString& name, const QString& label, const QString& tip);
+  bool applyChecked(bool confirmed);
+  void showConfirmation(const QString& message);
+  void hideConfirmation();
   void fillEditors(const JointGainFields& f);
   JointGainFields readEditors() const;
   void commitEditors();  // the current joint's editors into its draft (typed text included)
@@ -142,6 +163,9 @@ class GainsPanel : public QWidget {
   QLabel* info_ = nullptr;
   QPushButton* apply_ = nullptr;
   QPushButton* revert_ = nullptr;
+  QWidget* confirm_ = nullptr;  // the warning banner
+  QLabel* confirm_text_ = nullptr;
+  bool confirm_pending_ = false;
 };
 
 }  // namespace rrf::gui

@@ -1,7 +1,9 @@
-// GainsPanel over the digital twin: fields in the paper's units, Apply through the engine's validated
-// setters, refusals shown with the engine's reason, presets, gain set files.
+// GainsPanel over the digital twin: fields in the paper's units, Apply through the gain descriptors
+// (refused beyond the hard limit, an inline confirmation outside the plausible range, messages in the
+// field's unit) and the engine's validated setters, presets, gain set files.
 #include <gtest/gtest.h>
 
+#include <QApplication>
 #include <QFile>
 #include <QLabel>
 #include <QPushButton>
@@ -9,6 +11,7 @@
 #include <cmath>
 #include <vector>
 
+#include "control/gain_limits.hpp"
 #include "control/paper_presets.hpp"
 #include "panel_test_support.hpp"
 #include "panels/gain_set_file.hpp"
@@ -111,7 +114,7 @@ TEST(GainsPanel, TypingMarksModifiedAndNothingIsSentUntilApply) {
   EXPECT_EQ(k->value(), 25.0);
 }
 
-TEST(GainsPanel, ANegativeGainShowsTheEngineReasonAndKeepsTheOldValue) {
+TEST(GainsPanel, ANegativeGainIsRefusedInTheFieldsUnitsAndKeepsTheOldValue) {
   auto engine = makeTwinEngine();
   GainsPanel panel(*engine);
   Recorder rec(panel);
@@ -119,9 +122,13 @@ TEST(GainsPanel, ANegativeGainShowsTheEngineReasonAndKeepsTheOldValue) {
 
   ASSERT_TRUE(panel.setFieldForTest(QStringLiteral("K"), -5.0));
   EXPECT_FALSE(panel.apply());
-  // The engine's own words (Engine::setPidGains -> validate(PidGains)).
-  EXPECT_NE(panel.lastError().indexOf(QStringLiteral("ankle: PID K must be finite and >= 0")), -1)
+  // In cmd/deg, the unit the field is typed in, with the hard limit (control/gain_limits.hpp).
+  EXPECT_NE(panel.lastError().indexOf(QStringLiteral("ankle: PID K = -5 cmd/deg is refused: it must be within "
+                                                     "0-180 cmd/deg (hard limit)")),
+            -1)
       << panel.lastError().toStdString();
+  EXPECT_EQ(panel.lastError().indexOf(QStringLiteral("rad")), -1) << panel.lastError().toStdString();
+  EXPECT_FALSE(panel.confirmationPending());
   ASSERT_EQ(rec.errors.size(), 1u);
   EXPECT_EQ(rec.errors[0], panel.lastError());
   EXPECT_TRUE(rec.applied.empty());
@@ -143,6 +150,143 @@ TEST(GainsPanel, ANegativeGainShowsTheEngineReasonAndKeepsTheOldValue) {
   EXPECT_TRUE(error_label->isHidden());
 }
 
+TEST(GainsPanel, AMillionCmdPerDegIsRefusedBeyondTheHardLimit) {
+  auto engine = makeTwinEngine();
+  GainsPanel panel(*engine);
+  const double kp_before = engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad;
+  ASSERT_TRUE(panel.setFieldForTest(QStringLiteral("K"), 1e6));
+  EXPECT_FALSE(panel.apply());
+  EXPECT_FALSE(panel.confirmationPending());  // refused outright: no "Apply anyway" for it
+  EXPECT_NE(panel.lastError().indexOf(QStringLiteral("ankle: PID K = 1e+06 cmd/deg is refused")), -1)
+      << panel.lastError().toStdString();
+  EXPECT_NE(panel.lastError().indexOf(QStringLiteral("0-180 cmd/deg")), -1) << panel.lastError().toStdString();
+  EXPECT_EQ(engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad, kp_before);
+  engine->runCycles(1);
+  EXPECT_FALSE(hasParamsApplied(drainEvents(*engine), ParamKind::Pid, Joint::Ankle));
+}
+
+// The banner: its text, and that it is a part of the panel, not a window (nothing modal blocks the E-stop).
+QWidget* banner(GainsPanel& p) { return p.findChild<QWidget*>(QStringLiteral("gains_confirm")); }
+QPushButton* button(GainsPanel& p, const char* name) { return p.findChild<QPushButton*>(QString::fromLatin1(name)); }
+
+TEST(GainsPanel, AGainOutsideItsPlausibleRangeWaitsForAnInlineConfirmation) {
+  auto engine = makeTwinEngine();
+  GainsPanel panel(*engine);
+  panel.show();
+  Recorder rec(panel);
+  std::vector<QString> asked;
+  QObject::connect(&panel, &GainsPanel::confirmationRequested, [&](const QString& m) { asked.push_back(m); });
+  const double kp_before = engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad;
+
+  ASSERT_TRUE(panel.setFieldForTest(QStringLiteral("K"), 100.0));
+  EXPECT_FALSE(panel.apply());
+  ASSERT_TRUE(panel.confirmationPending());
+  ASSERT_EQ(asked.size(), 1u);
+  const QString text = panel.confirmationText();
+  EXPECT_EQ(asked[0], text);
+  // Which field, its value and plausible range in its own unit, and what may happen.
+  EXPECT_NE(text.indexOf(QStringLiteral("ankle: PID K = 100 cmd/deg is outside its plausible range 6-54 cmd/deg "
+                                        "(paper: 18 cmd/deg)")),
+            -1)
+      << text.toStdString();
+  EXPECT_NE(text.indexOf(QStringLiteral("limit cycle")), -1) << text.toStdString();
+  EXPECT_TRUE(panel.lastError().isEmpty());  // a question, not an error
+  EXPECT_TRUE(rec.errors.empty());
+  QWidget* b = banner(panel);
+  ASSERT_NE(b, nullptr);
+  EXPECT_TRUE(b->isVisible());
+  EXPECT_FALSE(b->isWindow());
+  EXPECT_EQ(QApplication::activeModalWidget(), nullptr);
+  // Nothing is sent while the question is open.
+  EXPECT_EQ(engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad, kp_before);
+  engine->runCycles(1);
+  EXPECT_FALSE(hasParamsApplied(drainEvents(*engine), ParamKind::Pid, Joint::Ankle));
+
+  // Cancel: nothing sent, the field keeps the value.
+  ASSERT_NE(button(panel, "gains_cancel_apply"), nullptr);
+  button(panel, "gains_cancel_apply")->click();
+  EXPECT_FALSE(panel.confirmationPending());
+  EXPECT_FALSE(b->isVisible());
+  EXPECT_EQ(panel.fieldValue(QStringLiteral("K")), 100.0);
+  EXPECT_TRUE(panel.isModified());
+  EXPECT_EQ(engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad, kp_before);
+
+  // Apply again, then Apply anyway: sent.
+  EXPECT_FALSE(panel.apply());
+  ASSERT_TRUE(panel.confirmationPending());
+  ASSERT_NE(button(panel, "gains_apply_anyway"), nullptr);
+  button(panel, "gains_apply_anyway")->click();
+  EXPECT_FALSE(panel.confirmationPending());
+  EXPECT_FALSE(b->isVisible());
+  EXPECT_DOUBLE_EQ(engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad,
+                   pidFromPaper(PaperPidTable{100.0, 3.0, 0.432}).kp_Nm_per_rad);
+  EXPECT_FALSE(panel.isModified());
+  ASSERT_EQ(rec.applied.size(), 1u);
+  engine->runCycles(1);
+  EXPECT_TRUE(hasParamsApplied(drainEvents(*engine), ParamKind::Pid, Joint::Ankle));
+}
+
+TEST(GainsPanel, TheEStopWorksWhileTheConfirmationShows) {
+  auto engine = makeTwinEngine();
+  GainsPanel panel(*engine);
+  panel.show();
+  test::startTrial(*engine);
+  ASSERT_TRUE(panel.setFieldForTest(QStringLiteral("K"), 100.0));
+  EXPECT_FALSE(panel.apply());
+  ASSERT_TRUE(panel.confirmationPending());
+  // apply() has returned: the GUI thread is free (no nested event loop), so the E-stop goes through.
+  QApplication::processEvents();
+  EXPECT_EQ(QApplication::activeModalWidget(), nullptr);
+  engine->eStop();
+  engine->runCycles(2);
+  ASSERT_TRUE(engine->status().last_trip.has_value());
+  EXPECT_EQ(engine->status().last_trip->cause, TripCause::EStop);
+  EXPECT_TRUE(panel.confirmationPending());  // the question is still there, unanswered
+}
+
+TEST(GainsPanel, AnEditWithdrawsThePendingConfirmation) {
+  auto engine = makeTwinEngine();
+  GainsPanel panel(*engine);
+  const double kp_before = engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad;
+  ASSERT_TRUE(panel.setFieldForTest(QStringLiteral("K"), 100.0));
+  EXPECT_FALSE(panel.apply());
+  ASSERT_TRUE(panel.confirmationPending());
+  ASSERT_TRUE(panel.setFieldForTest(QStringLiteral("K"), 120.0));  // the banner spoke of 100
+  EXPECT_FALSE(panel.confirmationPending());
+  EXPECT_FALSE(panel.applyConfirmed());  // nothing to confirm: nothing sent
+  EXPECT_EQ(engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad, kp_before);
+  // Several fields outside their ranges: one banner names each of them.
+  ASSERT_TRUE(panel.setFieldForTest(QStringLiteral("K_D"), 2.0));
+  EXPECT_FALSE(panel.apply());
+  EXPECT_NE(panel.confirmationText().indexOf(QStringLiteral("PID K = 120 cmd/deg")), -1);
+  EXPECT_NE(panel.confirmationText().indexOf(QStringLiteral("PID K_D = 2 cmd s/deg is outside its plausible range "
+                                                            "0.144-1.3 cmd s/deg")),
+            -1)
+      << panel.confirmationText().toStdString();
+}
+
+TEST(GainsPanel, EveryFieldHasADescriptorThatGivesItsUnitAndRanges) {
+  auto engine = makeTwinEngine();
+  GainsPanel panel(*engine);
+  for (const QString& n : GainsPanel::fieldNames()) {
+    const GainLimit* g = findGainLimit(n.toStdString());
+    ASSERT_NE(g, nullptr) << n.toStdString();
+    EXPECT_NE(
+        panel.field(n)->toolTip().indexOf(QStringLiteral("Plausible: ") + QString::fromStdString(formatGainRange(
+                                                                              *g, g->plausible_min, g->plausible_max))),
+        -1)
+        << n.toStdString();
+    // The unit label beside the field is the descriptor's.
+    bool found = g->unit.empty();
+    for (auto* l : panel.findChildren<QLabel*>())
+      found = found || (l->text() == QString::fromUtf8(g->unit.data(), static_cast<int>(g->unit.size())) &&
+                        l->parentWidget() == panel.field(n)->parentWidget());
+    EXPECT_TRUE(found) << n.toStdString();
+    // The paper's tables are plausible.
+    EXPECT_EQ(checkGain(*g, g->reference).verdict, GainVerdict::Plausible) << n.toStdString();
+  }
+}
+
 TEST(GainsPanel, ARefusedJointSendsNothingForTheOtherJoint) {
   auto engine = makeTwinEngine();
   GainsPanel panel(*engine);
@@ -152,7 +296,9 @@ TEST(GainsPanel, ARefusedJointSendsNothingForTheOtherJoint) {
   ASSERT_TRUE(panel.setFieldForTest(QStringLiteral("k"), 0.0));  // k must be > 0
   const double mtp_kp = engine->acceptedConfig().axes[1].pid.kp_Nm_per_rad;
   EXPECT_FALSE(panel.apply());
-  EXPECT_NE(panel.lastError().indexOf(QStringLiteral("adaptive k must be > 0")), -1) << panel.lastError().toStdString();
+  EXPECT_NE(panel.lastError().indexOf(QStringLiteral("ankle: adaptive k = 0 1/s is refused: it must be above 0 1/s")),
+            -1)
+      << panel.lastError().toStdString();
   EXPECT_EQ(engine->acceptedConfig().axes[1].pid.kp_Nm_per_rad, mtp_kp);
 }
 
@@ -194,17 +340,18 @@ TEST(GainsPanel, SyncFromTheEngineLeavesAFieldBeingEditedAlone) {
 TEST(GainsPanel, PresetsFillThePaperTables) {
   auto engine = makeTwinEngine();
   GainsPanel panel(*engine);
+  // 0.9 x the paper's values: off the tables, within every plausible range.
   for (const char* n :
        {"K", "K_I", "K_D", "k", "lambda", "delta", "mu", "rho", "gamma_1", "gamma_2", "gamma_3", "sigma"})
-    ASSERT_TRUE(panel.setFieldForTest(QLatin1String(n), 1.5));
+    ASSERT_TRUE(panel.setFieldForTest(QLatin1String(n), 0.9 * findGainLimit(n)->reference));
   ASSERT_TRUE(panel.apply()) << panel.lastError().toStdString();
-  EXPECT_NEAR(panel.fieldValue(QStringLiteral("K")), 1.5, 1e-12);
+  EXPECT_NEAR(panel.fieldValue(QStringLiteral("K")), 16.2, 1e-12);
 
   panel.loadPreset(GainsPanel::Preset::PaperTable2Pid);
   EXPECT_EQ(panel.fieldValue(QStringLiteral("K")), 18.0);
   EXPECT_EQ(panel.fieldValue(QStringLiteral("K_I")), 3.0);
   EXPECT_EQ(panel.fieldValue(QStringLiteral("K_D")), 0.432);
-  EXPECT_NEAR(panel.fieldValue(QStringLiteral("k")), 1.5, 1e-12);  // the other table stays
+  EXPECT_NEAR(panel.fieldValue(QStringLiteral("k")), 270.0, 1e-9);  // the other table stays
   EXPECT_TRUE(panel.isModified());
 
   panel.loadPreset(GainsPanel::Preset::PaperTable1Adaptive);
@@ -220,7 +367,7 @@ TEST(GainsPanel, PresetsFillThePaperTables) {
 
   // Presets fill, Apply sends: then the engine has exactly the paper's gains in SI.
   EXPECT_NEAR(engine->acceptedConfig().axes[0].pid.kp_Nm_per_rad,
-              pidFromPaper(PaperPidTable{1.5, 1.5, 1.5}).kp_Nm_per_rad, 1e-12);
+              pidFromPaper(PaperPidTable{16.2, 2.7, 0.9 * 0.432}).kp_Nm_per_rad, 1e-9);
   ASSERT_TRUE(panel.apply()) << panel.lastError().toStdString();
   const AxisConfig& a = engine->acceptedConfig().axes[0];
   const PidGains pid = pidFromPaper();
