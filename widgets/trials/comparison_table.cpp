@@ -1,6 +1,7 @@
 #include "trials/comparison_table.hpp"
 
 #include <QHeaderView>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -12,6 +13,8 @@ namespace {
 constexpr int kKindRole = Qt::UserRole + 10;
 constexpr int kGroupRole = Qt::UserRole + 11;
 constexpr int kTrialRole = Qt::UserRole + 12;
+constexpr int kDiffersRole = Qt::UserRole + 13;
+const QColor kDiffersColor(0xff, 0xf3, 0xcd);
 
 QString jointText(Joint j) {
   const std::string_view n = jointName(j);
@@ -36,7 +39,8 @@ ComparisonTable::ComparisonTable(QWidget* parent) : QTableWidget(parent) {
   setAlternatingRowColors(true);
   verticalHeader()->setVisible(false);
   verticalHeader()->setDefaultSectionSize(fontMetrics().height() + 6);
-  QStringList headers{tr("Trial"), tr("Controller"), tr("Footwear"), tr("Tags")};
+  QStringList headers{tr("Trial"), tr("Outcome"), tr("Controller"), tr("Footwear"),
+                      tr("Tags"),  tr("Profile"), tr("Gains"),      tr("Rig")};
   for (Joint j : kAllJoints) {
     const QString n = jointText(j);
     headers << tr("%1 RMSE (deg)").arg(n) << tr("%1 % of range").arg(n) << tr("%1 contact RMSE (deg)").arg(n)
@@ -49,7 +53,10 @@ ComparisonTable::ComparisonTable(QWidget* parent) : QTableWidget(parent) {
   horizontalHeader()->setDefaultAlignment(Qt::AlignLeft | Qt::AlignVCenter);
 }
 
-void ComparisonTable::clearComparison() { setRowCount(0); }
+void ComparisonTable::clearComparison() {
+  clearSpans();
+  setRowCount(0);
+}
 
 void ComparisonTable::addRow(RowKind kind, const QString& group, std::int64_t trial) {
   const int row = rowCount();
@@ -79,6 +86,7 @@ void ComparisonTable::setNumber(int row, int column, double v, int decimals) {
 
 void ComparisonTable::setComparison(const TrialComparison& c) {
   setUpdatesEnabled(false);
+  clearSpans();
   setRowCount(0);
   for (const ComparisonGroup& g : c.groups) {
     const QString key = QString::fromStdString(g.key);
@@ -90,15 +98,46 @@ void ComparisonTable::setComparison(const TrialComparison& c) {
     QFont bold = item(row, 0)->font();
     bold.setBold(true);
     item(row, 0)->setFont(bold);
+    if (!g.differs_in.empty()) {
+      addRow(RowKind::Warning, key, 0);
+      row = rowCount() - 1;
+      QTableWidgetItem* w = item(row, 0);
+      w->setText(tr("\u26a0 these trials differ in: %1").arg(QString::fromStdString(setupAspectList(g.differs_in))));
+      w->setToolTip(tr("The group's mean and SD mix trials of different setups."));
+      w->setForeground(QColor(0x8a, 0x4b, 0x00));
+      w->setFont(bold);
+      for (int col = 0; col < columnCount(); ++col) item(row, col)->setBackground(kDiffersColor);
+      setSpan(row, 0, 1, kLeadingColumns);
+    }
     for (std::size_t r : g.rows) {
       const ComparisonRow& cr = c.rows[r];
       addRow(RowKind::Trial, key, cr.summary.id.value);
       row = rowCount() - 1;
-      item(row, 0)->setText(cr.is_baseline ? tr("#%1 (golden)").arg(cr.summary.id.value)
-                                           : tr("#%1").arg(cr.summary.id.value));
-      item(row, 1)->setText(QString::fromStdString(cr.summary.controller));
-      item(row, 2)->setText(QString::fromStdString(cr.summary.footwear_id));
-      item(row, 3)->setText(tagsText(cr.summary.tags));
+      item(row, TrialColumn)
+          ->setText(cr.is_baseline ? tr("#%1 (golden)").arg(cr.summary.id.value) : tr("#%1").arg(cr.summary.id.value));
+      const TrialEnd& end = cr.summary.end;
+      item(row, OutcomeColumn)
+          ->setText(end.outcome == TrialOutcome::Unknown
+                        ? tr("recording")
+                        : QString::fromUtf8(trialOutcomeName(end.outcome).data(),
+                                            static_cast<int>(trialOutcomeName(end.outcome).size())));
+      item(row, OutcomeColumn)->setToolTip(QString::fromStdString(describeTrialEnd(end)));
+      item(row, FootwearColumn)->setText(QString::fromStdString(cr.summary.footwear_id));
+      item(row, TagsColumn)->setText(tagsText(cr.summary.tags));
+      const std::pair<int, SetupAspect> setup_columns[] = {{ControllerColumn, SetupAspect::Controller},
+                                                           {ProfileColumn, SetupAspect::Profile},
+                                                           {GainsColumn, SetupAspect::Gains},
+                                                           {RigColumn, SetupAspect::Rig}};
+      for (const auto& [col, aspect] : setup_columns) {
+        QTableWidgetItem* it = item(row, col);
+        it->setText(QString::fromStdString(cr.setup[aspect].text));
+        it->setToolTip(it->text());
+        const bool differs = std::find(c.differs_in.begin(), c.differs_in.end(), aspect) != c.differs_in.end();
+        if (differs) {
+          it->setData(kDiffersRole, true);
+          it->setBackground(kDiffersColor);
+        }
+      }
       for (Joint j : kAllJoints) {
         const TrialJointMetrics& m = cr.metrics.joints[jointIndex(j)];
         if (!m.present) continue;
@@ -159,6 +198,17 @@ double ComparisonTable::value(int row, int column) const {
   const QTableWidgetItem* it = item(row, column);
   const QVariant v = it ? it->data(Qt::UserRole) : QVariant();
   return v.isValid() ? v.toDouble() : std::numeric_limits<double>::quiet_NaN();
+}
+
+QString ComparisonTable::groupWarning(const QString& group) const {
+  for (int r = 0; r < rowCount(); ++r)
+    if (rowKind(r) == RowKind::Warning && rowGroup(r) == group) return item(r, 0)->text();
+  return {};
+}
+
+bool ComparisonTable::cellMarkedDiffering(int row, int column) const {
+  const QTableWidgetItem* it = item(row, column);
+  return it && it->data(kDiffersRole).toBool();
 }
 
 QList<int> ComparisonTable::rowsOf(RowKind kind) const {

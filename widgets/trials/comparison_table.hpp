@@ -5,6 +5,11 @@
 // steady RMSE, % of range, contact RMSE, swing RMSE and the deviation from the golden baseline
 // (delta steady RMSE, and RMS angle difference of the mean gait cycles). Angles in degrees.
 //
+// What differed: per trial the outcome and the setup (profile, gains, rig; the controller column shows
+// the law and mode), a cell tinted where the compared trials differ in that respect, and under the
+// header of a group whose trials differ a warning row "these trials differ in: profile, gains" - its
+// mean and SD then mix different setups.
+//
 // Each numeric cell holds its value in degrees (or %) under Qt::UserRole, exactly as converted from the
 // comparison's SI value, so tests and copy/paste see the unrounded number.
 #include <QStringList>
@@ -17,10 +22,22 @@ namespace rrf::gui {
 class ComparisonTable : public QTableWidget {
   Q_OBJECT
  public:
-  enum class RowKind { GroupHeader, Trial, Mean, Sd, PctOfRange };
+  enum class RowKind { GroupHeader, Warning, Trial, Mean, Sd, PctOfRange };
+  // The leading columns, before the per-joint ones.
+  enum LeadingColumn {
+    TrialColumn,
+    OutcomeColumn,
+    ControllerColumn,
+    FootwearColumn,
+    TagsColumn,
+    ProfileColumn,
+    GainsColumn,
+    RigColumn,
+    kLeadingColumnCount
+  };
   // Per joint, in this order.
   enum JointColumn { SteadyRmse, PctRange, ContactRmse, SwingRmse, DeltaRmse, CycleAngleDiff, kJointColumns };
-  static constexpr int kLeadingColumns = 4;  // trial, controller, footwear, tags
+  static constexpr int kLeadingColumns = kLeadingColumnCount;
 
   explicit ComparisonTable(QWidget* parent = nullptr);
 
@@ -39,6 +56,11 @@ class ComparisonTable : public QTableWidget {
   double value(int row, int column) const;
   // The rows of one kind (in table order).
   QList<int> rowsOf(RowKind kind) const;
+  // The warning row's text of a group ("these trials differ in: profile, gains"); empty when its trials
+  // are alike.
+  QString groupWarning(const QString& group) const;
+  // Whether a trial row's setup cell is marked as differing from the other compared trials.
+  bool cellMarkedDiffering(int row, int column) const;
 
  private:
   void addRow(RowKind kind, const QString& group, std::int64_t trial);

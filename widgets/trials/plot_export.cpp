@@ -30,6 +30,8 @@ void renderInto(const QwtPlot& plot, QPainter& painter, const QRectF& rect) {
 
 }  // namespace
 
+void renderPlotInto(const QwtPlot& plot, QPainter& painter, const QRectF& rect) { renderInto(plot, painter, rect); }
+
 QString plotFileSuffix(PlotFileFormat f) {
   switch (f) {
     case PlotFileFormat::Png:

@@ -7,6 +7,8 @@
 #include <QString>
 #include <optional>
 
+class QPainter;
+class QRectF;
 class QwtPlot;
 
 namespace rrf::gui {
@@ -25,6 +27,10 @@ QByteArray renderPlot(const QwtPlot& plot, PlotFileFormat format, QSize size_px 
 // Writes the bytes to path (replacing it only once everything is written). Returns the error, naming
 // the file: "could not write '/x/y.png': No space left on device".
 std::optional<QString> writeFileBytes(const QString& path, const QByteArray& bytes);
+
+// Draws the plot (white background, frame with its scales) into rect of a painter: vector output on
+// a PDF or SVG painter, at the painter's resolution (fonts keep their point size).
+void renderPlotInto(const QwtPlot& plot, QPainter& painter, const QRectF& rect);
 
 // renderPlot + writeFileBytes. Returns the error; "nothing to export" for an empty rendering.
 std::optional<QString> exportPlot(const QwtPlot& plot, const QString& path, PlotFileFormat format, QSize size_px = {});

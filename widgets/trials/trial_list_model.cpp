@@ -61,6 +61,13 @@ QString TrialListModel::durationText(const TrialSummary& t) {
   return QStringLiteral("%1 s").arg(static_cast<double>(t.sample_count) / t.rate_hz, 0, 'f', 3);
 }
 
+QString TrialListModel::outcomeText(const TrialEnd& end) {
+  if (end.outcome == TrialOutcome::Unknown) return QStringLiteral("-");
+  QString s = qs(trialOutcomeName(end.outcome));
+  if (end.outcome == TrialOutcome::Trip) s += QStringLiteral(": ") + QString::fromUtf8(tripName(end.trip_cause));
+  return s;
+}
+
 QString TrialListModel::startedText(const std::string& iso_utc) {
   QString s = qs(iso_utc);
   s.replace(QLatin1Char('T'), QLatin1Char(' '));
@@ -77,6 +84,11 @@ QVariant TrialListModel::data(const QModelIndex& index, int role) const {
   if (role == kTrialIdRole) return QVariant::fromValue<qlonglong>(t->id.value);
   if (role == Qt::ForegroundRole && index.column() == Status && t->status == TrialStatus::Incomplete)
     return QBrush(QColor(0xb7, 0x1c, 0x1c));
+  if (role == Qt::ForegroundRole && index.column() == Outcome &&
+      (t->end.outcome == TrialOutcome::EStop || t->end.outcome == TrialOutcome::Trip ||
+       t->end.outcome == TrialOutcome::Incomplete))
+    return QBrush(QColor(0xb7, 0x1c, 0x1c));
+  if (role == Qt::ToolTipRole && index.column() == Outcome) return qs(describeTrialEnd(t->end));
   if (role == Qt::FontRole && golden) {
     QFont f;
     f.setBold(true);
@@ -96,6 +108,8 @@ QVariant TrialListModel::data(const QModelIndex& index, int role) const {
       return startedText(t->started_utc);
     case Status:
       return qs(trialStatusName(t->status));
+    case Outcome:
+      return outcomeText(t->end);
     case Controller:
       return qs(t->controller);
     case Mode:
@@ -128,6 +142,8 @@ QVariant TrialListModel::headerData(int section, Qt::Orientation orientation, in
       return tr("Started (UTC)");
     case Status:
       return tr("Status");
+    case Outcome:
+      return tr("Outcome");
     case Controller:
       return tr("Controller");
     case Mode:

@@ -1,7 +1,9 @@
 #pragma once
 // The workspace's trials as a table (one row per trial, newest last): id, start time, status (with
-// 'incomplete' for a trial whose process died), controller, mode, profile, operator, footwear, tags,
-// duration, golden mark. Reads TrialStore::listTrials() - no samples are loaded.
+// 'incomplete' for a trial whose process died), outcome (how it ended: completed, stopped, e-stop,
+// trip, quit, incomplete; the tooltip says it in full, e.g. the trip's reason), controller, mode,
+// profile, operator, footwear, tags, duration, golden mark. Reads TrialStore::listTrials() - no samples
+// are loaded.
 #include <QAbstractTableModel>
 #include <optional>
 #include <vector>
@@ -13,7 +15,21 @@ namespace rrf::gui {
 class TrialListModel : public QAbstractTableModel {
   Q_OBJECT
  public:
-  enum Column { Id, Started, Status, Controller, Mode, Profile, Operator, Footwear, Tags, Duration, Golden, kColumns };
+  enum Column {
+    Id,
+    Started,
+    Status,
+    Outcome,
+    Controller,
+    Mode,
+    Profile,
+    Operator,
+    Footwear,
+    Tags,
+    Duration,
+    Golden,
+    kColumns
+  };
   // The trial id of a row, for Qt::UserRole.
   static constexpr int kTrialIdRole = Qt::UserRole + 1;
 
@@ -36,6 +52,8 @@ class TrialListModel : public QAbstractTableModel {
 
   // "12.345 s": the committed samples over the rate; "-" without samples.
   static QString durationText(const TrialSummary& t);
+  // "e-stop", "trip: torque limit", ...: the outcome's code with a trip's cause; "-" while recording.
+  static QString outcomeText(const TrialEnd& end);
   // "2025-01-31 14:05:09" (UTC, no milliseconds) from the store's ISO 8601 text.
   static QString startedText(const std::string& iso_utc);
 

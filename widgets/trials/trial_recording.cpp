@@ -1,5 +1,9 @@
 #include "trials/trial_recording.hpp"
 
+#include <QThread>
+
+#include "panels/status_panel.hpp"
+
 namespace rrf::gui {
 namespace {
 
@@ -38,7 +42,10 @@ class TrialRecording::Gate final : public SampleSink {
       if (owner_.phase_ == Phase::Waiting && e[i].kind == EventKind::StateChanged &&
           static_cast<EngineState>(e[i].a) == EngineState::Running)
         owner_.beginTrial(e[i].t_s);
-      if (owner_.phase_ == Phase::Recording) owner_.forwardEvents(e + i, 1);
+      if (owner_.phase_ == Phase::Recording) {
+        owner_.tracker_.observe(e[i]);
+        owner_.forwardEvents(e + i, 1);
+      }
     }
   }
 
@@ -53,7 +60,47 @@ TrialRecording::TrialRecording(Engine& engine, SampleHub& hub, Workspace& worksp
 
 TrialRecording::~TrialRecording() {
   hub_.removeSink(gate_.get());
-  if (recorder_) (void)recorder_->finish();
+  // Still recording: the workbench is going away during the trial (without stopForQuit).
+  if (recorder_ && phase_ == Phase::Recording) {
+    TrialEnd end = tracker_.conclude(TrialOutcome::Quit);
+    if (tracker_.firstTrip()) end.reason = describeTrip(*tracker_.firstTrip()).toStdString();
+    (void)recorder_->finish(end);
+  } else if (recorder_) {
+    (void)recorder_->finish();
+  }
+}
+
+TrialEnd TrialRecording::concludeTrial() const {
+  TrialEnd end = tracker_.conclude(quitting_ ? TrialOutcome::Quit : TrialOutcome::Stopped);
+  // The workbench's own words for a trip (degrees where the operator types degrees).
+  if (tracker_.firstTrip()) end.reason = describeTrip(*tracker_.firstTrip()).toStdString();
+  return end;
+}
+
+void TrialRecording::stopForQuit() {
+  // A trial the operator had already stopped when the window closed counts as stopped.
+  const bool stopped_before = phase_ == Phase::Recording && tracker_.stopCommanded();
+  const EngineState s = engine_.status().state;
+  if (s == EngineState::Running || s == EngineState::Armed) (void)engine_.stop();
+  if (phase_ != Phase::Recording) return;
+  quitting_ = !stopped_before;
+  const auto limit =
+      std::chrono::steady_clock::now() +
+      std::chrono::milliseconds(static_cast<long long>(1000.0 * engine_.acceptedConfig().supervisor.stop_timeout_s)) +
+      std::chrono::seconds(1);
+  // The gate ends the trial with the sample in which the engine leaves Running/Stopping.
+  while (phase_ == Phase::Recording && std::chrono::steady_clock::now() < limit) {
+    if (engine_.threadRunning()) {
+      QThread::msleep(5);
+    } else {
+      engine_.runCycles(10);
+      recorder_->waitForRoom();
+    }
+    hub_.pump();
+  }
+  if (phase_ == Phase::Recording) endTrial();  // the engine did not come to rest in time: record what there is
+  quitting_ = false;
+  poll();
 }
 
 void TrialRecording::beginTrial(double) {
@@ -75,6 +122,7 @@ void TrialRecording::beginTrial(double) {
     }
     const TrialContext context = context_ ? context_() : TrialContext{};
     current_ = recorder_->begin(buildTrialMeta(engine_.acceptedConfig(), context));
+    tracker_.reset();
     phase_ = Phase::Recording;
     started_ = current_;
     failure_shown_ = false;
@@ -90,7 +138,8 @@ void TrialRecording::forwardEvents(const EngineEvent* e, std::size_t n) { record
 
 void TrialRecording::endTrial() {
   if (phase_ == Phase::Recording) {
-    const RecorderStatus st = recorder_->finish();
+    const RecorderStatus st = recorder_->finish(concludeTrial());
+    last_end_ = st.end;
     finished_ = current_;
     finished_complete_ = st.state == RecorderState::Finished;
     if (st.state == RecorderState::Failed && !failure_shown_)

@@ -10,6 +10,11 @@
 // finishes the trial with the sample in which the engine leaves Running/Stopping (Idle or Faulted),
 // the last one with a trial time. So the stored samples are exactly the trial's cycles, none before.
 //
+// How the trial ended is recorded with it (trial/store/trial_outcome.hpp), from the engine's events: a
+// trip of cause E-stop is an E-stop, any other trip a trip (with describeTrip's text as the reason);
+// a trial without a trip was stopped by the operator, unless the workbench stopped it because it is
+// closing (stopForQuit: 'quit'; so is a trial still recording when this object is destroyed).
+//
 // A store failure (disk full, the workspace's size limit, I/O): the recorder stops writing and keeps
 // what was committed, the engine is stopped at once (from the recorder's writer thread, as Engine::stop
 // allows), and recordingFailed(message) reports the store's message. The same when the store refuses
@@ -19,6 +24,7 @@
 // window's frame timer) - and reads the engine's front-end configuration there. poll() on the GUI thread.
 #include <QObject>
 #include <QString>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -59,6 +65,15 @@ class TrialRecording : public QObject {
   // has room, as TrialRecorder::waitForRoom.
   void waitForRoom();
 
+  // The window calls this when it is closed, before the engine goes: when the engine runs, stops it
+  // (a controlled stop, Engine::stop), pumps the hub until the engine has left Running/Stopping (running
+  // its cycles itself when the engine has no thread, as on a simulated clock) - at most the supervisor's
+  // stop timeout plus 1 s - and records the trial with the outcome 'quit' (or the trip that ended it
+  // meanwhile). Returns at once when nothing runs. GUI thread (the thread that pumps the hub).
+  void stopForQuit();
+  // How the last finished trial ended, as recorded (nothing before the first one ends).
+  std::optional<TrialEnd> lastEnd() const { return last_end_; }
+
  Q_SIGNALS:
   void trialStarted(rrf::TrialId id);
   void trialFinished(rrf::TrialId id, bool complete);
@@ -74,6 +89,8 @@ class TrialRecording : public QObject {
   void forwardSamples(const EngineSample* s, std::size_t n);
   void forwardEvents(const EngineEvent* e, std::size_t n);
   void fail(const QString& message);
+  // The outcome of the trial ending now, from its events (tracker_) and whether the window is closing.
+  TrialEnd concludeTrial() const;
 
   Engine& engine_;
   SampleHub& hub_;
@@ -85,6 +102,9 @@ class TrialRecording : public QObject {
   std::shared_ptr<TrialStore> store_;  // the store the recorder writes (kept alive with it)
   std::unique_ptr<TrialRecorder> recorder_;
   std::optional<TrialId> current_;
+  TrialEndTracker tracker_;  // the current trial's events (the pumping thread)
+  bool quitting_ = false;    // stopForQuit is ending the trial
+  std::optional<TrialEnd> last_end_;
   QString last_error_;
   // What poll() reports.
   std::optional<TrialId> started_, finished_;

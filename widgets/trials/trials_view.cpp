@@ -1,26 +1,23 @@
 #include "trials/trials_view.hpp"
 
-#include <QBuffer>
 #include <QComboBox>
 #include <QDir>
 #include <QElapsedTimer>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QFrame>
 #include <QHBoxLayout>
 #include <QHeaderView>
-#include <QImage>
 #include <QItemSelectionModel>
+#include <QKeyEvent>
 #include <QLabel>
 #include <QLineEdit>
 #include <QMenu>
-#include <QPdfWriter>
 #include <QPushButton>
 #include <QSignalBlocker>
 #include <QSplitter>
 #include <QTableView>
-#include <QTextDocument>
 #include <QToolButton>
-#include <QUrl>
 #include <QVBoxLayout>
 #include <algorithm>
 #include <sstream>
@@ -28,6 +25,7 @@
 #include "trial/trial_export.hpp"
 #include "trials/comparison_table.hpp"
 #include "trials/gait_cycle_plot.hpp"
+#include "trials/report_pdf.hpp"
 #include "trials/rmse_bar_chart.hpp"
 #include "trials/trial_info_panel.hpp"
 #include "trials/trial_list_model.hpp"
@@ -101,6 +99,11 @@ void TrialsView::buildUi() {
     if (auto err = setGolden(is_golden ? std::nullopt : std::optional<TrialId>(t->id))) showMessage(*err, true);
   });
   bar->addWidget(golden_button_);
+  delete_button_ = new QPushButton(tr("Delete..."), this);
+  delete_button_->setObjectName(QStringLiteral("trials-delete"));
+  delete_button_->setToolTip(tr("Delete the selected trials and their samples from the workspace (Delete key)"));
+  connect(delete_button_, &QPushButton::clicked, this, &TrialsView::requestDeleteSelected);
+  bar->addWidget(delete_button_);
   export_button_ = new QToolButton(this);
   export_button_->setText(tr("Export"));
   export_button_->setPopupMode(QToolButton::InstantPopup);
@@ -143,6 +146,34 @@ void TrialsView::buildUi() {
   bar->addWidget(message_, 1);
   layout->addLayout(bar);
 
+  // --- the delete confirmation: inline, never modal (the E-stop must stay reachable while it asks)
+  confirm_bar_ = new QFrame(this);
+  confirm_bar_->setObjectName(QStringLiteral("trials-delete-confirm"));
+  confirm_bar_->setFrameShape(QFrame::StyledPanel);
+  confirm_bar_->setStyleSheet(QStringLiteral("QFrame#trials-delete-confirm { background: #fdecea; }"));
+  auto* confirm = new QHBoxLayout(confirm_bar_);
+  confirm->setContentsMargins(8, 4, 8, 4);
+  confirm_text_ = new QLabel(confirm_bar_);
+  confirm_text_->setWordWrap(true);
+  confirm->addWidget(confirm_text_, 1);
+  confirm_delete_ = new QPushButton(tr("Delete"), confirm_bar_);
+  confirm_delete_->setObjectName(QStringLiteral("trials-delete-yes"));
+  cancel_delete_ = new QPushButton(tr("Cancel"), confirm_bar_);
+  cancel_delete_->setObjectName(QStringLiteral("trials-delete-no"));
+  confirm->addWidget(confirm_delete_);
+  confirm->addWidget(cancel_delete_);
+  connect(confirm_delete_, &QPushButton::clicked, this, [this] {
+    const std::vector<TrialId> ids = pending_delete_;
+    hideDeleteConfirmation();
+    if (auto err = deleteTrials(ids)) showMessage(*err, true);
+  });
+  connect(cancel_delete_, &QPushButton::clicked, this, [this] {
+    hideDeleteConfirmation();
+    showMessage(tr("Nothing was deleted."), false);
+  });
+  confirm_bar_->hide();
+  layout->addWidget(confirm_bar_);
+
   // --- trials (left) and comparison (right) above, the plots below
   auto* vsplit = new QSplitter(Qt::Vertical, this);
   auto* top = new QSplitter(Qt::Horizontal, vsplit);
@@ -160,6 +191,7 @@ void TrialsView::buildUi() {
   table_->verticalHeader()->setDefaultSectionSize(fontMetrics().height() + 6);
   table_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   table_->horizontalHeader()->setStretchLastSection(true);
+  table_->installEventFilter(this);  // the Delete key
   list_layout->addWidget(table_, 1);
   auto* edit = new QHBoxLayout;
   edit->addWidget(new QLabel(tr("Notes"), list_box));
@@ -180,8 +212,17 @@ void TrialsView::buildUi() {
   edit->addWidget(save_edit_);
   list_layout->addLayout(edit);
   top->addWidget(titled(tr("Trials in the workspace"), list_box, nullptr, top));
-  comparison_table_ = new ComparisonTable(top);
-  top->addWidget(titled(tr("Comparison (paper's Table 3 form)"), comparison_table_, nullptr, top));
+  auto* comparison_box = new QWidget(top);
+  auto* comparison_layout = new QVBoxLayout(comparison_box);
+  comparison_layout->setContentsMargins(0, 0, 0, 0);
+  differs_ = new QLabel(comparison_box);
+  differs_->setObjectName(QStringLiteral("comparison-differs"));
+  differs_->setWordWrap(true);
+  differs_->hide();
+  comparison_layout->addWidget(differs_);
+  comparison_table_ = new ComparisonTable(comparison_box);
+  comparison_layout->addWidget(comparison_table_, 1);
+  top->addWidget(titled(tr("Comparison (paper's Table 3 form)"), comparison_box, nullptr, top));
   top->setStretchFactor(0, 2);
   top->setStretchFactor(1, 3);
   top->setSizes({560, 940});  // the comparison has the more columns
@@ -252,6 +293,8 @@ void TrialsView::buildUi() {
   layout->addWidget(vsplit, 1);
 
   connect(table_->selectionModel(), &QItemSelectionModel::selectionChanged, this, &TrialsView::updateSelection);
+  // The bar asks about the trials selected when it was opened: another selection closes it.
+  connect(table_->selectionModel(), &QItemSelectionModel::selectionChanged, this, [this] { hideDeleteConfirmation(); });
   connect(table_->selectionModel(), &QItemSelectionModel::currentRowChanged, this, &TrialsView::updateEditor);
 }
 
@@ -259,6 +302,81 @@ void TrialsView::showMessage(const QString& text, bool error) {
   message_->setText(text);
   message_->setStyleSheet(error ? QStringLiteral("color: #b71c1c;") : QStringLiteral("color: #2e7d32;"));
   if (error) Q_EMIT errorShown(text);
+}
+
+void TrialsView::hideDeleteConfirmation() {
+  pending_delete_.clear();
+  confirm_bar_->hide();
+}
+
+bool TrialsView::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == table_ && event->type() == QEvent::KeyPress) {
+    const auto* key = static_cast<QKeyEvent*>(event);
+    if (key->key() == Qt::Key_Delete && key->modifiers() == Qt::NoModifier) {
+      requestDeleteSelected();
+      return true;
+    }
+  }
+  return QWidget::eventFilter(watched, event);
+}
+
+std::optional<QString> TrialsView::whyNotDeletable(TrialId id) const {
+  const TrialSummary* t = model_->trialAt(model_->rowOf(id));
+  if (!t) return tr("trial #%1 is not in the workspace").arg(id.value);
+  if (model_->golden() && *model_->golden() == id)
+    return tr("trial #%1 is the golden baseline: clear its golden mark first").arg(id.value);
+  if (t->status == TrialStatus::Recording) return tr("trial #%1 is being recorded: stop the trial first").arg(id.value);
+  return std::nullopt;
+}
+
+void TrialsView::requestDeleteSelected() {
+  const std::vector<TrialId> ids = selectedTrials();
+  hideDeleteConfirmation();
+  if (ids.empty()) {
+    showMessage(tr("Select the trials to delete first."), true);
+    return;
+  }
+  for (TrialId id : ids)
+    if (auto why = whyNotDeletable(id)) {
+      showMessage(tr("Nothing was deleted: %1.").arg(*why), true);
+      return;
+    }
+  QStringList names;
+  std::uint64_t samples = 0;
+  for (TrialId id : ids) {
+    names << tr("#%1").arg(id.value);
+    if (const TrialSummary* t = model_->trialAt(model_->rowOf(id))) samples += t->sample_count;
+  }
+  confirm_text_->setText(tr("Delete trial(s) %1 and their %2 samples from the workspace? This cannot be undone.")
+                             .arg(names.join(QStringLiteral(", ")))
+                             .arg(samples));
+  pending_delete_ = ids;
+  confirm_bar_->show();
+  cancel_delete_->setFocus();  // Enter does not delete by accident
+}
+
+std::optional<QString> TrialsView::deleteTrials(const std::vector<TrialId>& ids) {
+  const auto store = workspace_.store();
+  if (!store) return tr("no workspace is open");
+  for (TrialId id : ids)
+    if (auto why = whyNotDeletable(id)) return tr("Nothing was deleted: %1.").arg(*why);
+  QStringList done;
+  for (TrialId id : ids) {
+    try {
+      store->deleteTrial(id);
+    } catch (const std::exception& e) {
+      cache_.forget(id);
+      workspace_.notifyTrialsChanged();
+      return done.isEmpty()
+                 ? QString::fromStdString(e.what())
+                 : tr("Deleted %1; then: %2").arg(done.join(QStringLiteral(", ")), QString::fromStdString(e.what()));
+    }
+    cache_.forget(id);
+    done << tr("#%1").arg(id.value);
+  }
+  workspace_.notifyTrialsChanged();
+  showMessage(tr("Deleted trial(s) %1.").arg(done.join(QStringLiteral(", "))), false);
+  return std::nullopt;
 }
 
 void TrialsView::reload() {
@@ -362,6 +480,7 @@ void TrialsView::updateEditor() {
   notes_edit_->setEnabled(t != nullptr);
   tags_edit_->setEnabled(t != nullptr);
   save_edit_->setEnabled(t != nullptr);
+  delete_button_->setEnabled(t != nullptr);
   if (!t || !store) {
     notes_edit_->clear();
     tags_edit_->clear();
@@ -429,6 +548,16 @@ void TrialsView::updateSelection() {
       comparison_.reset();
       showMessage(tr("The selection cannot be compared: %1").arg(QString::fromStdString(e.what())), true);
     }
+  }
+  differs_->setVisible(comparison_ && !comparison_->differs_in.empty());
+  if (comparison_ && !comparison_->differs_in.empty()) {
+    bool group_mixed = false;
+    for (const ComparisonGroup& g : comparison_->groups) group_mixed = group_mixed || !g.differs_in.empty();
+    differs_->setText(tr("The compared trials differ in: %1.%2")
+                          .arg(QString::fromStdString(setupAspectList(comparison_->differs_in)),
+                               group_mixed ? tr(" Some groups mix them (see the warning rows).") : QString()));
+    differs_->setStyleSheet(group_mixed ? QStringLiteral("color: #8a4b00; font-weight: bold;")
+                                        : QStringLiteral("color: #555;"));
   }
   if (comparison_) {
     comparison_table_->setComparison(*comparison_);
@@ -541,38 +670,27 @@ std::optional<QString> TrialsView::exportHtmlReport(const QString& html_path) co
 
 std::optional<QString> TrialsView::exportPdfReport(const QString& pdf_path) const {
   if (!comparison_) return tr("could not write '%1': no trials are selected").arg(pdf_path);
-  // The same report, laid out by QTextDocument: the plots as image resources (it draws no inline SVG,
-  // so the report's own SVG charts are left out; the bar chart is one of the plots).
+  // The comparison as text (QTextDocument draws no inline SVG: the report's own charts are left out,
+  // the plots below show the same), then the three plots drawn into the PDF under their headings.
   HtmlReportOptions options;
   options.workspace = workspace_.path().toStdString();
   options.rmse_bar_chart = false;
-  QTextDocument doc;
-  for (const RenderedPlot& p : renderPlots()) {
-    QImage image;
-    image.loadFromData(p.png, "PNG");
-    // 640 px wide: the text width of an A4 page at the document's 96 dpi with the default margins.
-    doc.addResource(QTextDocument::ImageResource, QUrl(p.name), image.scaledToWidth(640, Qt::SmoothTransformation));
-    options.images.push_back(ReportImage{p.name.toStdString(), p.caption.toStdString()});
-  }
   std::ostringstream out;
   try {
     writeHtmlReport(out, *comparison_, options);
   } catch (const std::exception& e) {
     return tr("could not write '%1': %2").arg(pdf_path, QString::fromStdString(e.what()));
   }
-  doc.setHtml(QString::fromStdString(out.str()));
-  QByteArray bytes;
-  {
-    QBuffer buffer(&bytes);
-    buffer.open(QIODevice::WriteOnly);
-    QPdfWriter pdf(&buffer);
-    pdf.setPageSize(QPageSize(QPageSize::A4));
-    pdf.setPageOrientation(QPageLayout::Landscape);
-    pdf.setTitle(QString::fromStdString(options.title));
-    pdf.setCreator(QStringLiteral("RRF Workbench"));
-    doc.print(&pdf);
-  }
-  return writeFileBytes(pdf_path, bytes);
+  const auto heading = [](const QwtPlot* p, const QString& what) {
+    const QString t = p->title().text();
+    return t.isEmpty() ? what : what + QStringLiteral(": ") + t;
+  };
+  const std::vector<PdfReportPlot> plots = {{heading(overlay_, tr("Overlay")), overlay_},
+                                            {heading(cycles_, tr("Gait cycles")), cycles_},
+                                            {heading(bars_, tr("RMSE per trial")), bars_}};
+  const PdfReport pdf =
+      renderPdfReport(QString::fromStdString(options.title), QString::fromStdString(out.str()), plots);
+  return writeFileBytes(pdf_path, pdf.bytes);
 }
 
 }  // namespace rrf::gui

@@ -4,7 +4,16 @@
 // the comparison table in the paper's Table 3 form (grouped by controller, footwear or tag), an overlay
 // plot of the selected trials, a gait-cycle-locked view of one of them, and RMSE per trial as bars.
 // Exports: the comparison as CSV, the selected trials' samples as CSV, each plot as PNG/SVG/PDF, and a
-// report as HTML (with the plots as PNG files beside it) or PDF.
+// report as HTML (with the plots as PNG files beside it) or PDF (report_pdf.hpp: the comparison, then
+// the plots as vectors under their headings, two to a page).
+//
+// The comparison says what differed between the trials (a label over the table, and a warning row in
+// every group whose trials differ in profile, gains, rig or controller; comparison_table.hpp).
+//
+// Deleting: the Delete button or the Delete key on the table asks in an inline bar under the buttons
+// (not a modal dialog, so the window's E-stop stays reachable while it asks); Delete there deletes the
+// selected trials with their samples (TrialStore::deleteTrial), Cancel leaves them. The golden trial
+// and a trial being recorded are refused, saying why.
 //
 // Every export returns the error (naming the file and why) or nothing; the menu actions show it.
 // GUI thread only.
@@ -21,6 +30,7 @@
 #include "trials/workspace.hpp"
 
 class QComboBox;
+class QFrame;
 class QLabel;
 class QLineEdit;
 class QPushButton;
@@ -54,6 +64,14 @@ class TrialsView : public QWidget {
   // Sets notes and tags of a trial in the store. Returns the error.
   std::optional<QString> editTrial(TrialId id, const QString& notes, const QStringList& tags);
 
+  // Asks (in the inline bar) to delete the selected trials; refuses at once, with the reason, when one
+  // of them may not be deleted.
+  void requestDeleteSelected();
+  // Deletes the trials now, without asking; refuses all when one may not be deleted. Returns the error.
+  std::optional<QString> deleteTrials(const std::vector<TrialId>& ids);
+  // Why the trial may not be deleted (the golden baseline, being recorded, not listed); nothing if it may.
+  std::optional<QString> whyNotDeletable(TrialId id) const;
+
   // The comparison last shown (of the selection), as hrec's API computed it.
   const std::optional<TrialComparison>& comparison() const noexcept { return comparison_; }
   // How long the last selection took from the change to the painted view, in ms: loading the trials
@@ -82,6 +100,12 @@ class TrialsView : public QWidget {
   QComboBox* groupByBox() const { return group_box_; }
   QComboBox* cycleTrialBox() const { return cycle_trial_box_; }
   QLabel* messageLabel() const { return message_; }
+  QLabel* differenceLabel() const { return differs_; }
+  QPushButton* deleteButton() const { return delete_button_; }
+  QFrame* deleteConfirmBar() const { return confirm_bar_; }
+  QLabel* deleteConfirmText() const { return confirm_text_; }
+  QPushButton* confirmDeleteButton() const { return confirm_delete_; }
+  QPushButton* cancelDeleteButton() const { return cancel_delete_; }
 
  Q_SIGNALS:
   void errorShown(const QString& message);
@@ -93,6 +117,8 @@ class TrialsView : public QWidget {
   void updateEditor();
   void updateGaitCycleView();
   void showMessage(const QString& text, bool error);
+  void hideDeleteConfirmation();
+  bool eventFilter(QObject* watched, QEvent* event) override;
   // Renders the three plots to PNG bytes for a report.
   struct RenderedPlot {
     QString name;
@@ -114,6 +140,13 @@ class TrialsView : public QWidget {
   QLineEdit* tags_edit_ = nullptr;
   QPushButton* save_edit_ = nullptr;
   QPushButton* golden_button_ = nullptr;
+  QPushButton* delete_button_ = nullptr;
+  QFrame* confirm_bar_ = nullptr;
+  QLabel* confirm_text_ = nullptr;
+  QPushButton* confirm_delete_ = nullptr;
+  QPushButton* cancel_delete_ = nullptr;
+  std::vector<TrialId> pending_delete_;  // what the confirmation bar asks about
+  QLabel* differs_ = nullptr;
   QToolButton* export_button_ = nullptr;
   QComboBox* group_box_ = nullptr;
   QComboBox* overlay_joint_ = nullptr;
