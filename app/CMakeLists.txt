@@ -13,9 +13,15 @@ add_executable(rrf-trial rrf-trial/main.cpp)
 target_link_libraries(rrf-trial PRIVATE rrf_trial_cli)
 rrf_set_warnings(rrf-trial)
 
-# The loop benchmark of the real-time engine: bare absolute-deadline loop vs the engine.
+# The loop benchmark of the real-time engine: bare absolute-deadline loop vs the engine; with the
+# widgets layer also --gui-load, the engine beside the workbench's live plots.
 add_executable(rrf-bench-loop rrf-bench-loop/main.cpp)
 target_link_libraries(rrf-bench-loop PRIVATE rrf::core nlohmann_json::nlohmann_json)
+if(TARGET rrf_widgets)
+  target_sources(rrf-bench-loop PRIVATE rrf-bench-loop/gui_load.cpp rrf-bench-loop/thread_knobs.cpp)
+  target_link_libraries(rrf-bench-loop PRIVATE rrf::widgets)
+  target_compile_definitions(rrf-bench-loop PRIVATE RRF_BENCH_GUI_LOAD)
+endif()
 rrf_set_warnings(rrf-bench-loop)
 
 # The workbench GUI (needs widgets).

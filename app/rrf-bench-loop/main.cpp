@@ -3,6 +3,9 @@
 // thread with SCHED_FIFO where the process may have it, at the same rate, one after the other.
 // Prints figures (text or --format json); asserts nothing: on a shared VM the tail is noise, so the
 // ratio to the bare loop is the figure to read.
+//
+// --gui-load (built with the widgets layer): the engine on the workbench's session and rig, alone and
+// then beside the workbench's live plots, in one run (gui_load.hpp).
 #include <charconv>
 #include <cmath>
 #include <iostream>
@@ -19,6 +22,10 @@
 #include "engine/twin_rig_io.hpp"
 #include "reference/sine_reference.hpp"
 
+#ifdef RRF_BENCH_GUI_LOAD
+#include "gui_load.hpp"
+#endif
+
 namespace {
 
 using rrf::LatencyPercentiles;
@@ -27,6 +34,15 @@ struct Options {
   double rate_hz = 1000.0;
   double seconds = 5.0;
   bool json = false;
+  bool gui_load = false;
+  bool seconds_given = false;
+  std::string rig = "virtual";
+  bool trial = false;
+  bool show_plots = true;
+  bool grab = false;
+#ifdef RRF_BENCH_GUI_LOAD
+  rrf::bench::ThreadKnobs knobs;
+#endif
 };
 
 bool parse(int argc, char** argv, Options& o) {
@@ -42,6 +58,30 @@ bool parse(int argc, char** argv, Options& o) {
       if (!number(o.rate_hz, 100.0, 5000.0)) return false;
     } else if (a == "--seconds") {
       if (!number(o.seconds, 0.5, 600.0)) return false;
+      o.seconds_given = true;
+    } else if (a == "--gui-load") {
+      o.gui_load = true;
+    } else if (a == "--rig" && i + 1 < argc) {
+      o.rig = argv[++i];
+    } else if (a == "--trial") {
+      o.trial = true;
+    } else if (a == "--hidden-plots") {
+      o.show_plots = false;
+    } else if (a == "--grab") {
+      o.grab = true;
+#ifdef RRF_BENCH_GUI_LOAD
+    } else if (a == "--engine-cpu" || a == "--gui-cpu" || a == "--engine-nice" || a == "--gui-nice" ||
+               a == "--engine-slice-us") {
+      double v = 0.0;
+      const bool nice = a.find("nice") != std::string::npos;
+      if (!number(v, nice ? -20.0 : 0.0, a == "--engine-slice-us" ? 100000.0 : nice ? 19.0 : 1023.0)) return false;
+      const int n = static_cast<int>(v);
+      if (a == "--engine-cpu") o.knobs.engine_cpu = n;
+      if (a == "--gui-cpu") o.knobs.gui_cpu = n;
+      if (a == "--engine-nice") o.knobs.engine_nice = n;
+      if (a == "--gui-nice") o.knobs.gui_nice = n;
+      if (a == "--engine-slice-us") o.knobs.engine_slice_us = n;
+#endif
     } else if (a == "--format" && i + 1 < argc) {
       const std::string f = argv[++i];
       if (f != "json" && f != "text") return false;
@@ -123,8 +163,30 @@ nlohmann::json toJson(const LatencyPercentiles& p) {
 int main(int argc, char** argv) {
   Options o;
   if (!parse(argc, argv, o)) {
-    std::cerr << "usage: rrf-bench-loop [--rate HZ (100-5000)] [--seconds S (0.5-600)] [--format text|json]\n";
+    std::cerr << "usage: rrf-bench-loop [--rate HZ (100-5000)] [--seconds S (0.5-600)] [--format text|json]\n"
+                 "       rrf-bench-loop --gui-load [--rig virtual|twin] [--trial] [--seconds S per half (default 10)]\n"
+                 "                      [--rate HZ] [--hidden-plots] [--grab] [--format text|json]\n"
+                 "                      [--engine-cpu N] [--gui-cpu N] [--engine-nice N] [--gui-nice N]\n"
+                 "                      [--engine-slice-us US]\n";
     return 2;
+  }
+  if (o.gui_load) {
+#ifdef RRF_BENCH_GUI_LOAD
+    rrf::bench::GuiLoadOptions g;
+    g.rate_hz = o.rate_hz;
+    g.seconds = o.seconds_given ? o.seconds : 10.0;
+    g.rig = o.rig;
+    g.trial = o.trial;
+    g.json = o.json;
+    g.show_plots = o.show_plots;
+    g.grab = o.grab;
+    g.knobs = o.knobs;
+    int qt_argc = 1;  // Qt sees only the program name: the options above are ours
+    return rrf::bench::runGuiLoad(g, qt_argc, argv);
+#else
+    std::cerr << "rrf-bench-loop: --gui-load needs the widgets layer (Qt 5 and Qwt), which this build lacks\n";
+    return 2;
+#endif
   }
   const auto cycles = static_cast<std::size_t>(o.rate_hz * o.seconds);
   rrf::RealtimeSetupReport rt;

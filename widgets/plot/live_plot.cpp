@@ -3,9 +3,12 @@
 #include <QApplication>
 #include <QBrush>
 #include <QEvent>
+#include <QKeyEvent>
+#include <QMenu>
 #include <QMouseEvent>
 #include <QPen>
 #include <QStringList>
+#include <QWheelEvent>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -48,6 +51,13 @@ class ViewMagnifier final : public QwtPlotMagnifier {
  public:
   explicit ViewMagnifier(LivePlot* plot) : QwtPlotMagnifier(plot->canvas()), plot_(plot) {
     setMouseButton(Qt::NoButton);  // no drag zoom: left drag pans, clicks set the cursors
+  }
+  // Zooms for a wheel event over the canvas, as the magnifier's own filter would. False when this
+  // wheel does not zoom (magnifier off, other modifiers): the event then is not this plot's.
+  bool zoomFor(QWheelEvent* event) {
+    if (!isEnabled() || event->modifiers() != wheelModifiers() || event->angleDelta().y() == 0) return false;
+    widgetWheelEvent(event);
+    return true;
   }
 
  protected:
@@ -156,6 +166,26 @@ LivePlot::LivePlot(const PlotDataModel& model, QWidget* parent) : QwtPlot(parent
   readout_label_->setMargin(6);
   readout_label_->attach(this);
 
+  context_menu_ = new QMenu(this);
+  QAction* follow = context_menu_->addAction(tr("Follow newest data (double-click, Home)"));
+  follow->setObjectName(QStringLiteral("action-follow-latest"));
+  connect(follow, &QAction::triggered, this, &LivePlot::followLatest);
+  QAction* clear = context_menu_->addAction(tr("Clear A/B cursors (Delete)"));
+  clear->setObjectName(QStringLiteral("action-clear-cursors"));
+  connect(clear, &QAction::triggered, this, &LivePlot::clearCursors);
+  connect(context_menu_, &QMenu::aboutToShow, this, [this, follow, clear] {
+    follow->setEnabled(paused_ || !autoscale_y_);
+    clear->setEnabled(cursor_a_ || cursor_b_);
+  });
+  canvas()->setContextMenuPolicy(Qt::CustomContextMenu);
+  connect(canvas(), &QWidget::customContextMenuRequested, this,
+          [this](const QPoint& pos) { context_menu_->popup(canvas()->mapToGlobal(pos)); });
+  canvas()->setFocusPolicy(Qt::StrongFocus);  // a click gives the canvas the keys (Home, Delete, +/-)
+  setToolTip(
+      tr("Wheel over the curves: zoom this plot. Drag: pan. Either stops following the newest data.\n"
+         "Double-click or Home: follow the newest data again, with autoscale.\n"
+         "Click: cursor A; Shift+click: cursor B. Delete or right-click > Clear A/B cursors: remove them."));
+
   canvas()->installEventFilter(this);  // after the panner and pickers: sees the clicks first
   updateYAxisTitle();
 }
@@ -220,6 +250,12 @@ void LivePlot::setPaused(bool paused) {
   paused_ = paused;
   touch();
   Q_EMIT pausedChanged(paused_);
+}
+
+void LivePlot::followLatest() {
+  setAutoscaleY(true);
+  setPaused(false);
+  touch();
 }
 
 void LivePlot::setAutoscaleY(bool on) {
@@ -439,18 +475,67 @@ QString LivePlot::cursorReadout() const {
 }
 
 bool LivePlot::eventFilter(QObject* watched, QEvent* event) {
-  if (watched == canvas()) {
-    if (event->type() == QEvent::MouseButtonPress) {
+  if (watched == canvas() && canvasEvent(event)) return true;
+  return QwtPlot::eventFilter(watched, event);
+}
+
+bool LivePlot::canvasEvent(QEvent* event) {
+  const auto isOurKey = [](const QEvent* e) {
+    const int key = static_cast<const QKeyEvent*>(e)->key();
+    return key == Qt::Key_Home || key == Qt::Key_Delete;
+  };
+  switch (event->type()) {
+    case QEvent::Wheel:
+      // This filter runs before the magnifier's: zoom here and consume the event, so that it does not
+      // travel on to a scroll area around the plot and scroll the page as well.
+      if (!magnifier_->zoomFor(static_cast<QWheelEvent*>(event))) return false;
+      event->accept();
+      return true;
+    case QEvent::ShortcutOverride:  // the canvas has focus: its keys are not shortcuts elsewhere
+      if (!isOurKey(event)) return false;
+      event->accept();
+      return true;
+    case QEvent::KeyPress:
+      if (!isOurKey(event)) return false;
+      if (static_cast<QKeyEvent*>(event)->key() == Qt::Key_Home)
+        followLatest();
+      else
+        clearCursors();
+      event->accept();
+      return true;
+    case QEvent::MouseButtonDblClick: {
+      if (static_cast<QMouseEvent*>(event)->button() != Qt::LeftButton) return false;
+      press_pending_ = false;
+      // The double-click's first click has set cursor A: put the cursors back as they were.
+      if (click_set_cursor_ && (cursor_a_ != cursor_a_before_click_ || cursor_b_ != cursor_b_before_click_)) {
+        cursor_a_ = cursor_a_before_click_;
+        cursor_b_ = cursor_b_before_click_;
+        updateCursors();
+        Q_EMIT cursorsChanged();
+      }
+      click_set_cursor_ = false;
+      followLatest();
+      event->accept();
+      return true;
+    }
+    case QEvent::MouseButtonPress: {
       const auto* me = static_cast<QMouseEvent*>(event);
       press_pending_ = me->button() == Qt::LeftButton;
       press_pos_ = me->pos();
       press_shift_ = (me->modifiers() & Qt::ShiftModifier) != 0;
-    } else if (event->type() == QEvent::MouseButtonRelease && press_pending_) {
+      click_set_cursor_ = false;  // a new click, not the second of a double-click
+      return false;               // the panner sees it too
+    }
+    case QEvent::MouseButtonRelease: {
+      if (!press_pending_) return false;
       const auto* me = static_cast<QMouseEvent*>(event);
       press_pending_ = false;
       // A click, not a drag (a drag pans).
       if (me->button() == Qt::LeftButton &&
           (me->pos() - press_pos_).manhattanLength() <= QApplication::startDragDistance()) {
+        cursor_a_before_click_ = cursor_a_;
+        cursor_b_before_click_ = cursor_b_;
+        click_set_cursor_ = true;
         const double t = invTransform(QwtPlot::xBottom, me->pos().x());
         if (press_shift_) {
           setCursorB(t);
@@ -458,9 +543,11 @@ bool LivePlot::eventFilter(QObject* watched, QEvent* event) {
           setCursorA(t);
         }
       }
+      return false;
     }
+    default:
+      return false;
   }
-  return QwtPlot::eventFilter(watched, event);
 }
 
 }  // namespace rrf::gui

@@ -6,9 +6,14 @@
 //   Nothing is redone while neither the view nor its data changed (a paused view).
 // - The view follows the newest data over windowSeconds(); paused, it stays where it is while data
 //   keeps arriving. Wheel zoom (QwtPlotMagnifier) and left-drag pan (QwtPlotPanner) pause following.
+//   The wheel over the canvas is consumed by this plot: inside a scroll area (the Live tab) it zooms
+//   this plot and never also scrolls the page (over the axes and the legend it still scrolls the page).
+// - Double-click on the canvas, Home with the canvas focused, or the context menu's "Follow newest
+//   data" return a zoomed or panned plot to following with autoscale (followLatest()).
 // - Under the mouse, a tracker shows each curve's value at the cursor time, updated while streaming.
 // - A/B cursors: left click sets A, shift + left click sets B (or setCursorA/B); the readout (dt and
-//   each curve's change) is drawn in the canvas and returned by cursorReadout().
+//   each curve's change) is drawn in the canvas and returned by cursorReadout(). Delete with the canvas
+//   focused, or the context menu's (right click) "Clear A/B cursors", removes both.
 // Values are SI in the model; angles are shown in degrees, torques in N m, estimates in SI.
 #include <QColor>
 #include <QString>
@@ -26,6 +31,7 @@
 #include "plot/min_max_decimator.hpp"
 #include "plot/plot_data_model.hpp"
 
+class QMenu;
 class QwtLegend;
 class QwtPlotCurve;
 class QwtPlotMarker;
@@ -65,6 +71,8 @@ class LivePlot : public QwtPlot {
   // Paused: the x range stays where it is. Resuming follows the newest data over windowSeconds() again.
   void setPaused(bool paused);
   bool isPaused() const noexcept { return paused_; }
+  // Undoes a zoom or a pan: follows the newest data again, with the y axis on autoscale.
+  void followLatest();
 
   // Autoscale: the y range follows the visible points (with some hysteresis, so the axis is steady).
   void setAutoscaleY(bool on);
@@ -92,6 +100,8 @@ class LivePlot : public QwtPlot {
 
   // What the mouse tracker shows at a time: "t = ... s" and each visible curve's value there.
   QString trackerTextAt(double t_s) const;
+  // The canvas's right-click menu ("Follow newest data", "Clear A/B cursors"); owned by the plot.
+  QMenu* contextMenu() const noexcept { return context_menu_; }
   // A curve's value nearest to t_s in display units; nothing outside its data.
   std::optional<double> displayValueAt(std::size_t index, double t_s) const;
 
@@ -126,6 +136,8 @@ class LivePlot : public QwtPlot {
   };
 
   void userChangedView();  // a zoom or a pan
+  // The canvas's own input: wheel zoom, double-click, keys, cursor clicks. True: consumed.
+  bool canvasEvent(QEvent* event);
   void onLegendChecked(const QVariant& item_info, bool on, int index);
   void updateYAxisTitle();
   void updateCursors();
@@ -142,6 +154,7 @@ class LivePlot : public QwtPlot {
   QwtPlotMarker* marker_a_ = nullptr;
   QwtPlotMarker* marker_b_ = nullptr;
   QwtPlotTextLabel* readout_label_ = nullptr;
+  QMenu* context_menu_ = nullptr;
 
   double window_s_ = 10.0;
   bool paused_ = false;
@@ -159,6 +172,11 @@ class LivePlot : public QwtPlot {
   bool press_pending_ = false;
   QPoint press_pos_;
   bool press_shift_ = false;
+  // The cursors as they were before the last click set one: the first click of a double-click sets
+  // cursor A, and the double-click puts it back.
+  std::optional<double> cursor_a_before_click_;
+  std::optional<double> cursor_b_before_click_;
+  bool click_set_cursor_ = false;
 };
 
 }  // namespace rrf::gui

@@ -1,9 +1,16 @@
 #include <gtest/gtest.h>
 
+#include <QAction>
 #include <QApplication>
 #include <QImage>
+#include <QMenu>
 #include <QMouseEvent>
+#include <QScrollArea>
+#include <QScrollBar>
+#include <QTest>
+#include <QVBoxLayout>
 #include <QWheelEvent>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -16,6 +23,7 @@
 #include <qwt_plot_canvas.h>
 #include <qwt_plot_curve.h>
 #include <qwt_scale_div.h>
+#include <qwt_scale_widget.h>
 #include <qwt_text.h>
 
 #include "common/units.hpp"
@@ -59,6 +67,36 @@ class LivePlotTest : public ::testing::Test {
 
   static std::size_t canvasWidth(const LivePlot& p) {
     return static_cast<std::size_t>(p.canvas()->contentsRect().width());
+  }
+
+  static QwtInterval xRange(const LivePlot& p) { return p.axisScaleDiv(QwtPlot::xBottom).interval(); }
+
+  // One notch of the wheel at pos of the widget, delivered as QApplication delivers a wheel from the
+  // window system: to the widget under the pointer, then to each parent in turn while nobody has
+  // accepted it (a test cannot send a spontaneous event, and Qt propagates only those). Returns the
+  // widget that accepted it, or null.
+  static QWidget* wheelAt(QWidget* widget, QPoint pos) {
+    const QPoint global = widget->mapToGlobal(pos);
+    for (QWidget* w = widget; w != nullptr; w = w->isWindow() ? nullptr : w->parentWidget()) {
+      QWheelEvent wheel(QPointF(w->mapFromGlobal(global)), QPointF(global), QPoint(), QPoint(0, 120), Qt::NoButton,
+                        Qt::NoModifier, Qt::NoScrollPhase, false);
+      wheel.ignore();
+      QApplication::sendEvent(w, &wheel);
+      if (wheel.isAccepted()) return w;
+    }
+    return nullptr;
+  }
+
+  // A left double-click as Qt delivers it: press, release (a click), double-click, release.
+  static void doubleClickAt(QWidget* widget, QPoint pos) {
+    QMouseEvent press(QEvent::MouseButtonPress, pos, Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(widget, &press);
+    QMouseEvent release(QEvent::MouseButtonRelease, pos, Qt::LeftButton, Qt::NoButton, Qt::NoModifier);
+    QApplication::sendEvent(widget, &release);
+    QMouseEvent dbl(QEvent::MouseButtonDblClick, pos, Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(widget, &dbl);
+    QMouseEvent release2(QEvent::MouseButtonRelease, pos, Qt::LeftButton, Qt::NoButton, Qt::NoModifier);
+    QApplication::sendEvent(widget, &release2);
   }
 
   PlotDataModel model_;
@@ -246,6 +284,141 @@ TEST_F(LivePlotTest, WheelZoomPausesFollowing) {
   plot->refresh();
   EXPECT_NE(plot->viewEnd() - plot->viewStart(), span);
   EXPECT_GT(plot->curve(0)->dataSize(), 0u);
+}
+
+TEST_F(LivePlotTest, WheelInAScrollAreaZoomsThatPlotOnlyAndLeavesThePageWhereItWas) {
+  // The Live tab: plots in a scroll area that is shorter than they are, scrolled half-way.
+  QScrollArea area;
+  auto* page = new QWidget;
+  auto* layout = new QVBoxLayout(page);
+  std::array<LivePlot*, 2> plots{};
+  for (auto& p : plots) {
+    p = new LivePlot(model_, page);
+    p->addCurve(Joint::Ankle, PlotChannel::Angle, QStringLiteral("ankle"), Qt::blue);
+    p->setMinimumHeight(400);
+    layout->addWidget(p);
+  }
+  area.setWidgetResizable(true);
+  area.setWidget(page);
+  area.resize(800, 500);
+  area.show();
+  QApplication::processEvents();
+  for (auto* p : plots) p->refresh();
+  QScrollBar* bar = area.verticalScrollBar();
+  ASSERT_GT(bar->maximum(), 100);
+  bar->setValue(bar->maximum() / 2);
+  const int scrolled = bar->value();
+  const QwtInterval x1 = xRange(*plots[0]);
+  const QwtInterval x2 = xRange(*plots[1]);
+
+  wheelAt(plots[0]->canvas(), plots[0]->canvas()->rect().center());
+
+  EXPECT_EQ(bar->value(), scrolled);  // the page did not scroll
+  const QwtInterval zoomed = xRange(*plots[0]);
+  EXPECT_NE(zoomed.width(), x1.width());  // plot 1 zoomed
+  EXPECT_TRUE(plots[0]->isPaused());
+  EXPECT_EQ(xRange(*plots[1]), x2);  // plot 2 did not
+  EXPECT_FALSE(plots[1]->isPaused());
+  plots[1]->refresh();
+  EXPECT_EQ(xRange(*plots[1]), x2);
+
+  // Over the plot's axis the wheel zooms nothing and scrolls the page (so the page can still be
+  // scrolled with the pointer over a plot; this also shows the event reaches the scroll area here).
+  QWidget* axis = plots[0]->axisWidget(QwtPlot::xBottom);
+  EXPECT_NE(wheelAt(axis, axis->rect().center()), nullptr);
+  EXPECT_NE(bar->value(), scrolled);
+  EXPECT_EQ(xRange(*plots[0]), zoomed);
+}
+
+TEST_F(LivePlotTest, DoubleClickAfterAZoomFollowsTheNewestDataAgain) {
+  auto plot = makePlot();
+  plot->refresh();
+  wheelAt(plot->canvas(), QPoint(300, 100));
+  ASSERT_TRUE(plot->isPaused());
+  ASSERT_FALSE(plot->autoscaleY());
+  feed(2000);
+  plot->refresh();
+  ASSERT_LT(plot->viewEnd(), model_.latestT() - 1.0);  // held while data arrived
+
+  doubleClickAt(plot->canvas(), QPoint(300, 100));
+
+  EXPECT_FALSE(plot->isPaused());
+  EXPECT_TRUE(plot->autoscaleY());
+  EXPECT_FALSE(plot->cursorA().has_value());  // the double-click's first click leaves no cursor behind
+  plot->refresh();
+  EXPECT_DOUBLE_EQ(plot->viewEnd(), model_.latestT());
+  EXPECT_DOUBLE_EQ(plot->viewEnd() - plot->viewStart(), plot->windowSeconds());
+}
+
+TEST_F(LivePlotTest, DoubleClickKeepsTheCursorsThatWereSetBefore) {
+  auto plot = makePlot();
+  plot->refresh();
+  plot->setCursorA(3.0);
+  plot->setCursorB(4.0);
+  doubleClickAt(plot->canvas(), QPoint(300, 100));
+  ASSERT_TRUE(plot->cursorA().has_value());
+  EXPECT_EQ(*plot->cursorA(), 3.0);
+  ASSERT_TRUE(plot->cursorB().has_value());
+  EXPECT_EQ(*plot->cursorB(), 4.0);
+}
+
+TEST_F(LivePlotTest, HomeKeyAfterAPanFollowsTheNewestDataAgain) {
+  auto plot = makePlot();
+  plot->refresh();
+  QWidget* canvas = plot->canvas();
+  QMouseEvent press(QEvent::MouseButtonPress, QPoint(400, 100), Qt::LeftButton, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(canvas, &press);
+  QMouseEvent move(QEvent::MouseMove, QPoint(500, 100), Qt::NoButton, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(canvas, &move);
+  QMouseEvent release(QEvent::MouseButtonRelease, QPoint(500, 100), Qt::LeftButton, Qt::NoButton, Qt::NoModifier);
+  QApplication::sendEvent(canvas, &release);
+  ASSERT_TRUE(plot->isPaused());
+
+  QTest::keyClick(canvas, Qt::Key_Home);
+
+  EXPECT_FALSE(plot->isPaused());
+  EXPECT_TRUE(plot->autoscaleY());
+  plot->refresh();
+  EXPECT_DOUBLE_EQ(plot->viewEnd(), model_.latestT());
+  EXPECT_TRUE(plot->toolTip().contains(QStringLiteral("Double-click or Home"))) << plot->toolTip().toStdString();
+}
+
+TEST_F(LivePlotTest, DeleteKeyClearsTheCursors) {
+  auto plot = makePlot();
+  plot->setCursorA(2.0);
+  plot->setCursorB(2.5);
+  int changes = 0;
+  QObject::connect(plot.get(), &LivePlot::cursorsChanged, [&] { ++changes; });
+  QTest::keyClick(plot->canvas(), Qt::Key_Delete);
+  EXPECT_FALSE(plot->cursorA().has_value());
+  EXPECT_FALSE(plot->cursorB().has_value());
+  EXPECT_TRUE(plot->cursorReadout().isEmpty());
+  EXPECT_EQ(changes, 1);
+}
+
+TEST_F(LivePlotTest, ContextMenuClearsTheCursorsAndFollowsAgain) {
+  auto plot = makePlot();
+  plot->refresh();
+  plot->setCursorA(2.0);
+  plot->setCursorB(2.5);
+  wheelAt(plot->canvas(), QPoint(300, 100));
+  ASSERT_TRUE(plot->isPaused());
+  QMenu* menu = plot->contextMenu();
+  ASSERT_NE(menu, nullptr);
+  auto* clear = menu->findChild<QAction*>(QStringLiteral("action-clear-cursors"));
+  auto* follow = menu->findChild<QAction*>(QStringLiteral("action-follow-latest"));
+  ASSERT_NE(clear, nullptr);
+  ASSERT_NE(follow, nullptr);
+  EXPECT_TRUE(clear->text().contains(QStringLiteral("Clear A/B cursors")));
+
+  clear->trigger();
+  EXPECT_FALSE(plot->cursorA().has_value());
+  EXPECT_FALSE(plot->cursorB().has_value());
+  EXPECT_TRUE(plot->isPaused());  // clearing the cursors leaves the view alone
+
+  follow->trigger();
+  EXPECT_FALSE(plot->isPaused());
+  EXPECT_TRUE(plot->autoscaleY());
 }
 
 TEST_F(LivePlotTest, PaintsTheCurveAndTheCursors) {
