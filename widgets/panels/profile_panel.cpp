@@ -10,19 +10,23 @@
 #include <qwt_plot_zoneitem.h>
 #include <qwt_text.h>
 
+#include <QAbstractItemView>
 #include <QComboBox>
 #include <QDir>
 #include <QDoubleSpinBox>
+#include <QEvent>
 #include <QFile>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
+#include <QKeyEvent>
 #include <QLabel>
 #include <QLineEdit>
 #include <QPen>
 #include <QPushButton>
+#include <QSignalBlocker>
 #include <QStringList>
 #include <QVBoxLayout>
 #include <QVector>
@@ -108,9 +112,18 @@ QString describeProfile(const GaitProfile& p, const ColumnMapping& m) {
 }
 
 // Loads a profile file; nullopt with `error` set (the loader's message, with file, line and column).
-std::optional<GaitProfile> loadProfile(const QString& path, const ColumnMapping& m, QString& error) {
+// box_stride_s > 0 is the stride for a %-of-cycle file whose mapping gives none; a time file ignores it
+// (it has its own time base), so one stride box serves both kinds of file. On success `m` is the
+// mapping the file was read with (the stride it ran at included).
+std::optional<GaitProfile> loadProfile(const QString& path, ColumnMapping& m, double box_stride_s, QString& error) {
   try {
-    return loadGaitProfileCsv(toPath(path), m);
+    const std::filesystem::path file = toPath(path);
+    const std::string bytes = readProfileFile(file);
+    const std::string name = file.filename().string();
+    if (box_stride_s > 0.0 && m.stride_period_s == 0.0 &&
+        profileTimeAxis(bytes, name, m) == ProfileTimeAxis::PctOfCycle)
+      m.stride_period_s = box_stride_s;
+    return parseGaitProfileCsv(bytes, name, m);
   } catch (const ProfileError& e) {
     error = QObject::tr("Profile not loaded: %1").arg(QString::fromStdString(e.what()));
   } catch (const std::exception& e) {
@@ -119,7 +132,69 @@ std::optional<GaitProfile> loadProfile(const QString& path, const ColumnMapping&
   return std::nullopt;
 }
 
+// What a mapping spec says about the stride box while it is being typed (so it need not parse yet):
+// it gives the stride itself (stride=), or it reads a time file (time= or period=), where no stride
+// applies; otherwise the box's stride is the one used.
+struct SpecStride {
+  enum class Kind { FromBox, FromSpec, TimeFile } kind = Kind::FromBox;
+  double stride_s = 0.0;  // FromSpec: the value, 0 when it is not a number yet
+};
+
+SpecStride specStride(const QString& spec) {
+  SpecStride r;
+  QString text = spec;
+  text.remove(QChar(0x200B));
+  for (const QString& item : text.split(QLatin1Char(','))) {
+    const int eq = item.indexOf(QLatin1Char('='));
+    if (eq < 0) continue;
+    const QString key = item.left(eq).trimmed();
+    const QString value = item.mid(eq + 1).trimmed();
+    if (value.isEmpty()) continue;
+    if (key == QLatin1String("stride")) {
+      bool ok = false;
+      const double v = value.toDouble(&ok);
+      r.kind = SpecStride::Kind::FromSpec;
+      r.stride_s = ok && v > 0.0 ? v : 0.0;
+      return r;
+    }
+    if (key == QLatin1String("time") || key == QLatin1String("period")) r.kind = SpecStride::Kind::TimeFile;
+  }
+  return r;
+}
+
 }  // namespace
+
+// A run without a blank longer than kLongRun characters (a mapping spec, a long file name) gets
+// zero-width spaces after its punctuation, and every kLongRun characters where it has none, so a
+// word-wrapped label can break it instead of growing wider than the dock. Shorter runs are left alone.
+// parseColumnMapping() drops zero-width spaces again from a spec copied out of such a label.
+QString ProfilePanel::wrappable(const QString& text) {
+  constexpr int kLongRun = 24;
+  const QChar zwsp(0x200B);
+  const auto isPunct = [](QChar c) { return QStringLiteral(",;=_.:/\\").contains(c); };
+  QString out;
+  out.reserve(text.size() + text.size() / 8);
+  int i = 0;
+  while (i < text.size()) {
+    if (text[i].isSpace()) {
+      out += text[i++];
+      continue;
+    }
+    int end = i;
+    while (end < text.size() && !text[end].isSpace()) ++end;
+    const bool long_run = end - i > kLongRun;
+    int since_break = 0;
+    for (; i < end; ++i) {
+      out += text[i];
+      ++since_break;
+      if (long_run && i + 1 < end && (isPunct(text[i]) || since_break >= kLongRun)) {
+        out += zwsp;
+        since_break = 0;
+      }
+    }
+  }
+  return out;
+}
 
 ProfilePanel::ProfilePanel(Engine& engine, const QString& resources_dir, QWidget* parent)
     : QWidget(parent), engine_(engine), resources_dir_(resources_dir) {
@@ -129,10 +204,14 @@ ProfilePanel::ProfilePanel(Engine& engine, const QString& resources_dir, QWidget
 }
 
 void ProfilePanel::buildUi() {
+  // Every row fits a dock about 360 px wide and the labels word-wrap, so the panel is never wider than
+  // that; its height follows its width (heightForWidth), which a scroll area around it (the main
+  // window's dock) honours, so the layout is never squeezed into drawing widgets over each other.
   auto* layout = new QVBoxLayout(this);
-
+  // The label above the list, not beside it: beside it, label, list and Use would not fit 360 px.
+  auto* reference_label = new QLabel(tr("Reference"), this);
+  layout->addWidget(reference_label);
   auto* top = new QHBoxLayout;
-  top->addWidget(new QLabel(tr("Reference"), this));
   source_ = new QComboBox(this);
   source_->setObjectName(QStringLiteral("profile_source"));
   source_->addItem(tr("Paper sine: 25 deg, 1.157 Hz (ankle)"), static_cast<int>(BuiltIn::PaperSine));
@@ -143,8 +222,11 @@ void ProfilePanel::buildUi() {
   source_->addItem(tr("Measured ankle + SYNTHETIC MTP, stride %1 s").arg(kBuiltInStrideS),
                    static_cast<int>(BuiltIn::MeasuredAnkleAndSyntheticMtp));
   source_->addItem(tr("CSV file (load it below)"), kCsvItem);
-  source_->setToolTip(tr("The shipped profiles are in %1 (see profiles/README.md for their sources)")
-                          .arg(QDir::toNativeSeparators(resources_dir_)));
+  // Not as wide as the longest entry (the list opens as wide as it needs): the row must fit the dock.
+  source_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+  source_->setMinimumContentsLength(12);
+  source_->view()->setMinimumWidth(source_->view()->sizeHintForColumn(0) + 8);  // entries in full, stride too
+  reference_label->setBuddy(source_);
   top->addWidget(source_, 1);
   use_ = new QPushButton(tr("Use"), this);
   use_->setObjectName(QStringLiteral("profile_use"));
@@ -154,11 +236,13 @@ void ProfilePanel::buildUi() {
 
   auto* csv = new QGroupBox(tr("CSV file"), this);
   auto* form = new QFormLayout(csv);
+  form->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
   auto* file_row = new QHBoxLayout;
   path_ = new QLineEdit(csv);
   path_->setObjectName(QStringLiteral("profile_path"));
   path_->setPlaceholderText(tr("profile .csv"));
   auto* browse = new QPushButton(tr("Browse..."), csv);
+  browse->setObjectName(QStringLiteral("profile_browse"));
   file_row->addWidget(path_, 1);
   file_row->addWidget(browse);
   form->addRow(tr("File"), file_row);
@@ -178,14 +262,23 @@ void ProfilePanel::buildUi() {
   stride_->setSuffix(tr(" s"));
   stride_->setSpecialValueText(tr("from the mapping"));
   stride_->setValue(kBuiltInStrideS);
-  stride_->setToolTip(tr("Duration of one cycle of a %-of-cycle file (stride=); 0: as the mapping says"));
   auto* load = new QPushButton(tr("Load"), csv);
+  load->setObjectName(QStringLiteral("profile_load"));
+  load->setToolTip(tr("Load the file with the mapping and stride above (Enter in any of the fields does too)"));
+  // Load on a row of its own: beside the stride box (which must have room for its "not used: time
+  // file" text) the row would be wider than the dock.
   stride_row->addWidget(stride_, 1);
-  stride_row->addWidget(load);
   form->addRow(tr("Stride"), stride_row);
+  auto* load_row = new QHBoxLayout;
+  load_row->addStretch(1);
+  load_row->addWidget(load);
+  form->addRow(load_row);
   layout->addWidget(csv);
+  box_stride_s_ = stride_->value();
+  syncStrideBox();
 
   description_ = new QLabel(this);
+  description_->setObjectName(QStringLiteral("profile_description"));
   description_->setWordWrap(true);
   description_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   layout->addWidget(description_);
@@ -197,13 +290,16 @@ void ProfilePanel::buildUi() {
   plot_->setAxisTitle(QwtPlot::yLeft, tr("angle (deg)"));
   plot_->setAxisScale(QwtPlot::xBottom, 0.0, 100.0, 25.0);
   plot_->insertLegend(new QwtLegend(plot_), QwtPlot::BottomLegend);
-  plot_->setMinimumHeight(260);
+  plot_->setMinimumHeight(220);
   auto* grid = new QwtPlotGrid;
   grid->setMajorPen(QColor(0xdd, 0xdd, 0xdd), 0.0, Qt::DotLine);
   grid->attach(plot_);
   layout->addWidget(plot_, 1);
 
+  // The statistics go in their own label under the plot, never into the plot where the axis title
+  // and the legend are drawn.
   peaks_label_ = new QLabel(this);
+  peaks_label_->setObjectName(QStringLiteral("profile_statistics"));
   peaks_label_->setWordWrap(true);
   peaks_label_->setTextFormat(Qt::RichText);
   layout->addWidget(peaks_label_);
@@ -217,6 +313,7 @@ void ProfilePanel::buildUi() {
   layout->addWidget(error_);
 
   in_use_label_ = new QLabel(tr("In the engine: its configured reference (none chosen here yet)."), this);
+  in_use_label_->setObjectName(QStringLiteral("profile_in_use"));
   in_use_label_->setWordWrap(true);
   in_use_label_->setStyleSheet(QStringLiteral("color: #555;"));
   layout->addWidget(in_use_label_);
@@ -224,9 +321,60 @@ void ProfilePanel::buildUi() {
   connect(source_, QOverload<int>::of(&QComboBox::activated), this, &ProfilePanel::sourceActivated);
   connect(browse, &QPushButton::clicked, this, &ProfilePanel::browse);
   connect(load, &QPushButton::clicked, this, &ProfilePanel::loadFromFields);
+  connect(mapping_, &QLineEdit::textChanged, this, &ProfilePanel::syncStrideBox);
+  connect(stride_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this](double v) {
+    if (stride_->isEnabled()) box_stride_s_ = v;  // the operator's own stride, kept while a mapping sets it
+  });
+  // Enter in any text field loads, as the Load button does. A spin box has no returnPressed of its
+  // own, so its key presses are looked at first (also those that reach its inner line edit).
   connect(path_, &QLineEdit::returnPressed, this, &ProfilePanel::loadFromFields);
   connect(mapping_, &QLineEdit::returnPressed, this, &ProfilePanel::loadFromFields);
+  stride_->installEventFilter(this);
+  if (auto* inner = stride_->findChild<QLineEdit*>()) inner->installEventFilter(this);
   connect(use_, &QPushButton::clicked, this, &ProfilePanel::useSelected);
+}
+
+bool ProfilePanel::eventFilter(QObject* watched, QEvent* event) {
+  const bool in_stride = watched == stride_ || (stride_ != nullptr && watched->parent() == stride_);
+  if (in_stride && event->type() == QEvent::KeyPress) {
+    const int key = static_cast<QKeyEvent*>(event)->key();
+    if (key == Qt::Key_Return || key == Qt::Key_Enter) {
+      stride_->interpretText();  // the value as typed, before the spin box would take it
+      loadFromFields();
+      return true;
+    }
+  }
+  return QWidget::eventFilter(watched, event);
+}
+
+// The stride box follows the mapping: a spec with stride= shows that stride (the box is then locked,
+// so there is one stride and it is the one written), a time file's spec shows that no stride applies,
+// any other spec leaves the box to the operator (their last value comes back).
+void ProfilePanel::syncStrideBox() {
+  const SpecStride spec = specStride(mapping_->text());
+  const QSignalBlocker block(stride_);
+  switch (spec.kind) {
+    case SpecStride::Kind::FromSpec:
+      stride_->setSpecialValueText(tr("from the mapping"));
+      stride_->setValue(spec.stride_s);
+      stride_->setEnabled(false);
+      stride_->setToolTip(tr("Set by stride= in the mapping; remove it there to set the stride here"));
+      break;
+    case SpecStride::Kind::TimeFile:
+      stride_->setSpecialValueText(tr("not used: time file"));
+      stride_->setValue(0.0);
+      stride_->setEnabled(false);
+      stride_->setToolTip(tr("A time file has its own time base (period= in the mapping sets the cycle)"));
+      break;
+    case SpecStride::Kind::FromBox:
+      stride_->setSpecialValueText(tr("from the mapping"));
+      stride_->setValue(box_stride_s_);
+      stride_->setEnabled(true);
+      stride_->setToolTip(
+          tr("Duration of one cycle of a %-of-cycle file (stride=); a time file ignores it; 0: as the mapping "
+             "says"));
+      break;
+  }
 }
 
 // ------------------------------------------------------------------------------------------ selecting
@@ -266,7 +414,7 @@ std::optional<ProfilePanel::Selection> ProfilePanel::loadBuiltIn(BuiltIn b, QStr
   auto take = [&](const char* file, const char* spec, Joint j, const QString& what) {
     ColumnMapping m = parseColumnMapping(spec);
     m.stride_period_s = kBuiltInStrideS;
-    auto p = loadProfile(dir.filePath(QString::fromLatin1(file)), m, error);
+    auto p = loadProfile(dir.filePath(QString::fromLatin1(file)), m, 0.0, error);
     if (!p) return false;
     s.joints[jointIndex(j)] = JointSelection{p->joint(j), p->periodS()};
     parts << what + QStringLiteral(" ") + describeProfile(*p, m);
@@ -304,17 +452,14 @@ bool ProfilePanel::loadFile(const QString& path, const QString& mapping_spec, do
                   .arg(mapping_spec, QString::fromStdString(e.what())));
     return false;
   }
-  if (stride_s > 0.0) {
-    if (m.stride_period_s > 0.0 && m.stride_period_s != stride_s) {
-      showError(tr("Profile not loaded: the stride is given twice, %1 s in the mapping and %2 s in the stride box")
-                    .arg(m.stride_period_s)
-                    .arg(stride_s));
-      return false;
-    }
-    m.stride_period_s = stride_s;
+  if (stride_s > 0.0 && m.stride_period_s > 0.0 && m.stride_period_s != stride_s) {
+    showError(tr("Profile not loaded: the stride is given twice, %1 s in the mapping and %2 s in the stride box")
+                  .arg(m.stride_period_s)
+                  .arg(stride_s));
+    return false;
   }
   QString error;
-  auto p = loadProfile(path, m, error);
+  auto p = loadProfile(path, m, stride_s, error);
   if (!p) {
     showError(error);
     return false;
@@ -335,7 +480,10 @@ void ProfilePanel::select(Selection s, int source_index) {
   selection_ = std::move(s);
   source_->setCurrentIndex(source_index);
   source_->setProperty("selected", source_->itemData(source_index));
-  description_->setText(tr("Selected: %1").arg(selection_->description));
+  // The entry in full (a narrow dock cuts the list's text, the stride at its end first).
+  source_->setToolTip(tr("%1\nThe shipped profiles are in %2 (see profiles/README.md for their sources)")
+                          .arg(source_->itemText(source_index), QDir::toNativeSeparators(resources_dir_)));
+  description_->setText(wrappable(tr("Selected: %1").arg(selection_->description)));
   updatePreview();
   clearError();
   Q_EMIT selectionChanged(selection_->description);
@@ -368,7 +516,8 @@ void ProfilePanel::loadFromFields() {
     showError(tr("Profile not loaded: choose a file first"));
     return;
   }
-  loadFile(path_->text().trimmed(), mapping_->text(), stride_->value());
+  // A locked box shows the mapping's own stride (or that none applies): the mapping alone decides.
+  loadFile(path_->text().trimmed(), mapping_->text(), stride_->isEnabled() ? stride_->value() : 0.0);
 }
 
 QString ProfilePanel::selectedDescription() const { return selection_ ? selection_->description : QString(); }
@@ -507,7 +656,7 @@ bool ProfilePanel::useSelected() {
   for (Joint j : kAllJoints)
     if (selection_->joints[jointIndex(j)].reference && !engine_.acceptedConfig().axes[jointIndex(j)].enabled)
       text += tr(" (the %1 axis is disabled: it will not move)").arg(jointLabel(j));
-  in_use_label_->setText(text);
+  in_use_label_->setText(wrappable(text));
   clearError();
   Q_EMIT referenceChanged(in_use_);
   return true;
@@ -517,7 +666,7 @@ bool ProfilePanel::useSelected() {
 
 void ProfilePanel::showError(const QString& message) {
   last_error_ = message;
-  error_->setText(message);
+  error_->setText(wrappable(message));
   error_->setVisible(true);
   Q_EMIT errorShown(message);
 }

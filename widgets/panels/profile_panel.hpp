@@ -4,7 +4,9 @@
 // against the joint's angle limits, in degrees, with its velocity and acceleration peaks against the
 // limits) and only "Use" hands it to the engine, through Engine::setReference (refused during a trial,
 // with the engine's reason). A file that fails to load shows the loader's message with its file, line
-// and column; the selection made before stays.
+// and column; the selection made before stays. The Stride box follows the mapping: a spec with its own
+// stride= shows it and locks the box, a time file's spec shows that no stride applies. Enter in any of
+// the file fields loads, as the Load button does.
 //
 // GUI thread only: the engine is touched through its front-end calls, never from another thread.
 #include <QString>
@@ -45,8 +47,9 @@ class ProfilePanel : public QWidget {
   // Select (and preview) a reference; nothing is sent to the engine. False with lastError() set when
   // it cannot be loaded; the previous selection stays.
   bool selectBuiltIn(BuiltIn b);
-  // stride_s > 0 sets the stride of a %-of-cycle file (as stride= in the spec, which it must not
-  // contradict); 0 leaves the spec as it is. An empty spec reads the native columns.
+  // stride_s > 0 is the stride of a %-of-cycle file whose spec gives none (a spec's own stride= must
+  // not contradict it); a time file ignores it. 0 leaves the spec as it is. An empty spec reads the
+  // native columns.
   bool loadFile(const QString& path, const QString& mapping_spec, double stride_s);
   // Sends the selection to the engine for each joint it has. False with lastError() set on refusal.
   bool useSelected();
@@ -75,6 +78,15 @@ class ProfilePanel : public QWidget {
   QLineEdit* mappingEdit() const { return mapping_; }
   QDoubleSpinBox* strideBox() const { return stride_; }
   QPushButton* useButton() const { return use_; }
+  QLabel* statisticsLabel() const { return peaks_label_; }
+  QLabel* errorLabel() const { return error_; }
+
+  // The text with zero-width spaces in its long runs without blanks, so a word-wrapped label can break
+  // them (what the panel's labels show; lastError() and the descriptions stay as they are).
+  static QString wrappable(const QString& text);
+
+ protected:
+  bool eventFilter(QObject* watched, QEvent* event) override;
 
  Q_SIGNALS:
   // After Use: the engine has accepted the reference described.
@@ -102,6 +114,7 @@ class ProfilePanel : public QWidget {
   void browse();
   void loadFromFields();
   void sourceActivated(int index);
+  void syncStrideBox();
   std::optional<Selection> loadBuiltIn(BuiltIn b, QString& error) const;
 
   Engine& engine_;
@@ -112,6 +125,7 @@ class ProfilePanel : public QWidget {
   QString in_use_;
   std::string in_use_hash_;
   double in_use_period_s_ = 0.0;
+  double box_stride_s_ = kBuiltInStrideS;  // the operator's stride, shown when the mapping gives none
   QString peaks_;
   bool within_limits_ = true;
 

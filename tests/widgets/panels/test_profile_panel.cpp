@@ -2,9 +2,18 @@
 // file, line and column, the preview, and handing the reference to the engine.
 #include <gtest/gtest.h>
 
+#include <QAbstractButton>
+#include <QApplication>
 #include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFile>
 #include <QLabel>
+#include <QLineEdit>
 #include <QPushButton>
+#include <QRegularExpression>
+#include <QScrollArea>
+#include <QScrollBar>
+#include <QTest>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -13,7 +22,15 @@
 
 #include "panel_test_support.hpp"
 #include "panels/profile_panel.hpp"
+#include "plot/qwt_cxx20.hpp"  // before any Qwt header
+//
+#include <qwt_abstract_legend.h>
+#include <qwt_plot.h>
+#include <qwt_plot_canvas.h>
+#include <qwt_scale_widget.h>
+
 #include "reference/gait_profile.hpp"
+#include "reference/profile_csv.hpp"
 
 namespace rrf::gui {
 namespace {
@@ -124,7 +141,7 @@ TEST(ProfilePanel, AMalformedCsvShowsFileLineAndColumnAndKeepsTheSelection) {
   auto* label = panel.findChild<QLabel*>(QStringLiteral("profile_error"));
   ASSERT_NE(label, nullptr);
   EXPECT_FALSE(label->isHidden());
-  EXPECT_EQ(label->text(), panel.lastError());
+  EXPECT_EQ(label->text().remove(QChar(0x200B)), panel.lastError());  // as shown, less its break hints
   // Nothing already loaded is lost.
   EXPECT_EQ(panel.selectedDescription(), before);
   EXPECT_EQ(panel.previewCurveCount(), 1);
@@ -146,6 +163,8 @@ TEST(ProfilePanel, MappingAndStrideErrorsAreShown) {
   EXPECT_NE(panel.lastError().indexOf(QStringLiteral("stride")), -1) << panel.lastError().toStdString();
   EXPECT_TRUE(panel.loadFile(file, QStringLiteral("stride=0.7"), 0.0)) << panel.lastError().toStdString();
   EXPECT_TRUE(panel.lastError().isEmpty());
+  // The same stride in both is no contradiction.
+  EXPECT_TRUE(panel.loadFile(file, QStringLiteral("stride=0.7"), 0.7)) << panel.lastError().toStdString();
 }
 
 TEST(ProfilePanel, AGoodFilePreviewsACurvePerJoint) {
@@ -213,6 +232,254 @@ TEST(ProfilePanel, UseIsRefusedDuringATrialWithTheEngineReason) {
   EXPECT_EQ(rec.errors.size(), 1u);
   EXPECT_TRUE(rec.references.empty());
   EXPECT_EQ(engine->acceptedConfig().axes[0].reference, before);
+}
+
+// ------------------------------------------------------------------------------------------ stride
+
+const QString kDocs = kResources + QStringLiteral("/../docs/profiles.md");
+const QString kFukuchi = kResources + QStringLiteral("/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv");
+
+QString readText(const QString& path) {
+  QFile f(path);
+  if (!f.open(QIODevice::ReadOnly)) return {};
+  return QString::fromUtf8(f.readAll());
+}
+
+double periodOf(const ProfilePanel& panel, Joint j) {
+  auto r = std::dynamic_pointer_cast<const ProfileJointReference>(panel.selectedReference(j));
+  return r ? r->periodS() : 0.0;
+}
+
+QPushButton* loadButton(ProfilePanel& panel) { return panel.findChild<QPushButton*>(QStringLiteral("profile_load")); }
+
+TEST(ProfilePanelStride, TheDocumentedFukuchiCommandLoadsAsWrittenAndTheBoxShowsItsStride) {
+  // The spec docs/profiles.md gives for the shipped measured ankle, taken from the docs themselves.
+  const QString docs = readText(kDocs);
+  const int shipped = docs.indexOf(QStringLiteral("## Shipped profiles"));
+  ASSERT_NE(shipped, -1);
+  const QRegularExpressionMatch doc =
+      QRegularExpression(QStringLiteral("`(pct=pct_gait_cycle,stride=[^`]*R_ankle_deg_3p5ms[^`]*)`"))
+          .match(docs, shipped);
+  ASSERT_TRUE(doc.hasMatch()) << "no Fukuchi mapping with stride= in " << kDocs.toStdString();
+  const QString spec = doc.captured(1);
+  const double documented_stride = parseColumnMapping(spec.toStdString()).stride_period_s;
+  ASSERT_GT(documented_stride, 0.0);
+  ASSERT_NE(documented_stride, ProfilePanel::kBuiltInStrideS) << "the test needs a stride other than the box's";
+
+  auto engine = makeTwinEngine();
+  ProfilePanel panel(*engine, kResources);
+  EXPECT_DOUBLE_EQ(panel.strideBox()->value(), ProfilePanel::kBuiltInStrideS);
+  EXPECT_TRUE(panel.strideBox()->isEnabled());
+  panel.pathEdit()->setText(kFukuchi);
+  panel.mappingEdit()->setText(spec);
+  // The box shows the mapping's stride and cannot contradict it.
+  EXPECT_DOUBLE_EQ(panel.strideBox()->value(), documented_stride);
+  EXPECT_FALSE(panel.strideBox()->isEnabled());
+  loadButton(panel)->click();
+  ASSERT_TRUE(panel.lastError().isEmpty()) << panel.lastError().toStdString();
+  EXPECT_DOUBLE_EQ(periodOf(panel, Joint::Ankle), documented_stride);
+  EXPECT_NE(panel.selectedDescription().indexOf(QStringLiteral("cycle %1 s").arg(documented_stride)), -1)
+      << panel.selectedDescription().toStdString();
+
+  // Without stride= in the mapping the box is the operator's again, with the value they had.
+  panel.mappingEdit()->setText(QStringLiteral("pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms"));
+  EXPECT_TRUE(panel.strideBox()->isEnabled());
+  EXPECT_DOUBLE_EQ(panel.strideBox()->value(), ProfilePanel::kBuiltInStrideS);
+  panel.strideBox()->setValue(0.75);
+  loadButton(panel)->click();
+  ASSERT_TRUE(panel.lastError().isEmpty()) << panel.lastError().toStdString();
+  EXPECT_DOUBLE_EQ(periodOf(panel, Joint::Ankle), 0.75);
+  // A stride typed into the mapping again takes over, and leaving it gives back 0.75.
+  panel.mappingEdit()->setText(spec);
+  EXPECT_DOUBLE_EQ(panel.strideBox()->value(), documented_stride);
+  panel.mappingEdit()->clear();
+  EXPECT_DOUBLE_EQ(panel.strideBox()->value(), 0.75);
+}
+
+TEST(ProfilePanelStride, BuiltInEntriesAndTheDocsAgreeOnTheStride) {
+  auto engine = makeTwinEngine();
+  ProfilePanel panel(*engine, kResources);
+  const QString docs = readText(kDocs);
+  ASSERT_FALSE(docs.isEmpty());
+  for (const auto b : {ProfilePanel::BuiltIn::MeasuredAnkle, ProfilePanel::BuiltIn::SyntheticMtp,
+                       ProfilePanel::BuiltIn::MeasuredAnkleAndSyntheticMtp}) {
+    const QString entry = panel.sourceBox()->itemText(panel.sourceBox()->findData(static_cast<int>(b)));
+    // The docs name the entry as the list shows it, stride included.
+    EXPECT_NE(docs.indexOf(entry), -1) << "docs/profiles.md does not name the built-in entry '" << entry.toStdString()
+                                       << "'";
+    const QRegularExpressionMatch m = QRegularExpression(QStringLiteral("stride ([0-9.]+) s")).match(entry);
+    ASSERT_TRUE(m.hasMatch()) << entry.toStdString();
+    ASSERT_TRUE(panel.selectBuiltIn(b)) << panel.lastError().toStdString();
+    for (Joint j : kAllJoints) {
+      if (panel.selectedReference(j)) {
+        EXPECT_DOUBLE_EQ(periodOf(panel, j), m.captured(1).toDouble()) << entry.toStdString();
+      }
+    }
+  }
+}
+
+TEST(ProfilePanelStride, ATimeFileIgnoresTheStrideBox) {
+  // Before, the box's stride went into every load and a time file was refused for it.
+  auto engine = makeTwinEngine();
+  ProfilePanel panel(*engine, kResources);
+  const QString foreign = QStringLiteral(RRF_TEST_DATA_DIR) + QStringLiteral("/profiles/foreign_time_ankle_r.csv");
+  panel.pathEdit()->setText(foreign);
+  panel.mappingEdit()->setText(QStringLiteral("time=time_s,ankle=ankle_angle_r_deg,contact=contact_r"));
+  EXPECT_FALSE(panel.strideBox()->isEnabled());
+  EXPECT_EQ(panel.strideBox()->text(), QStringLiteral("not used: time file"));
+  loadButton(panel)->click();
+  EXPECT_TRUE(panel.lastError().isEmpty()) << panel.lastError().toStdString();
+  EXPECT_NE(panel.selectedDescription().indexOf(QStringLiteral("foreign_time_ankle_r.csv")), -1);
+
+  // A native time file with the box at its stride: the header says it is a time file.
+  TempDir tmp;
+  std::string text = "time_s,ankle_deg\n";
+  for (int i = 0; i < 20; ++i)
+    text += std::to_string(0.05 * i) + "," + std::to_string(10.0 * std::sin(2.0 * std::numbers::pi * i / 20.0)) + "\n";
+  panel.mappingEdit()->clear();
+  EXPECT_TRUE(panel.strideBox()->isEnabled());
+  EXPECT_TRUE(panel.loadFile(tmp.write("native_time.csv", text), QString(), panel.strideBox()->value()))
+      << panel.lastError().toStdString();
+  EXPECT_NEAR(periodOf(panel, Joint::Ankle), 1.0, 1e-9);
+}
+
+// ------------------------------------------------------------------------------------------ Enter
+
+TEST(ProfilePanelKeys, EnterInAnyTextFieldLoadsTheProfile) {
+  TempDir tmp;
+  const QString file = tmp.write("enter.csv", nativeCsv(true, false));
+  auto engine = makeTwinEngine();
+  ProfilePanel panel(*engine, kResources);
+  panel.pathEdit()->setText(file);
+  QWidget* fields[] = {panel.pathEdit(), panel.mappingEdit(), panel.strideBox()};
+  for (const Qt::Key key : {Qt::Key_Return, Qt::Key_Enter}) {
+    for (QWidget* field : fields) {
+      ASSERT_TRUE(panel.selectBuiltIn(ProfilePanel::BuiltIn::PaperSine));
+      QTest::keyClick(field, key);
+      EXPECT_NE(panel.selectedDescription().indexOf(QStringLiteral("enter.csv")), -1)
+          << field->objectName().toStdString() << " key " << key << ": " << panel.selectedDescription().toStdString()
+          << " / " << panel.lastError().toStdString();
+    }
+  }
+  // A stride typed into the box counts as typed when Enter is pressed.
+  ASSERT_TRUE(panel.selectBuiltIn(ProfilePanel::BuiltIn::PaperSine));
+  panel.strideBox()->selectAll();
+  QTest::keyClicks(panel.strideBox(), QStringLiteral("1.25"));
+  QTest::keyClick(panel.strideBox(), Qt::Key_Return);
+  EXPECT_DOUBLE_EQ(periodOf(panel, Joint::Ankle), 1.25) << panel.lastError().toStdString();
+  // Enter on an empty file field says what is missing.
+  panel.pathEdit()->clear();
+  QTest::keyClick(panel.pathEdit(), Qt::Key_Return);
+  EXPECT_NE(panel.lastError().indexOf(QStringLiteral("choose a file first")), -1);
+}
+
+// ------------------------------------------------------------------------------------------ layout
+
+QRect rectIn(const QWidget* w, const QWidget* ancestor) { return {w->mapTo(ancestor, QPoint(0, 0)), w->size()}; }
+
+// The panel as the main window's dock holds it: in a scroll area that fits the panel's height to its
+// width, at the given width and a 1366x768 screen's height for a dock.
+struct DockedPanel {
+  std::unique_ptr<Engine> engine = makeTwinEngine();
+  QScrollArea area;
+  ProfilePanel* panel = new ProfilePanel(*engine, kResources);
+  explicit DockedPanel(int width, int height = 560) {
+    area.setWidgetResizable(true);
+    area.setFrameShape(QFrame::NoFrame);
+    area.setHorizontalScrollBarPolicy(Qt::ScrollBarAsNeeded);
+    area.setWidget(panel);
+    area.resize(width, height);
+    area.show();
+    settle();
+  }
+  void settle() {
+    for (int i = 0; i < 3; ++i) QApplication::processEvents();
+  }
+};
+
+TEST(ProfilePanelLayout, FitsA360PxDockWithEveryControlInsideAndMessagesWrapped) {
+  DockedPanel d(360);
+  ProfilePanel& panel = *d.panel;
+  ASSERT_TRUE(panel.selectBuiltIn(ProfilePanel::BuiltIn::MeasuredAnkleAndSyntheticMtp));
+  // A message with a long run without blanks (the spec it echoes) and a long file name.
+  EXPECT_FALSE(panel.loadFile(
+      QStringLiteral("/tmp/a_rather_long_folder_name/another_long_folder_name/profile_export_session_03.csv"),
+      QStringLiteral("pct=pct_gait_cycle,stride=0.70,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms,ankel=x"), 0.0));
+  d.settle();
+  EXPECT_LE(panel.minimumSizeHint().width(), 360 - d.area.verticalScrollBar()->sizeHint().width());
+  EXPECT_EQ(d.area.horizontalScrollBar()->maximum(), 0)
+      << "the panel needs " << panel.minimumSizeHint().width() << " px";
+  EXPECT_LE(panel.width(), d.area.viewport()->width());
+
+  int controls = 0;
+  for (QWidget* w : panel.findChildren<QWidget*>()) {
+    if (!w->isVisibleTo(&panel)) continue;
+    const bool control = qobject_cast<QAbstractButton*>(w) || qobject_cast<QLineEdit*>(w) ||
+                         qobject_cast<QComboBox*>(w) || qobject_cast<QAbstractSpinBox*>(w);
+    if (!control && !qobject_cast<QLabel*>(w)) continue;
+    controls += control ? 1 : 0;
+    const QRect r = rectIn(w, &panel);
+    EXPECT_TRUE(panel.rect().contains(r))
+        << w->metaObject()->className() << " '" << w->objectName().toStdString() << "' at " << r.x() << "," << r.y()
+        << " " << r.width() << "x" << r.height() << " outside the panel " << panel.width() << "x" << panel.height();
+    EXPECT_LE(r.right(), d.area.viewport()->width()) << w->objectName().toStdString();
+  }
+  EXPECT_GE(controls, 7);  // source, Use, path, Browse, mapping, stride, Load
+
+  // The whole message is shown: wrapped, as wide as the panel at most, and as tall as its lines need.
+  QLabel* error = panel.errorLabel();
+  ASSERT_TRUE(error->isVisibleTo(&panel));
+  EXPECT_TRUE(error->wordWrap());
+  EXPECT_EQ(error->text().remove(QChar(0x200B)), panel.lastError());
+  EXPECT_NE(panel.lastError().indexOf(QStringLiteral("unknown mapping key 'ankel'")), -1)
+      << panel.lastError().toStdString();
+  EXPECT_LE(error->minimumSizeHint().width(), error->width());
+  EXPECT_GE(error->height(), error->heightForWidth(error->width()));
+  for (QLabel* l : panel.findChildren<QLabel*>()) {
+    if (!l->isVisibleTo(&panel) || l->text().isEmpty()) continue;
+    if (l->wordWrap())
+      EXPECT_GE(l->height(), l->heightForWidth(l->width())) << "cut at the bottom: " << l->text().toStdString();
+    else
+      EXPECT_GE(l->width(), l->minimumSizeHint().width()) << "cut: " << l->text().toStdString();
+  }
+
+  // A file name too long for the line is shown whole as well.
+  EXPECT_FALSE(
+      panel.loadFile(QStringLiteral("/tmp/") + QString(90, QLatin1Char('x')) + QStringLiteral(".csv"), QString(), 0.0));
+  d.settle();
+  EXPECT_LE(error->minimumSizeHint().width(), error->width());
+  EXPECT_GE(error->height(), error->heightForWidth(error->width()));
+  EXPECT_EQ(d.area.horizontalScrollBar()->maximum(), 0);
+}
+
+TEST(ProfilePanelLayout, TheStatisticsDoNotOverlapTheAxisTitlesOrTheLegend) {
+  for (const int width : {360, 480}) {
+    DockedPanel d(width, 420);  // shorter than the panel: the dock scrolls, the panel is not squeezed
+    ProfilePanel& panel = *d.panel;
+    ASSERT_TRUE(panel.selectBuiltIn(ProfilePanel::BuiltIn::MeasuredAnkleAndSyntheticMtp));
+    d.settle();
+    QLabel* stats = panel.statisticsLabel();
+    ASSERT_FALSE(stats->text().isEmpty());
+    const QRect s = rectIn(stats, &panel);
+    QwtPlot* plot = panel.previewPlot();
+    ASSERT_NE(plot->legend(), nullptr);
+    const std::vector<std::pair<const char*, const QWidget*>> drawn = {
+        {"legend", plot->legend()},
+        {"x axis and its title", plot->axisWidget(QwtPlot::xBottom)},
+        {"y axis and its title", plot->axisWidget(QwtPlot::yLeft)},
+        {"canvas", plot->canvas()}};
+    for (const auto& [what, w] : drawn) {
+      ASSERT_TRUE(w->isVisibleTo(&panel)) << what;
+      const QRect r = rectIn(w, &panel);
+      EXPECT_FALSE(s.intersects(r)) << "statistics " << s.y() << ".." << s.bottom() << " overlap the " << what << " "
+                                    << r.y() << ".." << r.bottom() << " at " << width << " px";
+    }
+    // Nor do the plot's own parts overlap: the legend is below the x axis title.
+    EXPECT_FALSE(rectIn(plot->legend(), &panel).intersects(rectIn(plot->axisWidget(QwtPlot::xBottom), &panel)));
+    // All of the statistics are shown, under the plot.
+    EXPECT_GE(s.top(), rectIn(plot, &panel).bottom());
+    EXPECT_GE(stats->height(), stats->heightForWidth(stats->width()));
+  }
 }
 
 }  // namespace
