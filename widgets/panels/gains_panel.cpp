@@ -197,6 +197,8 @@ GainSpinBox* GainsPanel::addField(QFormLayout* form, const QString& name, const 
   const QString unit = lim ? qstr(lim->unit) : QString();
   auto* box = new GainSpinBox(this);
   box->setObjectName(QStringLiteral("gain_") + name);
+  // Its size hint is as wide as the largest value it could hold; the values shown are short.
+  box->setMinimumWidth(90);
   QString full_tip = tip;
   if (lim)
     full_tip += tr("\nPlausible: %1 (outside it Apply asks to confirm). Refused beyond: %2.")
@@ -206,7 +208,7 @@ GainSpinBox* GainsPanel::addField(QFormLayout* form, const QString& name, const 
   auto* row = new QHBoxLayout;
   row->addWidget(box, 1);
   auto* u = new QLabel(unit, this);
-  u->setMinimumWidth(90);
+  u->setMinimumWidth(std::max(72, u->sizeHint().width()));  // aligned, never cut
   row->addWidget(u);
   form->addRow(label, row);
   fields_[field_count_++] = Field{name, box};
@@ -223,6 +225,7 @@ GainSpinBox* GainsPanel::addField(QFormLayout* form, const QString& name, const 
 
 void GainsPanel::buildUi() {
   auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(6, 6, 6, 6);
 
   auto* top = new QHBoxLayout;
   top->addWidget(new QLabel(tr("Joint"), this));
@@ -230,13 +233,19 @@ void GainsPanel::buildUi() {
   joint_->setObjectName(QStringLiteral("gains_joint"));
   for (Joint j : kAllJoints) joint_->addItem(jointLabel(j), static_cast<int>(j));
   top->addWidget(joint_, 1);
-  auto* table2 = new QPushButton(tr("Paper Table 2 (PID)"), this);
+  auto* table2 = new QPushButton(tr("Table 2 (PID)"), this);
+  table2->setObjectName(QStringLiteral("gains_preset_table2"));
   table2->setToolTip(tr("Fill this joint's PID fields with the paper's Table 2: K 18, K_I 3, K_D 0.432 (then Apply)"));
-  auto* table1 = new QPushButton(tr("Paper Table 1 (adaptive)"), this);
+  auto* table1 = new QPushButton(tr("Table 1 (adaptive)"), this);
+  table1->setObjectName(QStringLiteral("gains_preset_table1"));
   table1->setToolTip(tr("Fill this joint's adaptive fields with the paper's Table 1 (then Apply)"));
-  top->addWidget(table2);
-  top->addWidget(table1);
   layout->addLayout(top);
+  // The presets on a row of their own: the panel fits the side panel's width.
+  auto* presets = new QHBoxLayout;
+  presets->addWidget(new QLabel(tr("Paper"), this));
+  presets->addWidget(table2);
+  presets->addWidget(table1);
+  layout->addLayout(presets);
 
   const QString c_unit = QLocale().toString(units_.command_unit_Nm, 'g', 6);
   auto* tabs = new QTabWidget(this);
@@ -269,7 +278,8 @@ void GainsPanel::buildUi() {
               "above about 1.3 ψ₀ the inner loop limit-cycles at the torque clamp)"));
   addField(ad, QStringLiteral("boundary_layer_deg_s"), tr("Boundary layer"),
            tr("sgn(z2) becomes sat(z2 / φ) when > 0 (not in the paper: 0 = the paper's sign function)"));
-  tabs->addTab(ad_page, tr("Robust adaptive (Eq. 12-16)"));
+  tabs->addTab(ad_page, tr("Adaptive (Eq. 12-16)"));
+  tabs->setTabToolTip(1, tr("The robust adaptive law (Eq. 12-16)"));
   layout->addWidget(tabs);
 
   auto* note = new QLabel(tr("Paper units (Tables 1-2): angles in deg, proximal ξ in rad, 1 cmd = %1 N m; the "

@@ -52,7 +52,7 @@ namespace {
 // The saved layout's version: a layout saved with other docks is not restored.
 constexpr int kLayoutVersion = 2;
 // The side panel's width: the panels are laid out for it (and scroll when the screen is short).
-constexpr int kSidePanelWidth = 400;
+constexpr int kSidePanelWidth = 410;
 
 const QColor kAnkle(0x1f, 0x77, 0xb4), kAnkleRef(0x9e, 0xc6, 0xe8), kMtp(0xd6, 0x27, 0x28), kMtpRef(0xf2, 0xa6, 0xa6);
 

@@ -387,10 +387,9 @@ TEST(GainsPanel, PresetsFillThePaperTables) {
 TEST(GainsPanel, PresetButtonsAreThere) {
   auto engine = makeTwinEngine();
   GainsPanel panel(*engine);
-  QPushButton* table2 = nullptr;
-  for (auto* b : panel.findChildren<QPushButton*>())
-    if (b->text() == QStringLiteral("Paper Table 2 (PID)")) table2 = b;
+  auto* table2 = panel.findChild<QPushButton*>(QStringLiteral("gains_preset_table2"));
   ASSERT_NE(table2, nullptr);
+  EXPECT_EQ(table2->text(), QStringLiteral("Table 2 (PID)"));
   panel.setFieldForTest(QStringLiteral("K_D"), 1.0);
   table2->click();
   EXPECT_EQ(panel.fieldValue(QStringLiteral("K_D")), 0.432);
