@@ -9,10 +9,10 @@
 // With --screenshot and --show trials it runs no trial: it selects --select in the Trials view, grabs
 // the window after --quit-after seconds and prints how long the selection took to compare and paint.
 #include <QApplication>
-#include <QSize>
 #include <QCommandLineParser>
 #include <QDir>
 #include <QMessageBox>
+#include <QSize>
 #include <QTimer>
 #include <ctime>
 #include <iostream>
@@ -20,6 +20,7 @@
 
 #include "common/resource_paths.hpp"
 #include "common/version.hpp"
+#include "panels/control_panel.hpp"
 #include "trials/trial_list_model.hpp"
 #include "trials/trials_view.hpp"
 #include "window/main_window.hpp"
@@ -61,7 +62,12 @@ int main(int argc, char** argv) {
                               QStringLiteral("The window's size, e.g. 1366x768 (screenshots; default: the saved "
                                              "size, or the screen's free area on a first start)."),
                               QStringLiteral("WxH"));
-  cli.addOptions({resources, workspace, show, select, shot, after, rig_opt, iface_opt, can_log_opt, size_opt});
+  QCommandLineOption length_opt(QStringLiteral("trial-length"),
+                                QStringLiteral("The trials' planned length in seconds (Operate > Length; 0: until "
+                                               "stopped): a trial that reaches it stops and is recorded completed."),
+                                QStringLiteral("SECONDS"));
+  cli.addOptions(
+      {resources, workspace, show, select, shot, after, rig_opt, iface_opt, can_log_opt, size_opt, length_opt});
   cli.process(app);
 
   bool ok = false;
@@ -95,6 +101,15 @@ int main(int argc, char** argv) {
     }
   }
 
+  double trial_length_s = -1.0;
+  if (cli.isSet(length_opt)) {
+    trial_length_s = cli.value(length_opt).toDouble(&ok);
+    if (!ok || trial_length_s < 0.0 || trial_length_s > 86400.0) {
+      std::cerr << "rrf-workbench: --trial-length: expected seconds between 0 and 86400, got '"
+                << cli.value(length_opt).toStdString() << "'\n";
+      return 2;
+    }
+  }
   QSize window_size;
   if (cli.isSet(size_opt)) {
     const QStringList wh = cli.value(size_opt).split(QLatin1Char('x'));
@@ -137,6 +152,7 @@ int main(int argc, char** argv) {
   rrf::gui::WorkbenchSession& session = *session_ptr;
   rrf::gui::MainWindow window(session, cli.value(resources), cli.value(workspace));
   if (window_size.isValid()) window.resize(window_size);
+  if (trial_length_s >= 0.0) window.controlPanel()->setLengthS(trial_length_s);
   window.show();  // at its saved size, or on a first start as large as the screen allows
   if (cli.isSet(workspace) && !window.lastWorkspaceMessage().isEmpty()) {
     std::cerr << "rrf-workbench: " << window.lastWorkspaceMessage().toStdString() << "\n";

@@ -1,6 +1,7 @@
 #include "panels/control_panel.hpp"
 
 #include <QComboBox>
+#include <QDoubleSpinBox>
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QLabel>
@@ -34,6 +35,19 @@ ControlPanel::ControlPanel(Engine& engine, QWidget* parent) : QWidget(parent), e
   mode_->addItem(tr("Hybrid (per gait phase)"), static_cast<int>(ControlMode::Hybrid));
   mode_->setCurrentIndex(static_cast<int>(engine.acceptedConfig().mode));
   form->addRow(tr("Mode"), mode_);
+  length_ = new QDoubleSpinBox(this);
+  length_->setObjectName(QStringLiteral("trial-length"));
+  length_->setRange(0.0, 24.0 * 3600.0);
+  length_->setDecimals(0);
+  length_->setSuffix(tr(" s"));
+  length_->setSpecialValueText(tr("until stopped"));
+  length_->setToolTip(
+      tr("The trial's planned length: it stops itself when it is reached and is recorded as "
+         "completed (0: runs until Stop)"));
+  form->addRow(tr("Length"), length_);
+  progress_ = new QLabel(this);
+  progress_->setObjectName(QStringLiteral("trial-progress"));
+  form->addRow(tr("Trial time"), progress_);
   layout->addLayout(form);
 
   auto* buttons = new QHBoxLayout;
@@ -104,8 +118,33 @@ void ControlPanel::show(const std::optional<std::string>& refusal) {
 
 QString ControlPanel::lastError() const { return error_->text(); }
 
+void ControlPanel::setLengthS(double s) { length_->setValue(s); }
+
+double ControlPanel::trialTimeS() const {
+  if (!running_since_cycle_) return 0.0;
+  return static_cast<double>(last_cycle_ - *running_since_cycle_) * engine_.periodS();
+}
+
 void ControlPanel::refresh() {
-  const EngineState s = engine_.status().state;
+  const EngineStatus st = engine_.status();
+  const EngineState s = st.state;
+  last_cycle_ = st.cycle;
+  if (s == EngineState::Running) {
+    if (!running_since_cycle_) running_since_cycle_ = st.cycle;
+    const double t = trialTimeS();
+    const double planned = length_->value();
+    progress_->setText(planned > 0.0 ? tr("%1 s of %2 s").arg(t, 0, 'f', 0).arg(planned, 0, 'f', 0)
+                                     : tr("%1 s").arg(t, 0, 'f', 0));
+    if (planned > 0.0 && t >= planned && !length_stop_sent_) {
+      length_stop_sent_ = true;
+      Q_EMIT lengthReached();
+      show(length_stop_ ? length_stop_() : engine_.stop());
+    }
+  } else if (s != EngineState::Stopping) {
+    running_since_cycle_.reset();
+    length_stop_sent_ = false;
+    progress_->setText(tr("-"));
+  }
   arm_->setEnabled(s == EngineState::Idle);
   start_->setEnabled(s == EngineState::Armed);
   stop_->setEnabled(s == EngineState::Armed || s == EngineState::Running);

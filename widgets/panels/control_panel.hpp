@@ -8,6 +8,7 @@
 #include "engine/engine.hpp"
 
 class QComboBox;
+class QDoubleSpinBox;
 class QLabel;
 class QPushButton;
 
@@ -23,6 +24,7 @@ class ControlPanel : public QWidget {
   void setRigChoice(int index, const QString& description);
   // Asked before Arm: a reason not to arm (e.g. the CAN drives are not up yet), or nothing.
   void setArmGuard(std::function<std::optional<QString>()> guard) { arm_guard_ = std::move(guard); }
+  void setLengthStop(std::function<std::optional<std::string>()> stop) { length_stop_ = std::move(stop); }
 
   // Follows the engine's state (enables what makes sense); called by the window's timer.
   void refresh();
@@ -34,10 +36,19 @@ class ControlPanel : public QWidget {
   QPushButton* resetButton() const { return reset_; }
   QComboBox* lawBox() const { return law_; }
   QComboBox* modeBox() const { return mode_; }
+  // The trial's planned length in seconds (0: until stopped). When a running trial reaches it, the
+  // panel emits lengthReached and stops it with the length stop (by default Engine::stop; the window's
+  // records the trial as completed).
+  QDoubleSpinBox* lengthBox() const { return length_; }
+  void setLengthS(double s);
+  // Seconds since the running trial started (0 when none runs).
+  double trialTimeS() const;
 
  Q_SIGNALS:
   void errorShown(const QString& message);
   void rigRequested(int index);
+  // The running trial reached its planned length; the stop follows at once.
+  void lengthReached();
 
  private:
   void show(const std::optional<std::string>& refusal);
@@ -50,8 +61,14 @@ class ControlPanel : public QWidget {
   QPushButton* reset_;
   QComboBox* law_;
   QComboBox* mode_;
+  QDoubleSpinBox* length_;
+  QLabel* progress_;
   QLabel* error_;
+  std::optional<std::uint64_t> running_since_cycle_;
+  std::uint64_t last_cycle_ = 0;
+  bool length_stop_sent_ = false;
   std::function<std::optional<QString>()> arm_guard_;
+  std::function<std::optional<std::string>()> length_stop_;
 };
 
 }  // namespace rrf::gui

@@ -71,10 +71,17 @@ TrialRecording::~TrialRecording() {
 }
 
 TrialEnd TrialRecording::concludeTrial() const {
-  TrialEnd end = tracker_.conclude(quitting_ ? TrialOutcome::Quit : TrialOutcome::Stopped);
+  TrialEnd end = tracker_.conclude(quitting_     ? TrialOutcome::Quit
+                                   : completing_ ? TrialOutcome::Completed
+                                                 : TrialOutcome::Stopped);
   // The workbench's own words for a trip (degrees where the operator types degrees).
   if (tracker_.firstTrip()) end.reason = describeTrip(*tracker_.firstTrip()).toStdString();
   return end;
+}
+
+std::optional<std::string> TrialRecording::stopAsCompleted() {
+  if (phase_ == Phase::Recording) completing_ = true;
+  return engine_.stop();
 }
 
 void TrialRecording::stopForQuit() {
@@ -123,6 +130,7 @@ void TrialRecording::beginTrial(double) {
     const TrialContext context = context_ ? context_() : TrialContext{};
     current_ = recorder_->begin(buildTrialMeta(engine_.acceptedConfig(), context));
     tracker_.reset();
+    completing_ = false;
     phase_ = Phase::Recording;
     started_ = current_;
     failure_shown_ = false;

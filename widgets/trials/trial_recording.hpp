@@ -12,8 +12,9 @@
 //
 // How the trial ended is recorded with it (trial/store/trial_outcome.hpp), from the engine's events: a
 // trip of cause E-stop is an E-stop, any other trip a trip (with describeTrip's text as the reason);
-// a trial without a trip was stopped by the operator, unless the workbench stopped it because it is
-// closing (stopForQuit: 'quit'; so is a trial still recording when this object is destroyed).
+// a trial without a trip was stopped by the operator, unless it reached its planned length
+// (stopAsCompleted: 'completed') or the workbench stopped it because it is closing (stopForQuit: 'quit';
+// so is a trial still recording when this object is destroyed).
 //
 // A store failure (disk full, the workspace's size limit, I/O): the recorder stops writing and keeps
 // what was committed, the engine is stopped at once (from the recorder's writer thread, as Engine::stop
@@ -71,6 +72,9 @@ class TrialRecording : public QObject {
   // stop timeout plus 1 s - and records the trial with the outcome 'quit' (or the trip that ended it
   // meanwhile). Returns at once when nothing runs. GUI thread (the thread that pumps the hub).
   void stopForQuit();
+  // The trial reached its planned length: a controlled stop (Engine::stop, its refusal returned), and the
+  // trial is recorded as completed unless a trip ends it first. GUI thread.
+  std::optional<std::string> stopAsCompleted();
   // How the last finished trial ended, as recorded (nothing before the first one ends).
   std::optional<TrialEnd> lastEnd() const { return last_end_; }
 
@@ -104,6 +108,7 @@ class TrialRecording : public QObject {
   std::optional<TrialId> current_;
   TrialEndTracker tracker_;  // the current trial's events (the pumping thread)
   bool quitting_ = false;    // stopForQuit is ending the trial
+  bool completing_ = false;  // stopAsCompleted is ending the trial
   std::optional<TrialEnd> last_end_;
   QString last_error_;
   // What poll() reports.

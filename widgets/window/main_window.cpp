@@ -41,6 +41,7 @@
 #include "plot/live_plot.hpp"
 #include "reference/contact_torque.hpp"
 #include "reference/sine_reference.hpp"
+#include "trial/store/trial_outcome.hpp"
 #include "trials/trial_info_panel.hpp"
 #include "trials/trials_view.hpp"
 #include "window/about_box.hpp"
@@ -129,8 +130,12 @@ MainWindow::MainWindow(WorkbenchSession& session, const QString& resources_dir, 
     events_->addItem(tr("recording trial #%1 into %2").arg(id.value).arg(workspace_.path()));
   });
   connect(recording_.get(), &TrialRecording::trialFinished, this, [this](TrialId id, bool complete) {
-    events_->addItem(complete ? tr("trial #%1 recorded").arg(id.value)
-                              : tr("trial #%1 recorded INCOMPLETE (see the message above)").arg(id.value));
+    const QString how =
+        recording_->lastEnd()
+            ? QStringLiteral(" (%1)").arg(QString::fromStdString(describeTrialEnd(*recording_->lastEnd())))
+            : QString();
+    events_->addItem(complete ? tr("trial #%1 recorded%2").arg(id.value).arg(how)
+                              : tr("trial #%1 recorded INCOMPLETE%2 (see the message above)").arg(id.value).arg(how));
   });
   if (ws_error)
     showWorkspaceMessage(tr("No workspace: trials are not recorded. %1").arg(*ws_error), false);
@@ -256,6 +261,10 @@ void MainWindow::buildDocks(const QString& resources_dir) {
     return why;
   });
   connect(control_, &ControlPanel::rigRequested, this, &MainWindow::switchRig);
+  control_->setLengthStop([this] { return recording_->stopAsCompleted(); });
+  connect(control_, &ControlPanel::lengthReached, this, [this] {
+    events_->addItem(tr("the trial reached its planned length of %1 s: stopping").arg(control_->lengthBox()->value()));
+  });
   // One side panel: Operate on top (Arm, Start, Stop are never behind a tab), below it every other
   // panel as a tab, so the plots get the rest of the screen. Each panel scrolls inside its dock when the
   // screen is short, instead of making the window taller than the screen.

@@ -11,6 +11,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 
+#include "trial/store/trial_outcome.hpp"
 #include "trials/trial_recording.hpp"
 #include "window/window_test_support.hpp"
 
@@ -76,9 +77,32 @@ TEST(OperatorSession, QuitConfirmedStopsTheTrialProperlyAndThenCloses) {
     QTest::qWait(1);
   }
   EXPECT_FALSE(b.window.isVisible());
+  ASSERT_TRUE(b.window.recording().lastEnd().has_value());
+  EXPECT_EQ(b.window.recording().lastEnd()->outcome, TrialOutcome::Quit);
   EXPECT_EQ(b.session.engine().status().state, EngineState::Idle);
   EXPECT_FALSE(b.session.engine().status().last_trip.has_value());
   EXPECT_FALSE(b.window.recording().recording());
+}
+
+TEST(OperatorSession, ATrialThatReachesItsPlannedLengthStopsAndIsRecordedCompleted) {
+  Bench b;
+  b.window.controlPanel()->setLengthS(2.0);
+  b.startTrial();
+  b.run(1500);
+  EXPECT_EQ(b.session.engine().status().state, EngineState::Running);
+  EXPECT_NEAR(b.window.controlPanel()->trialTimeS(), 1.5, 0.1);
+  b.run(2500);  // past 2 s, and the controlled stop after it
+  EXPECT_EQ(b.session.engine().status().state, EngineState::Idle);
+  EXPECT_FALSE(b.session.engine().status().last_trip.has_value());
+  ASSERT_TRUE(b.window.recording().lastEnd().has_value());
+  EXPECT_EQ(b.window.recording().lastEnd()->outcome, TrialOutcome::Completed);
+  // A trial the operator stops before its length is recorded as stopped.
+  b.startTrial();
+  b.run(500);
+  b.window.controlPanel()->stopButton()->click();
+  b.run(2500);
+  ASSERT_TRUE(b.window.recording().lastEnd().has_value());
+  EXPECT_EQ(b.window.recording().lastEnd()->outcome, TrialOutcome::Stopped);
 }
 
 TEST(OperatorSession, TheRigMenuNeverShowsARefusedRig) {
