@@ -1,5 +1,7 @@
 #include "panels/control_panel.hpp"
 
+#include "panels/status_panel.hpp"
+
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
@@ -92,7 +94,16 @@ ControlPanel::ControlPanel(Engine& engine, QWidget* parent) : QWidget(parent), e
     show(engine_.arm());
   });
   connect(rig_, QOverload<int>::of(&QComboBox::activated), this, [this](int index) { Q_EMIT rigRequested(index); });
-  connect(start_, &QPushButton::clicked, this, [this] { show(engine_.start()); });
+  connect(start_, &QPushButton::clicked, this, [this] {
+    // A trip while armed (a joint past its limit, a sensor, the bus) is said here, not left to the
+    // Status tab: Start is refused with the reason.
+    const EngineStatus st = engine_.status();
+    if (st.state == EngineState::Faulted && st.last_trip)
+      return show(tr("Start refused: the engine stopped while armed: %1. Find the cause, Reset, then Arm again.")
+                      .arg(describeTrip(*st.last_trip))
+                      .toStdString());
+    show(engine_.start());
+  });
   connect(stop_, &QPushButton::clicked, this, [this] { show(engine_.stop()); });
   connect(reset_, &QPushButton::clicked, this, [this] { show(engine_.reset()); });
   connect(law_, QOverload<int>::of(&QComboBox::activated), this, [this](int) {
@@ -129,6 +140,11 @@ void ControlPanel::refresh() {
   const EngineStatus st = engine_.status();
   const EngineState s = st.state;
   last_cycle_ = st.cycle;
+  // A trip or an E-stop is said where the operator's hands are, with what to do; it stays until Reset.
+  if (s == EngineState::Faulted && st.last_trip && st.last_trip->cycle != shown_trip_cycle_) {
+    shown_trip_cycle_ = st.last_trip->cycle;
+    show(tr("Stopped: %1. Find the cause, then Reset.").arg(describeTrip(*st.last_trip)).toStdString());
+  }
   if (s == EngineState::Running) {
     if (!running_since_cycle_) running_since_cycle_ = st.cycle;
     const double t = trialTimeS();

@@ -67,6 +67,7 @@ class ControlPanel : public QWidget {
   std::optional<std::uint64_t> running_since_cycle_;
   std::uint64_t last_cycle_ = 0;
   bool length_stop_sent_ = false;
+  std::uint64_t shown_trip_cycle_ = ~std::uint64_t{0};  // the trip whose reason the panel shows
   std::function<std::optional<QString>()> arm_guard_;
   std::function<std::optional<std::string>()> length_stop_;
 };

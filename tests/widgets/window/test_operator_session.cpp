@@ -105,6 +105,20 @@ TEST(OperatorSession, ATrialThatReachesItsPlannedLengthStopsAndIsRecordedComplet
   EXPECT_EQ(b.window.recording().lastEnd()->outcome, TrialOutcome::Stopped);
 }
 
+TEST(OperatorSession, ATripWhileArmedIsSaidInOperateWithWhatToDo) {
+  Bench b;
+  b.window.controlPanel()->armButton()->click();
+  b.run(66);
+  ASSERT_EQ(b.session.engine().status().state, EngineState::Armed);
+  b.session.engine().eStop();
+  b.run(66);
+  ASSERT_EQ(b.session.engine().status().state, EngineState::Faulted);
+  const QString said = b.window.controlPanel()->lastError();
+  EXPECT_TRUE(said.contains(QStringLiteral("E-stop"))) << said.toStdString();
+  EXPECT_TRUE(said.contains(QStringLiteral("Reset"))) << said.toStdString();
+  EXPECT_FALSE(b.window.controlPanel()->startButton()->isEnabled());
+}
+
 TEST(OperatorSession, TheRigMenuNeverShowsARefusedRig) {
   Bench b;
   b.startTrial();
