@@ -342,7 +342,13 @@ Plan makePlan(const Options& o) {
     return p;
   }
   ColumnMapping map = o.has("--map") ? parseColumnMapping(o.get("--map")) : ColumnMapping{};
-  if (o.has("--stride")) map.stride_period_s = parseNumber("--stride", o.get("--stride"), 0.05, 60.0);
+  if (o.has("--stride")) {
+    const double stride_s = parseNumber("--stride", o.get("--stride"), 0.05, 60.0);
+    // As the workbench's Stride box: a mapping that carries its own stride is not overridden silently.
+    if (map.stride_period_s > 0.0 && map.stride_period_s != stride_s)
+      throw UsageError("--stride " + o.get("--stride") + " contradicts the stride= in --map; give one of them");
+    map.stride_period_s = stride_s;
+  }
   const GaitProfile profile = loadGaitProfileCsv(o.get("--profile"), map);
   const double ramp_s = o.has("--ramp") ? parseNumber("--ramp", o.get("--ramp"), 0.0, 60.0) : 1.0;
   for (Joint j : kAllJoints) {

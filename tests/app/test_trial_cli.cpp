@@ -64,6 +64,17 @@ TEST(TrialCli, ForeignCsvRunsThroughAColumnMappingWithoutEditing) {
   EXPECT_TRUE(j["rows"][0]["swing_rmse_deg"][0].is_number());
 }
 
+TEST(TrialCli, AStrideBesidesADifferentStrideInTheMappingIsRefused) {
+  const std::string profile = RRF_RESOURCES_DIR "/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv";
+  const std::string map = "pct=pct_gait_cycle,stride=0.70,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms,unit=deg";
+  const CliRun refused = run({"run", "--profile", profile, "--map", map, "--stride", "0.9", "--duration", "2"});
+  EXPECT_EQ(refused.code, 2) << refused.out;
+  EXPECT_NE(refused.err.find("contradicts the stride= in --map"), std::string::npos) << refused.err;
+  // The same stride twice is no contradiction.
+  const CliRun same = run({"run", "--profile", profile, "--map", map, "--stride", "0.70", "--duration", "2"});
+  EXPECT_EQ(same.code, 0) << same.err;
+}
+
 TEST(TrialCli, ShippedRealProfileRunsBothControllersEachInTurn) {
   for (const char* c : {"pid", "adaptive"}) {
     const CliRun r = run({"run", "--controller", c, "--profile",
