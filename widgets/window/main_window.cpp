@@ -15,6 +15,7 @@
 #include <QFileInfo>
 #include <QGridLayout>
 #include <QGuiApplication>
+#include <QHBoxLayout>
 #include <QLabel>
 #include <QListWidget>
 #include <QMenu>
@@ -30,6 +31,7 @@
 #include <QTabBar>
 #include <QTabWidget>
 #include <QToolBar>
+#include <QToolButton>
 
 #include "common/version.hpp"
 #include "engine/param_change.hpp"
@@ -183,15 +185,17 @@ void MainWindow::buildPlots() {
   plots_[3]->addCurve(Joint::Ankle, PlotChannel::SpeedLimit, tr("ankle"), kAnkle);
   plots_[3]->addCurve(Joint::Mtp, PlotChannel::SpeedLimit, tr("MTP"), kMtp);
   plots_[4]->setTitle(tr("Adaptive estimates (SI)"));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::H, tr("ankle H^ (rad/s^2)"), QColor(0x2c, 0xa0, 0x2c));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::B, tr("ankle b^ (1/s)"), QColor(0x94, 0x67, 0xbd));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Psi, tr("ankle psi^ (N m s^2/rad)"), QColor(0x8c, 0x56, 0x4b));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta1, tr("theta1^"), QColor(0xe3, 0x77, 0xc2));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta2, tr("theta2^"), QColor(0x7f, 0x7f, 0x7f));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta3, tr("theta3^"), QColor(0xbc, 0xbd, 0x22));
-  plots_[4]->addCurve(Joint::Mtp, PlotChannel::H, tr("MTP H^ (rad/s^2)"), QColor(0x98, 0xdf, 0x8a));
-  plots_[4]->addCurve(Joint::Mtp, PlotChannel::B, tr("MTP b^ (1/s)"), QColor(0xc5, 0xb0, 0xd5));
-  plots_[4]->addCurve(Joint::Mtp, PlotChannel::Psi, tr("MTP psi^ (N m s^2/rad)"), QColor(0xc4, 0x9c, 0x94));
+  // Short legend entries (nine curves), the units once on the axis.
+  plots_[4]->setYAxisTitle(tr("H^ rad/s², b^ 1/s, ψ^ N m s²/rad"));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::H, tr("ankle H^"), QColor(0x2c, 0xa0, 0x2c));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::B, tr("ankle b^"), QColor(0x94, 0x67, 0xbd));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Psi, tr("ankle ψ^"), QColor(0x8c, 0x56, 0x4b));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta1, tr("θ1^"), QColor(0xe3, 0x77, 0xc2));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta2, tr("θ2^"), QColor(0x7f, 0x7f, 0x7f));
+  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta3, tr("θ3^"), QColor(0xbc, 0xbd, 0x22));
+  plots_[4]->addCurve(Joint::Mtp, PlotChannel::H, tr("MTP H^"), QColor(0x98, 0xdf, 0x8a));
+  plots_[4]->addCurve(Joint::Mtp, PlotChannel::B, tr("MTP b^"), QColor(0xc5, 0xb0, 0xd5));
+  plots_[4]->addCurve(Joint::Mtp, PlotChannel::Psi, tr("MTP ψ^"), QColor(0xc4, 0x9c, 0x94));
   tabs_ = new QTabWidget(this);
   tabs_->setObjectName(QStringLiteral("central-tabs"));
   auto* live = new QScrollArea(this);
@@ -330,11 +334,16 @@ void MainWindow::buildToolBar() {
                      this);
   estop_guard_->setMainButton(estop_button_);
 
-  auto* tb = addToolBar(tr("Plots"));
-  tb->setObjectName(QStringLiteral("toolbar-plots"));
-  tb->setMovable(false);
-  tb->setFloatable(false);
-  pause_ = tb->addAction(tr("Pause plots"));
+  // The plots' controls sit beside the Live and Trials tabs (room a toolbar row would take from the
+  // plots).
+  auto* plot_controls = new QWidget(this);
+  plot_controls->setObjectName(QStringLiteral("plot-controls"));
+  auto* controls = new QHBoxLayout(plot_controls);
+  controls->setContentsMargins(0, 0, 4, 0);
+  pause_ = new QAction(tr("Pause plots"), this);
+  auto* pause_button = new QToolButton(plot_controls);
+  pause_button->setDefaultAction(pause_);
+  controls->addWidget(pause_button);
   pause_->setObjectName(QStringLiteral("action-pause-plots"));
   pause_->setCheckable(true);
   connect(pause_, &QAction::toggled, this, [this](bool on) {
@@ -349,8 +358,8 @@ void MainWindow::buildToolBar() {
       pause_->setChecked(true);
       pause_->setText(tr("Resume plots"));
     });
-  tb->addWidget(new QLabel(tr(" Window "), this));
-  window_s_ = new QDoubleSpinBox(this);
+  controls->addWidget(new QLabel(tr("Window"), plot_controls));
+  window_s_ = new QDoubleSpinBox(plot_controls);
   window_s_->setObjectName(QStringLiteral("plot-window-seconds"));
   window_s_->setRange(2.0, 60.0);
   window_s_->setSuffix(tr(" s"));
@@ -358,7 +367,8 @@ void MainWindow::buildToolBar() {
   connect(window_s_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this](double s) {
     for (auto* p : plots_) p->setWindowSeconds(s);
   });
-  tb->addWidget(window_s_);
+  controls->addWidget(window_s_);
+  tabs_->setCornerWidget(plot_controls, Qt::TopRightCorner);
   for (auto* p : plots_) p->setWindowSeconds(window_s_->value());
 }
 
@@ -651,7 +661,11 @@ void MainWindow::layoutPlots() {
     plot_grid_->addWidget(shown[k], row, 0);
     plot_grid_->addWidget(shown[k + 1], row, 1);
   }
-  for (int r = 0; r < plot_grid_->rowCount(); ++r) plot_grid_->setRowStretch(r, r < row ? 1 : 0);
+  // The wide plot on top needs less height for the same canvas (its legend is one line) than the pairs,
+  // whose legends wrap: it gets a little less of the height.
+  const bool wide_top = shown.size() % 2 == 1 && shown.size() > 1;
+  for (int r = 0; r < plot_grid_->rowCount(); ++r)
+    plot_grid_->setRowStretch(r, r >= row ? 0 : (wide_top && r == 0) ? 4 : 5);
 }
 
 void MainWindow::showDockTabsInFull() {

@@ -92,7 +92,8 @@ TEST_P(WindowFitsScreen, EveryPanelFitsAndNothingIsCut) {
 }
 
 TEST_P(WindowFitsScreen, TheFivePlotsAreOnScreenAtFullHd) {
-  if (GetParam().width < 1920) GTEST_SKIP() << "at 1366x768 the Live tab scrolls; View > Plots chooses which";
+  if (GetParam().width < 1920)
+    GTEST_SKIP() << "all five at once are asked of 1920x1080; at 1366x768 View > Plots chooses which";
   Bench b;
   b.window.resize(usable(GetParam()));
   QApplication::processEvents();
