@@ -85,6 +85,7 @@ RigStatusPanel::RigStatusPanel(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
   rig_ = new QLabel(this);
   rig_->setObjectName(QStringLiteral("rigDescription"));
+  rig_->setWordWrap(true);  // the side panel is narrower than a CAN rig's description
   bus_ = new QLabel(this);
   bus_->setObjectName(QStringLiteral("busStatus"));
   bus_->setWordWrap(true);

@@ -91,6 +91,30 @@ TEST_P(WindowFitsScreen, EveryPanelFitsAndNothingIsCut) {
   }
 }
 
+TEST_P(WindowFitsScreen, TheRigPanelOfACanRigFits) {
+  // The default rig's panel has more to say (the drive table, the bus, the deadlines) than the twin's.
+  SessionOptions o;
+  o.realtime_thread = false;
+  o.rig = hw::RigKind::VirtualCan;
+  WorkbenchSession session(o);
+  MainWindow window(session, QStringLiteral(RRF_RESOURCES_DIR));
+  window.resize(usable(GetParam()));
+  window.show();
+  for (int i = 0; i < 20; ++i) {  // the drives come up, the panel fills
+    session.engine().runCycles(33);
+    window.frame();
+  }
+  auto* rig = window.findChild<QDockWidget*>(QStringLiteral("dock-rig"));
+  ASSERT_NE(rig, nullptr);
+  rig->raise();
+  QApplication::processEvents();
+  auto* area = qobject_cast<QScrollArea*>(rig->widget());
+  ASSERT_NE(area, nullptr);
+  EXPECT_EQ(area->horizontalScrollBar()->maximum(), 0)
+      << "needs " << area->widget()->minimumSizeHint().width() << " px, has " << area->viewport()->width();
+  expectNoLabelCut(area->widget(), "Rig (virtual CAN)");
+}
+
 TEST_P(WindowFitsScreen, TheFivePlotsAreOnScreenAtFullHd) {
   if (GetParam().width < 1920)
     GTEST_SKIP() << "all five at once are asked of 1920x1080; at 1366x768 View > Plots chooses which";
