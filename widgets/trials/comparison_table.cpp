@@ -51,6 +51,9 @@ ComparisonTable::ComparisonTable(QWidget* parent) : QTableWidget(parent) {
   setHorizontalHeaderLabels(headers);
   horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   horizontalHeader()->setDefaultAlignment(Qt::AlignLeft | Qt::AlignVCenter);
+  // The numbers first, beside the trial: the long setup texts (profile, gains, rig) are shown after them.
+  for (const int c : {ProfileColumn, GainsColumn, RigColumn})
+    horizontalHeader()->moveSection(horizontalHeader()->visualIndex(c), horizontalHeader()->count() - 1);
 }
 
 void ComparisonTable::clearComparison() {

@@ -211,6 +211,7 @@ void MainWindow::buildPlots() {
   // back with the Live tab (View lists them to bring one back meanwhile).
   connect(tabs_, &QTabWidget::currentChanged, this, [this](int index) {
     const bool trials = tabs_->widget(index) == trials_;
+    if (QWidget* controls = tabs_->cornerWidget(Qt::TopRightCorner)) controls->setVisible(!trials);  // the plots' own
     if (trials) {
       hidden_docks_.clear();
       for (QDockWidget* d : findChildren<QDockWidget*>())
