@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "support/engine_fixture.hpp"
+#include "support/late_clock.hpp"
 
 namespace rrf {
 namespace {
@@ -14,6 +15,7 @@ namespace {
 using test::armAndStart;
 using test::drainEvents;
 using test::drainSamples;
+using test::LateClock;
 using test::makeTwinEngine;
 using test::sineAnkleConfig;
 
@@ -197,29 +199,6 @@ TEST(EngineSafety, NormalStopEndsIdleNotFaulted) {
   EXPECT_EQ(s.back().axes[0].torque_cmd_Nm, 0.0);
   EXPECT_LT(std::abs(s.back().axes[0].motor_velocity_rad_s), 2.0);  // braked to standstill
 }
-
-// A clock that wakes late: the calls after `late_from` (`count` of them, default all) sleep `late_ns`
-// past their deadline.
-class LateClock final : public CycleClock {
- public:
-  LateClock(int late_from, std::int64_t late_ns, int count = std::numeric_limits<int>::max())
-      : late_from_(late_from), count_(count), late_ns_(late_ns) {}
-  std::int64_t nowNs() noexcept override { return now_; }
-  std::int64_t sleepUntilNs(std::int64_t deadline) noexcept override {
-    ++calls_;
-    const bool late = calls_ > late_from_ && calls_ - late_from_ <= count_;
-    now_ = std::max(now_, deadline) + (late ? late_ns_ : 0);
-    return now_;
-  }
-  bool isSimulated() const noexcept override { return true; }
-
- private:
-  int late_from_;
-  int count_;
-  std::int64_t late_ns_;
-  int calls_ = 0;
-  std::int64_t now_ = 0;
-};
 
 // The twin advances in lockstep with the cycle, so late cycles cannot move a joint: with the default
 // policy (max_stall_s = 0) they are counted, never tripped on, and never caught up in a burst.
