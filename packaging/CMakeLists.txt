@@ -5,6 +5,7 @@
 #   share/applications/rrf-workbench.desktop    desktop entry
 #   share/icons/hicolor/scalable/apps/rrf-workbench.svg
 #   share/doc/rrf-workbench/                    README, user guide, copyright (licences and citations)
+#   share/rrf-workbench/rrf-realtime.conf       real-time limits for the group rrf-realtime (postinst)
 # The executables find the resources through core/common/resource_paths (<exe>/../share/...).
 include(GNUInstallDirs)
 
@@ -23,6 +24,10 @@ install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/rrf-workbench.svg
 install(FILES ${PROJECT_SOURCE_DIR}/README.md ${CMAKE_CURRENT_SOURCE_DIR}/copyright
         DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/rrf-workbench COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/rrf-workbench/docs COMPONENT runtime)
+# The real-time limits for the group rrf-realtime; the package's postinst creates the group and copies
+# the file to /etc/security/limits.d when none is there (cmake --install leaves /etc alone).
+install(FILES ${CMAKE_CURRENT_SOURCE_DIR}/rrf-realtime.conf DESTINATION ${CMAKE_INSTALL_DATADIR}/rrf-workbench
+        COMPONENT runtime)
 
 set(CPACK_PACKAGE_NAME "rrf-workbench")
 set(CPACK_PACKAGE_VERSION "${PROJECT_VERSION}")
@@ -43,5 +48,7 @@ set(CPACK_DEBIAN_PACKAGE_PRIORITY "optional")
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "libqt5gui5, libqt5svg5")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "can-utils")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA "${CMAKE_CURRENT_SOURCE_DIR}/debian/postinst;${CMAKE_CURRENT_SOURCE_DIR}/debian/postrm")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION TRUE)
 set(CPACK_STRIP_FILES ON)
 include(CPack)

@@ -36,7 +36,12 @@ fi
 
 export DEBIAN_FRONTEND=noninteractive
 dpkg -i "$deb" || { apt-get install -y -f -qq >/dev/null; dpkg -i "$deb"; }
-trap 'dpkg -r rrf-workbench >/dev/null 2>&1 || true' EXIT
+trap 'dpkg --purge rrf-workbench >/dev/null 2>&1 || true' EXIT
+
+echo "== real-time group and limits"
+getent group rrf-realtime >/dev/null || { echo "package-test: the postinst did not create the group rrf-realtime" >&2; exit 1; }
+grep -q '^@rrf-realtime .*rtprio' /etc/security/limits.d/rrf-workbench.conf ||
+  { echo "package-test: /etc/security/limits.d/rrf-workbench.conf is missing or has no rtprio line" >&2; exit 1; }
 
 echo "== installed rrf-trial paper"
 cd /tmp
