@@ -103,8 +103,10 @@ TrialSetup trialSetup(const TrialMeta& m) {
 
   SetupValue& rig = s[SetupAspect::Rig];
   if (!m.drive_identity.empty()) {
-    rig.key = "drive:" + m.drive_identity;
+    // Simulated drives (the virtual CAN rig) carry the twin they run: its parameters are part of the rig.
+    rig.key = "drive:" + m.drive_identity + (m.twin_params_json.empty() ? "" : "|twin:" + m.twin_params_json);
     rig.text = m.drive_identity;
+    if (!m.twin_params_json.empty()) rig.text += " [" + shortHash(profileHashOfBytes(m.twin_params_json)) + "]";
   } else if (!m.twin_params_json.empty()) {
     rig.key = "twin:" + m.twin_params_json;
     rig.text = "digital twin [" + shortHash(profileHashOfBytes(m.twin_params_json)) + "]";

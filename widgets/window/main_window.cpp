@@ -604,6 +604,9 @@ TrialContext MainWindow::trialContext() const {
                                              "; mtp: " + ProfilePanel::sineDefinition(mtp));
     c.reference_period_s = 1.0 / ankle.frequency_hz;
   }
+  // A CAN rig names itself (the in-process twin is told by its stored parameters alone), so trials on
+  // the twin, the virtual CAN rig and real drives are told apart in the record and the comparison.
+  if (session_.canRig() != nullptr) c.drive_identity = session_.rigDescription();
   c.twin = session_.options().twin;
   c.seed = session_.options().seed;
   c.paper_units = gains_->units();

@@ -66,6 +66,17 @@ TEST(TrialSetup, TellsProfileGainsRigAndControllerApart) {
   EXPECT_EQ(setupDifferences({&a, &r}), std::vector<SetupAspect>{SetupAspect::Rig});
   EXPECT_EQ(r[SetupAspect::Rig].text, rig.drive_identity);
 
+  // Simulated drives (the virtual CAN rig) run a twin: the same rig with other twin parameters differs.
+  TrialContext sim = sineContext();
+  sim.drive_identity = "digital twin over a virtual CAN bus (2 simulated CiA 402 drives)";
+  TrialContext sim_other = sim;
+  sim_other.twin->ankle.encoder.joint_noise_rad *= 2.0;
+  const TrialSetup s1 = trialSetup(buildTrialMeta(base, sim));
+  const TrialSetup s2 = trialSetup(buildTrialMeta(base, sim_other));
+  EXPECT_EQ(setupDifferences({&s1, &s2}), std::vector<SetupAspect>{SetupAspect::Rig});
+  EXPECT_EQ(s1[SetupAspect::Rig].text.rfind(sim.drive_identity + " [", 0), 0u) << s1[SetupAspect::Rig].text;
+  EXPECT_EQ(setupDifferences({&a, &s1}), std::vector<SetupAspect>{SetupAspect::Rig});  // not the in-process twin
+
   // The adaptive law drives: controller and gains both differ.
   const TrialSetup c = trialSetup(buildTrialMeta(test::sineAnkleConfig(PositionLaw::Adaptive), sineContext()));
   EXPECT_EQ(setupDifferences({&a, &c}), (std::vector<SetupAspect>{SetupAspect::Gains, SetupAspect::Controller}));

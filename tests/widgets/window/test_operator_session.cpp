@@ -133,6 +133,19 @@ TEST(OperatorSession, TheRigMenuNeverShowsARefusedRig) {
   EXPECT_EQ(b.session.engine().status().state, EngineState::Running);
 }
 
+TEST(OperatorSession, ATrialRecordNamesTheCanRigItRanOn) {
+  Bench twin;
+  EXPECT_TRUE(twin.window.trialContext().drive_identity.empty());  // told by its stored twin parameters
+  SessionOptions o;
+  o.realtime_thread = false;
+  o.rig = hw::RigKind::VirtualCan;
+  WorkbenchSession session(o);
+  MainWindow window(session, QStringLiteral(RRF_RESOURCES_DIR));
+  const TrialContext c = window.trialContext();
+  EXPECT_NE(c.drive_identity.find("virtual CAN"), std::string::npos) << c.drive_identity;
+  EXPECT_TRUE(c.twin.has_value());  // the simulated drives' twin is stored too
+}
+
 TEST(OperatorSession, NewWorkspaceMakesANewFileAndRefusesAnExistingOne) {
   Bench b;
   QTemporaryDir dir;
