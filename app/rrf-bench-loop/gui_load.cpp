@@ -22,6 +22,7 @@
 
 #include "common/version.hpp"
 #include "engine/cycle_stats.hpp"
+#include "plot/live_curves.hpp"
 #include "plot/live_plot.hpp"
 #include "window/workbench_session.hpp"
 
@@ -128,14 +129,13 @@ nlohmann::json toJson(const HalfFigures& h) {
 }
 
 // The Live tab as MainWindow::buildPlots lays it out: five plots in a vertical splitter in a scroll
-// area, with the same curves.
+// area, with the same curves (addLiveCurves).
 struct LiveTab {
   std::unique_ptr<QScrollArea> area;
   std::array<LivePlot*, 5> plots{};
 };
 
 LiveTab buildLiveTab(const gui::PlotDataModel& model) {
-  const QColor ankle(0x1f, 0x77, 0xb4), ankle_ref(0x9e, 0xc6, 0xe8), mtp(0xd6, 0x27, 0x28), mtp_ref(0xf2, 0xa6, 0xa6);
   LiveTab tab;
   tab.area = std::make_unique<QScrollArea>();
   auto* split = new QSplitter(Qt::Vertical);
@@ -144,27 +144,8 @@ LiveTab buildLiveTab(const gui::PlotDataModel& model) {
     p->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
     split->addWidget(p);
   }
-  using J = Joint;
+  gui::addLiveCurves(tab.plots);
   auto& pl = tab.plots;
-  pl[0]->setTitle(QStringLiteral("Angle: reference vs feedback (deg)"));
-  pl[0]->addCurve(J::Ankle, PlotChannel::RefAngle, QStringLiteral("ankle ref"), ankle_ref);
-  pl[0]->addCurve(J::Ankle, PlotChannel::Angle, QStringLiteral("ankle"), ankle);
-  pl[0]->addCurve(J::Mtp, PlotChannel::RefAngle, QStringLiteral("MTP ref"), mtp_ref);
-  pl[0]->addCurve(J::Mtp, PlotChannel::Angle, QStringLiteral("MTP"), mtp);
-  pl[1]->setTitle(QStringLiteral("Tracking error (deg)"));
-  pl[1]->addCurve(J::Ankle, PlotChannel::Error, QStringLiteral("ankle"), ankle);
-  pl[1]->addCurve(J::Mtp, PlotChannel::Error, QStringLiteral("MTP"), mtp);
-  pl[2]->setTitle(QStringLiteral("Torque command u_c (N m)"));
-  pl[2]->addCurve(J::Ankle, PlotChannel::TorqueCmd, QStringLiteral("ankle"), ankle);
-  pl[2]->addCurve(J::Mtp, PlotChannel::TorqueCmd, QStringLiteral("MTP"), mtp);
-  pl[3]->setTitle(QStringLiteral("Speed limit u_V (motor rad/s)"));
-  pl[3]->addCurve(J::Ankle, PlotChannel::SpeedLimit, QStringLiteral("ankle"), ankle);
-  pl[3]->addCurve(J::Mtp, PlotChannel::SpeedLimit, QStringLiteral("MTP"), mtp);
-  pl[4]->setTitle(QStringLiteral("Adaptive estimates (SI)"));
-  const std::array<PlotChannel, 6> estimates{PlotChannel::H,      PlotChannel::B,      PlotChannel::Psi,
-                                             PlotChannel::Theta1, PlotChannel::Theta2, PlotChannel::Theta3};
-  for (PlotChannel c : estimates) pl[4]->addCurve(J::Ankle, c, QString(), QColor(0x2c, 0xa0, 0x2c));
-  for (std::size_t i = 0; i < 3; ++i) pl[4]->addCurve(J::Mtp, estimates[i], QString(), QColor(0x98, 0xdf, 0x8a));
   for (auto* p : pl) p->setWindowSeconds(10.0);
   tab.area->setWidgetResizable(true);
   tab.area->setFrameShape(QFrame::NoFrame);

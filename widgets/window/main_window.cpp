@@ -40,6 +40,7 @@
 #include "panels/profile_panel.hpp"
 #include "panels/rig_status_panel.hpp"
 #include "panels/status_panel.hpp"
+#include "plot/live_curves.hpp"
 #include "plot/live_plot.hpp"
 #include "reference/contact_torque.hpp"
 #include "reference/sine_reference.hpp"
@@ -56,8 +57,6 @@ namespace {
 constexpr int kLayoutVersion = 2;
 // The side panel's width: the panels are laid out for it (and scroll when the screen is short).
 constexpr int kSidePanelWidth = 410;
-
-const QColor kAnkle(0x1f, 0x77, 0xb4), kAnkleRef(0x9e, 0xc6, 0xe8), kMtp(0xd6, 0x27, 0x28), kMtpRef(0xf2, 0xa6, 0xa6);
 
 QString paramKindText(std::uint32_t kind) {
   switch (static_cast<ParamKind>(kind)) {
@@ -170,32 +169,7 @@ void MainWindow::buildPlots() {
     p->setMinimumSize(320, 160);
   }
   layoutPlots();
-  plots_[0]->setTitle(tr("Angle: reference vs feedback (deg)"));
-  plots_[0]->addCurve(Joint::Ankle, PlotChannel::RefAngle, tr("ankle ref"), kAnkleRef);
-  plots_[0]->addCurve(Joint::Ankle, PlotChannel::Angle, tr("ankle"), kAnkle);
-  plots_[0]->addCurve(Joint::Mtp, PlotChannel::RefAngle, tr("MTP ref"), kMtpRef);
-  plots_[0]->addCurve(Joint::Mtp, PlotChannel::Angle, tr("MTP"), kMtp);
-  plots_[1]->setTitle(tr("Tracking error (deg)"));
-  plots_[1]->addCurve(Joint::Ankle, PlotChannel::Error, tr("ankle"), kAnkle);
-  plots_[1]->addCurve(Joint::Mtp, PlotChannel::Error, tr("MTP"), kMtp);
-  plots_[2]->setTitle(tr("Torque command u_c (N m)"));
-  plots_[2]->addCurve(Joint::Ankle, PlotChannel::TorqueCmd, tr("ankle"), kAnkle);
-  plots_[2]->addCurve(Joint::Mtp, PlotChannel::TorqueCmd, tr("MTP"), kMtp);
-  plots_[3]->setTitle(tr("Speed limit u_V (motor rad/s)"));
-  plots_[3]->addCurve(Joint::Ankle, PlotChannel::SpeedLimit, tr("ankle"), kAnkle);
-  plots_[3]->addCurve(Joint::Mtp, PlotChannel::SpeedLimit, tr("MTP"), kMtp);
-  plots_[4]->setTitle(tr("Adaptive estimates (SI)"));
-  // Short legend entries (nine curves), the units once on the axis.
-  plots_[4]->setYAxisTitle(tr("H^ rad/s², b^ 1/s, ψ^ N m s²/rad"));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::H, tr("ankle H^"), QColor(0x2c, 0xa0, 0x2c));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::B, tr("ankle b^"), QColor(0x94, 0x67, 0xbd));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Psi, tr("ankle ψ^"), QColor(0x8c, 0x56, 0x4b));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta1, tr("θ1^"), QColor(0xe3, 0x77, 0xc2));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta2, tr("θ2^"), QColor(0x7f, 0x7f, 0x7f));
-  plots_[4]->addCurve(Joint::Ankle, PlotChannel::Theta3, tr("θ3^"), QColor(0xbc, 0xbd, 0x22));
-  plots_[4]->addCurve(Joint::Mtp, PlotChannel::H, tr("MTP H^"), QColor(0x98, 0xdf, 0x8a));
-  plots_[4]->addCurve(Joint::Mtp, PlotChannel::B, tr("MTP b^"), QColor(0xc5, 0xb0, 0xd5));
-  plots_[4]->addCurve(Joint::Mtp, PlotChannel::Psi, tr("MTP ψ^"), QColor(0xc4, 0x9c, 0x94));
+  addLiveCurves(plots_);
   tabs_ = new QTabWidget(this);
   tabs_->setObjectName(QStringLiteral("central-tabs"));
   auto* live = new QScrollArea(this);

@@ -44,14 +44,17 @@ TEST(OperatorSession, FunctionKeysArmStartAndStopAndTheTooltipsSaySo) {
   EXPECT_FALSE(b.session.engine().status().last_trip.has_value());
 }
 
-QMessageBox* quitQuestion(MainWindow& w) { return w.findChild<QMessageBox*>(QStringLiteral("quit-during-trial")); }
-
-TEST(OperatorSession, QuittingDuringATrialAsksAndKeepsRunningWhenTheOperatorSaysSo) {
-  Bench b;
+// Starts a trial, runs it a little and closes the window: the close is refused and the question shown.
+QMessageBox* quitDuringATrial(Bench& b) {
   b.startTrial();
   b.run(300);
   EXPECT_FALSE(b.window.close());
-  QMessageBox* box = quitQuestion(b.window);
+  return b.window.findChild<QMessageBox*>(QStringLiteral("quit-during-trial"));
+}
+
+TEST(OperatorSession, QuittingDuringATrialAsksAndKeepsRunningWhenTheOperatorSaysSo) {
+  Bench b;
+  QMessageBox* box = quitDuringATrial(b);
   ASSERT_NE(box, nullptr);
   EXPECT_TRUE(box->isVisible());
   EXPECT_FALSE(box->isModal() && box->windowModality() == Qt::ApplicationModal);
@@ -63,10 +66,7 @@ TEST(OperatorSession, QuittingDuringATrialAsksAndKeepsRunningWhenTheOperatorSays
 
 TEST(OperatorSession, QuitConfirmedStopsTheTrialProperlyAndThenCloses) {
   Bench b;
-  b.startTrial();
-  b.run(300);
-  EXPECT_FALSE(b.window.close());
-  QMessageBox* box = quitQuestion(b.window);
+  QMessageBox* box = quitDuringATrial(b);
   ASSERT_NE(box, nullptr);
   auto* confirm = box->findChild<QPushButton*>(QStringLiteral("quit-confirm"));
   ASSERT_NE(confirm, nullptr);
