@@ -32,6 +32,10 @@ if(TARGET rrf_widgets)
   if(RRF_WIDGET_TEST_SOURCES)
     add_executable(rrf_widget_tests ${RRF_WIDGET_TEST_SOURCES})
     target_link_libraries(rrf_widget_tests PRIVATE rrf::widgets Qt5::Test GTest::gtest GTest::gmock)
+    # The one-loop test runs rrf-trial's command line beside the workbench's session.
+    if(TARGET rrf_trial_cli)
+      target_link_libraries(rrf_widget_tests PRIVATE rrf_trial_cli nlohmann_json::nlohmann_json)
+    endif()
     target_include_directories(rrf_widget_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/widgets ${CMAKE_CURRENT_SOURCE_DIR}/core)
     target_compile_definitions(rrf_widget_tests PRIVATE
       RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources" RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

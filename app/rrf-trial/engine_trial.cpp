@@ -1,7 +1,5 @@
 #include "engine_trial.hpp"
 
-#include "canopen/bring_up_log.hpp"
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -9,56 +7,33 @@
 #include <stdexcept>
 #include <thread>
 
-#include "control/paper_presets.hpp"
+#include "canopen/bring_up_log.hpp"
 #include "engine/engine.hpp"
 #include "engine/sample_hub.hpp"
+#include "trial/trial_sequence.hpp"
 
 namespace rrf::cli {
 
 namespace {
 
-// Keeps every sample for the figures printed at the end (the recorder writes the same ones).
-class KeepSink final : public SampleSink {
+class CountSink final : public SampleSink {
  public:
-  void onSamples(const EngineSample* s, std::size_t n) override { samples.insert(samples.end(), s, s + n); }
+  void onSamples(const EngineSample*, std::size_t n) override { samples += n; }
   void onEvents(const EngineEvent*, std::size_t n) override { events += n; }
-  std::vector<EngineSample> samples;
+  std::uint64_t samples = 0;
   std::uint64_t events = 0;
 };
-
-constexpr std::uint64_t kChunkCycles = 1000;
 
 }  // namespace
 
 EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store) {
-  EngineConfig c;
-  c.rate_hz = spec.rate_hz;
-  c.mode = ControlMode::Position;
-  c.ramp_in_s = 0.0;      // the references carry rrf-trial's own ramp (RampIn), as in the batch path
-  c.lock_memory = false;  // simulated time: nothing to protect from paging
-  RigTwinParams twin = spec.twin;
-  for (AxisConfig& a : c.axes) {  // every axis, enabled or not, holds gains the rate can run
-    a.pid = withFiltersForRate(pidFromPaper(), c.rate_hz);
-    a.adaptive = withFiltersForRate(adaptiveFromPaper(), c.rate_hz);
-  }
-  for (Joint j : kAllJoints) {
-    const auto& r = spec.references[jointIndex(j)];
-    if (!r) continue;
-    AxisConfig& a = c.axes[jointIndex(j)];
-    a.enabled = true;
-    a.law = spec.controller == ControllerKind::Pid ? PositionLaw::Pid : PositionLaw::Adaptive;
-    a.adaptive.boundary_layer_rad_s = spec.boundary_layer_rad_s;
-    a.reference = r;
-    // The joint stands where the reference starts (the operator homes it there), as in the batch path.
-    twin.axis(j).initial_angle_rad = r->at(0.0).angle_rad;
-  }
-  if (auto why = validate(c)) throw std::invalid_argument(*why);
+  EngineConfig c = engineConfigFor(spec.trial);
 
   hw::RigSpec rig_spec;
   rig_spec.kind = spec.rig;
   rig_spec.iface = spec.iface;
-  rig_spec.twin = twin;
-  rig_spec.seed = spec.seed;
+  rig_spec.twin = twinFor(spec.trial);
+  rig_spec.seed = spec.trial.seed;
   rig_spec.rate_hz = c.rate_hz;
   rig_spec.can_log_path = spec.can_log;
   rig_spec.timeouts = spec.master_timeouts;
@@ -74,13 +49,14 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
     clock = std::make_unique<RealTimeClock>();
   else
     clock = std::make_unique<SimulatedClock>();
-  const RigIo* const rig_io = rig.io.get();  // owned by the engine from here on
   Engine engine(c, std::move(rig.io), std::move(clock));
   SampleHub hub(engine);
-  KeepSink keep;
+  TrialMetricsSink metrics = metricsSinkFor(spec.trial);
+  CountSink counts;
   std::optional<TrialRecorder> recorder;
   if (store) recorder.emplace(*store);
-  hub.addSink(&keep);
+  hub.addSink(&metrics);
+  hub.addSink(&counts);
   if (recorder) hub.addSink(&*recorder);
   if (realtime) engine.startThread();
   // Advances the engine by n cycles: runs them (simulated time) or waits for them (real time).
@@ -100,10 +76,10 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
   } thread_stopper{engine, realtime};
 
   TrialContext ctx = spec.context;
-  ctx.controller = std::string(controllerName(spec.controller));
-  ctx.twin = spec.twin;
-  ctx.seed = spec.seed;
-  ctx.steady_start_s = spec.steady_start_s;
+  ctx.controller = std::string(controllerName(spec.trial.controller));
+  ctx.twin = spec.trial.twin;
+  ctx.seed = spec.trial.seed;
+  ctx.steady_start_s = spec.trial.steady_start_s;
   EngineTrialOutcome out;
   out.rig_description = rig.description;
 
@@ -158,40 +134,18 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
   }
   if (recorder) out.id = recorder->begin(buildTrialMeta(c, ctx));
 
-  if (auto why = engine.arm()) throw std::runtime_error(rig.description + ": " + *why);
-  advance(1);
-  if (realtime)  // the arm is applied at a cycle boundary of the engine's own thread
-    for (int i = 0; i < 100 && engine.status().state != EngineState::Armed; ++i) advance(1);
-  // Armed: the drives enable and confirm their mode (an SDO read, up to the SDO timeout on a slow
-  // drive). The trial starts once they take torque, so its t = 0 is with the torque on.
-  const auto enable_limit = static_cast<std::uint64_t>(std::ceil(2.0 * c.rate_hz));
-  for (std::uint64_t i = 0; i < enable_limit && !rig_io->torqueApplied(); i += 10) {
-    advance(10);
-    pump();
-    if (engine.status().state != EngineState::Armed) break;  // tripped while enabling
+  TrialSequenceHooks hooks;
+  hooks.advance = advance;
+  hooks.pump = pump;
+  hooks.realtime = realtime;
+  // The workspace failed: stop the trial (the recorder says why, below).
+  hooks.should_stop = [&] { return recorder && recorder->stopRequested(); };
+  TrialSequenceResult seq;
+  try {
+    seq = runTrialSequence(engine, static_cast<std::uint64_t>(std::llround(spec.trial.duration_s * c.rate_hz)), hooks);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(rig.description + ": " + e.what());
   }
-  // A trip while armed (the supervisor watches from arming on) ends the trial before it starts; it is
-  // reported with its reason like any other.
-  const bool still_armed = engine.status().state == EngineState::Armed;
-  if (still_armed)
-    if (auto why = engine.start()) throw std::runtime_error(rig.description + ": " + *why);
-  const auto running_cycles = static_cast<std::uint64_t>(std::llround(spec.duration_s * spec.rate_hz));
-  // The start is applied in the next cycle: that one is the trial's first (t = 0).
-  for (std::uint64_t done = 0; still_armed && done < running_cycles;) {
-    const std::uint64_t k = std::min(kChunkCycles, running_cycles - done);
-    advance(k);
-    done += k;
-    pump();
-    if (recorder && recorder->stopRequested()) break;          // the workspace failed: stop the trial (below)
-    if (engine.status().state != EngineState::Running) break;  // tripped
-  }
-  if (engine.status().state == EngineState::Running) {
-    (void)engine.stop();
-    advance(1);  // the stop is applied at the next cycle boundary
-  }
-  // Stopping -> idle (or faulted after a trip) within the supervisor's stop timeout.
-  const auto settle = static_cast<std::uint64_t>(std::ceil((c.supervisor.stop_timeout_s + 0.5) * spec.rate_hz));
-  for (std::uint64_t i = 0; i < settle && engine.status().state == EngineState::Stopping; i += 100) advance(100);
   if (realtime) {
     engine.stopThread();
     thread_stopper.on = false;
@@ -207,22 +161,14 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
       out.can_frames_dropped = log->dropped;
       if (!log->write_error.empty()) throw std::runtime_error("CAN traffic log " + log->path + ": " + log->write_error);
     }
-  out.trip = engine.status().last_trip;
-
-  out.metrics = computeTrialMetrics(keep.samples, spec.steady_start_s);
-  out.samples = keep.samples.size();
-  out.events = keep.events;
-  for (Joint j : kAllJoints) {
-    const std::size_t ji = jointIndex(j);
-    std::uint64_t running = 0, at_upper = 0;
-    for (const EngineSample& s : keep.samples) {
-      if (s.state != EngineState::Running || !s.axes[ji].enabled) continue;
-      ++running;
-      out.final_estimates[ji] = s.axes[ji].estimates;
-      if (s.axes[ji].estimates.psi >= c.axes[ji].adaptive.upper.psi) ++at_upper;
-    }
-    out.psi_at_upper_bound_fraction[ji] = running ? static_cast<double>(at_upper) / static_cast<double>(running) : 0.0;
-  }
+  out.result.trip = seq.trip;
+  out.result.metrics = metrics.metrics();
+  out.result.cycles = metrics.runningSamples();
+  for (Joint j : kAllJoints)
+    if (spec.trial.joints[jointIndex(j)])
+      out.result.joints.push_back(jointResultOf(j, out.result.metrics, metrics, seq.trip));
+  out.samples = counts.samples;
+  out.events = counts.events;
   return out;
 }
 

@@ -1,9 +1,10 @@
 #pragma once
-// rrf-trial --workspace: one trial on the real-time engine (simulated clock, as fast as the machine
-// allows) against the digital twin, recorded through a SampleHub and a TrialRecorder into the workspace -
-// the same path, and the same recorded format, as a trial the GUI records. The figures printed for it are
-// computed from the engine's samples by computeTrialMetrics, the function `rrf-trial compare` uses on the
-// stored samples, so both print the same RMSE.
+// One trial of rrf-trial on the engine (engine_types.hpp) over the rig --bus names: the in-process
+// twin or the twin over a virtual CAN bus on the engine's simulated clock (as fast as the machine
+// allows), or drives on a SocketCAN interface in real time. It is the same engine configuration
+// (engineConfigFor), the same sequence (runTrialSequence) and the same figures (TrialMetricsSink) as
+// every other trial; with a workspace it is recorded through a SampleHub and a TrialRecorder exactly
+// as a trial the GUI records, so `rrf-trial compare` later prints the same RMSE.
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -12,25 +13,16 @@
 #include <vector>
 
 #include "engine/engine_types.hpp"
-#include "reference/reference.hpp"
 #include "rig/rig_factory.hpp"
 #include "trial/recorder.hpp"
 #include "trial/sim_trial.hpp"
 #include "trial/trial_comparison.hpp"
 #include "trial/trial_metadata.hpp"
-#include "twin/twin_params.hpp"
 
 namespace rrf::cli {
 
 struct EngineTrialSpec {
-  ControllerKind controller = ControllerKind::Pid;
-  std::array<std::shared_ptr<const Reference>, kJointCount> references{};
-  RigTwinParams twin;
-  double boundary_layer_rad_s = 0.0;
-  double duration_s = 30.0;  // of the running state
-  double steady_start_s = 5.0;
-  double rate_hz = 1000.0;
-  std::uint64_t seed = 1;
+  SimTrialConfig trial;  // controller, mode, joints (references, gains), twin, duration, rate, seed
   TrialContext context;  // operator, footwear, notes, tags, profile; the rest is filled in here
   // The rig (--bus): the in-process twin (default), the twin over a virtual CAN bus with two simulated
   // CiA 402 drives, or drives on a SocketCAN interface (then the engine runs in real time: the drives
@@ -46,11 +38,8 @@ struct EngineTrialSpec {
 
 struct EngineTrialOutcome {
   TrialId id;
-  TrialMetrics metrics;
+  SimTrialResult result;  // metrics, per-joint figures, the trip
   RecorderStatus recorder;
-  std::optional<TripRecord> trip;  // the supervisor stopped the trial
-  std::array<AdaptiveEstimates, kJointCount> final_estimates{};
-  std::array<double, kJointCount> psi_at_upper_bound_fraction{};
   std::uint64_t samples = 0;
   std::uint64_t events = 0;
   std::string rig_description;

@@ -18,8 +18,8 @@
 #include "control/paper_presets.hpp"
 #include "engine/io_fault.hpp"
 #include "engine_trial.hpp"
+#include "reference/contact_torque.hpp"
 #include "reference/profile_csv.hpp"
-#include "reference/ramp_in.hpp"
 #include "reference/sine_reference.hpp"
 #include "trial/sim_trial.hpp"
 #include "trial/trial_export.hpp"
@@ -146,6 +146,8 @@ Options parseOptions(const std::vector<std::string>& args) {
         "--mtp-map",
         "--joint",
         "--ramp",
+        "--mode",
+        "--contact-torque",
         "--boundary-layer",
         "--twin",
         "--format",
@@ -215,14 +217,17 @@ struct Plan {
   std::array<std::shared_ptr<const Reference>, kJointCount> references{};
   RigTwinParams twin;
   double boundary_layer_rad_s = 0.0;
+  ControlMode mode = ControlMode::Position;
+  double ramp_in_s = 0.0;  // the engine's ramp-in from the measured angle (0: none, as the paper's sine)
+  // Torque and hybrid modes: each joint's torque reference (a profile's contact phases).
+  std::array<std::shared_ptr<const TorqueReference>, kJointCount> torque_references{};
   std::uint64_t trials = 9;
   std::uint64_t first_seed = 1;
   bool json = false;
   // For trials saved into a workspace.
   std::string workspace;
-  // --bus / --iface / --can-log: the rig (default: the in-process twin, through the batch path).
+  // --bus / --iface / --can-log: the rig (default: the in-process twin).
   hw::RigKind bus = hw::RigKind::Twin;
-  bool bus_given = false;
   std::string iface = "can0";
   std::string can_log;
   hw::MasterTimeouts master_timeouts;
@@ -266,7 +271,6 @@ Plan makePlan(const Options& o) {
     const auto k = hw::parseRigKind(o.get("--bus"));
     if (!k) throw UsageError("--bus: expected twin, virtual or socketcan, got '" + o.get("--bus") + "'");
     p.bus = *k;
-    p.bus_given = true;
   }
   if (o.has("--iface")) {
     if (p.bus != hw::RigKind::SocketCan) throw UsageError("--iface needs --bus socketcan");
@@ -307,6 +311,14 @@ Plan makePlan(const Options& o) {
     if (!kind) throw UsageError("--controller: expected pid or adaptive, got '" + c + "'");
     p.controllers = {*kind};
   }
+  if (o.has("--mode")) {
+    const auto m = parseControlMode(o.get("--mode"));
+    if (!m) throw UsageError("--mode: expected position, torque or hybrid, got '" + o.get("--mode") + "'");
+    p.mode = *m;
+  }
+  p.header.mode = p.mode;
+  if (o.has("--contact-torque") && p.mode == ControlMode::Position)
+    throw UsageError("--contact-torque needs --mode torque or --mode hybrid");
   if (o.has("--boundary-layer"))
     p.boundary_layer_rad_s = degToRad(parseNumber("--boundary-layer", o.get("--boundary-layer"), 0.0, 1000.0));
 
@@ -325,10 +337,12 @@ Plan makePlan(const Options& o) {
     if (o.has("--map") || o.has("--stride") || o.has("--mtp-profile") || o.has("--mtp-map"))
       throw UsageError("--map, --stride, --mtp-profile and --mtp-map need --profile");
     if (!wanted[0]) throw UsageError("the paper's sine drives the ankle; give --profile to run the MTP");
+    if (p.mode != ControlMode::Position)
+      throw UsageError(std::string("--mode ") + modeName(p.mode) +
+                       " needs a profile with contact phases (--profile): the paper's sine has none");
     const double ramp_s = o.has("--ramp") ? parseNumber("--ramp", o.get("--ramp"), 0.0, 60.0) : 0.0;
-    std::shared_ptr<const Reference> sine = std::make_shared<SineReference>(paperSine());
-    if (ramp_s > 0.0) sine = std::make_shared<RampIn>(sine, ramp_s, 0.0);
-    p.references[0] = sine;
+    p.ramp_in_s = ramp_s;
+    p.references[0] = std::make_shared<SineReference>(paperSine());
     p.header.is_paper_sine = ramp_s == 0.0;
     p.header.reference = "paper sine, 25 deg sin(2 pi 1.157 Hz t)" +
                          (ramp_s > 0.0 ? ", ramp-in " + std::to_string(ramp_s) + " s" : std::string());
@@ -350,13 +364,25 @@ Plan makePlan(const Options& o) {
     map.stride_period_s = stride_s;
   }
   const GaitProfile profile = loadGaitProfileCsv(o.get("--profile"), map);
-  const double ramp_s = o.has("--ramp") ? parseNumber("--ramp", o.get("--ramp"), 0.0, 60.0) : 1.0;
+  // The joint starts at rest at the profile's first angle (the operator homes it there before a
+  // trial); the engine ramps the reference in from the measured angle over --ramp.
+  p.ramp_in_s = o.has("--ramp") ? parseNumber("--ramp", o.get("--ramp"), 0.0, 60.0) : 1.0;
+  const double contact_torque_Nm =
+      o.has("--contact-torque") ? parseNumber("--contact-torque", o.get("--contact-torque"), 0.0, 100.0) : 5.0;
+  // Torque and hybrid modes: the workbench's torque reference, a SYNTHETIC half-sine plantarflexion
+  // moment over each contact phase of the joint's own profile.
+  const auto torqueFor = [&](Joint j, const ProfileJointReference& r, const std::string& file) {
+    if (p.mode == ControlMode::Position) return;
+    auto tq = syntheticContactTorque(r, contact_torque_Nm);
+    if (!tq)
+      throw UsageError(std::string("--mode ") + modeName(p.mode) + ": " + file + " has no contact phases for the " +
+                       std::string(jointName(j)) + " (map a contact= column)");
+    p.torque_references[jointIndex(j)] = tq;
+  };
   for (Joint j : kAllJoints) {
     if (!wanted[jointIndex(j)] || !profile.hasJoint(j)) continue;
-    std::shared_ptr<const Reference> r = profile.joint(j);
-    // Start at rest at the profile's first angle: the operator homes the joint there before a trial.
-    if (ramp_s > 0.0) r = std::make_shared<RampIn>(r, ramp_s, r->at(0.0).angle_rad);
-    p.references[jointIndex(j)] = r;
+    p.references[jointIndex(j)] = profile.joint(j);
+    torqueFor(j, *profile.joint(j), o.get("--profile"));
   }
   if (o.has("--mtp-map") && !o.has("--mtp-profile")) throw UsageError("--mtp-map needs --mtp-profile");
   std::string mtp_note;
@@ -366,9 +392,8 @@ Plan makePlan(const Options& o) {
     const GaitProfile mtp = loadGaitProfileCsv(o.get("--mtp-profile"), mm);
     if (!mtp.hasJoint(Joint::Mtp))
       throw UsageError("--mtp-profile " + o.get("--mtp-profile") + ": no MTP column mapped");
-    std::shared_ptr<const Reference> r = mtp.joint(Joint::Mtp);
-    if (ramp_s > 0.0) r = std::make_shared<RampIn>(r, ramp_s, r->at(0.0).angle_rad);
-    p.references[jointIndex(Joint::Mtp)] = r;
+    p.references[jointIndex(Joint::Mtp)] = mtp.joint(Joint::Mtp);
+    torqueFor(Joint::Mtp, *mtp.joint(Joint::Mtp), o.get("--mtp-profile"));
     std::ostringstream d;
     d << "; MTP: " << o.get("--mtp-profile") << " (cycle " << mtp.periodS() << " s)";
     if (std::abs(mtp.periodS() - profile.periodS()) > 1e-9) d << " - its cycle differs from the ankle's";
@@ -397,18 +422,33 @@ Plan makePlan(const Options& o) {
   return p;
 }
 
-// One trial on the engine, recorded into the workspace, in the batch path's result form.
-SimTrialResult runSavedTrial(const Plan& p, const SimTrialConfig& cfg, TrialStore* store, ReportHeader& header,
-                             std::ostream& err) {
+// The trial of one seed as the plan describes it.
+SimTrialConfig trialConfig(const Plan& p, ControllerKind kind, std::uint64_t seed) {
+  SimTrialConfig cfg;
+  cfg.controller = kind;
+  cfg.mode = p.mode;
+  cfg.twin = p.twin;
+  cfg.duration_s = p.header.duration_s;
+  cfg.steady_start_s = p.header.steady_start_s;
+  cfg.control_rate_hz = p.header.control_rate_hz;
+  cfg.ramp_in_s = p.ramp_in_s;
+  cfg.seed = seed;
+  for (Joint j : kAllJoints) {
+    if (!p.references[jointIndex(j)]) continue;
+    JointTrialSetup s{p.references[jointIndex(j)], withFiltersForRate(pidFromPaper(), cfg.control_rate_hz),
+                      withFiltersForRate(adaptiveFromPaper(), cfg.control_rate_hz)};
+    s.adaptive.boundary_layer_rad_s = p.boundary_layer_rad_s;
+    s.torque_reference = p.torque_references[jointIndex(j)];
+    cfg.joints[jointIndex(j)] = s;
+  }
+  return cfg;
+}
+
+// One trial on the engine over the plan's rig, recorded into the workspace when there is one.
+SimTrialResult runOneTrial(const Plan& p, const SimTrialConfig& cfg, TrialStore* store, ReportHeader& header,
+                           std::ostream& err) {
   EngineTrialSpec spec;
-  spec.controller = cfg.controller;
-  spec.references = p.references;
-  spec.twin = cfg.twin;
-  spec.boundary_layer_rad_s = p.boundary_layer_rad_s;
-  spec.duration_s = cfg.duration_s;
-  spec.steady_start_s = cfg.steady_start_s;
-  spec.rate_hz = cfg.control_rate_hz;
-  spec.seed = cfg.seed;
+  spec.trial = cfg;
   spec.context = p.context;
   spec.rig = p.bus;
   spec.iface = p.iface;
@@ -437,38 +477,25 @@ SimTrialResult runSavedTrial(const Plan& p, const SimTrialConfig& cfg, TrialStor
     err << "rrf-trial: trial #" << o.id.value << ": " << o.recorder.dropped << " samples were not recorded\n";
   if (store)
     header.saved.push_back({o.id.value, std::string(controllerName(cfg.controller)), cfg.seed, o.samples, o.events});
-  if (o.trip) {
+  const auto& trip = o.result.trip;
+  if (trip) {
     err << "rrf-trial: " << (store ? "trial #" + std::to_string(o.id.value) + " " : std::string("trial ")) << "(seed "
-        << cfg.seed << ") was stopped by the supervisor: " << tripName(o.trip->cause) << " on the "
-        << jointName(o.trip->joint) << " at t = " << o.trip->t_s << " s";
-    if (o.trip->cause == TripCause::IoFault) err << ": " << describeIoFault(o.trip->detail);
-    if (o.trip->cause == TripCause::Overrun)
-      err << ": the control cycle ran " << o.trip->value * 1e3 << " ms late (limit " << o.trip->limit * 1e3
+        << cfg.seed << ", " << controllerName(cfg.controller)
+        << ") was stopped by the supervisor: " << tripName(trip->cause) << " on the " << jointName(trip->joint)
+        << " at t = " << trip->t_s << " s";
+    if (trip->cause == TripCause::IoFault) err << ": " << describeIoFault(trip->detail);
+    if (trip->cause == TripCause::Overrun)
+      err << ": the control cycle ran " << trip->value * 1e3 << " ms late (limit " << trip->limit * 1e3
           << " ms, the drives' command deadline)";
-    if (o.metrics.running_samples == 0) err << "; it tripped before its first running sample, so it has no result";
+    if (trip->cause == TripCause::TrackingError)
+      err << ": |error| " << radToDeg(trip->value) << " deg beyond " << radToDeg(trip->limit) << " deg";
+    if (o.result.metrics.running_samples == 0)
+      err << "; it tripped before its first running sample, so it has no result";
     err << "\n";
-  } else if (o.metrics.running_samples == 0) {
+  } else if (o.result.metrics.running_samples == 0) {
     err << "rrf-trial: trial (seed " << cfg.seed << ") recorded no running sample, so it has no result\n";
   }
-  SimTrialResult r;
-  r.cycles = o.metrics.running_samples;
-  for (Joint j : kAllJoints) {
-    if (!cfg.joints[jointIndex(j)]) continue;  // the joint was not in the trial
-    // A joint without running samples (the trial tripped at once) is reported as unstable with no
-    // figures (NaN prints as "-"), so every row of the report has one entry per trial.
-    const TrialJointMetrics& jm = o.metrics.joints[jointIndex(j)];
-    JointTrialResult jr;
-    jr.joint = j;
-    if (jm.present) jr.metrics = jm.metrics;
-    jr.final_estimates = o.final_estimates[jointIndex(j)];
-    jr.psi_at_upper_bound_fraction = o.psi_at_upper_bound_fraction[jointIndex(j)];
-    if (o.trip || !jm.present) {
-      jr.unstable = true;
-      jr.unstable_at_s = o.trip ? o.trip->t_s : 0.0;
-    }
-    r.joints.push_back(jr);
-  }
-  return r;
+  return o.result;
 }
 
 int execute(const Plan& p, std::ostream& out, std::ostream& err) {
@@ -485,37 +512,16 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
       rows.push_back(row);
     }
     for (std::uint64_t seed : p.header.seeds) {
-      SimTrialConfig cfg;
-      cfg.controller = kind;
-      cfg.twin = p.twin;
-      cfg.duration_s = p.header.duration_s;
-      cfg.steady_start_s = p.header.steady_start_s;
-      cfg.control_rate_hz = p.header.control_rate_hz;
-      cfg.seed = seed;
-      for (Joint j : kAllJoints) {
-        if (!p.references[jointIndex(j)]) continue;
-        JointTrialSetup s{p.references[jointIndex(j)], withFiltersForRate(pidFromPaper(), cfg.control_rate_hz),
-                          withFiltersForRate(adaptiveFromPaper(), cfg.control_rate_hz)};
-        s.adaptive.boundary_layer_rad_s = p.boundary_layer_rad_s;
-        cfg.joints[jointIndex(j)] = s;
-      }
-      const bool engine_path = store.has_value() || p.bus != hw::RigKind::Twin || p.bus_given;
-      const SimTrialResult r =
-          engine_path ? runSavedTrial(p, cfg, store ? &*store : nullptr, header, err) : runSimTrial(cfg);
+      const SimTrialConfig cfg = trialConfig(p, kind, seed);
+      const SimTrialResult r = runOneTrial(p, cfg, store ? &*store : nullptr, header, err);
       for (const auto& jr : r.joints) {
         for (auto& row : rows) {
           if (row.controller != kind || row.joint != jr.joint) continue;
           row.trials.push_back(jr.metrics);
           row.unstable.push_back(jr.unstable);
-          if (kind == ControllerKind::Adaptive) {
-            row.final_estimates.push_back(jr.final_estimates);
-            row.psi_at_upper_bound_fraction.push_back(jr.psi_at_upper_bound_fraction);
-          }
+          row.figures.push_back(jr.figures);
           if (std::isfinite(jr.metrics.range_rad)) row.reference_range_rad = jr.metrics.range_rad;
           if (store) row.trial_ids.push_back(header.saved.back().id);
-          if (jr.unstable && !engine_path)
-            err << "rrf-trial: " << controllerName(kind) << " trial seed " << seed << " on the " << jointName(jr.joint)
-                << " became unstable at t = " << jr.unstable_at_s << " s (tracking error beyond 45 deg); stopped\n";
         }
       }
     }
@@ -524,7 +530,7 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
     writeJson(out, header, rows);
   } else {
     writeTable3Text(out, header, rows);
-    writeAdaptiveNote(out, rows);
+    writeFiguresNote(out, header, rows);
     writeSavedNote(out, header);
   }
   for (const auto& row : rows)

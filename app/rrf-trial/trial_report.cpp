@@ -42,9 +42,9 @@ double ReportRow::pctOfRange() const {
 }
 
 void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows) {
-  out << h.software << " - digital twin (" << h.twin << ")"
-      << (h.workspace.empty() ? "" : ", on the real-time engine (simulated clock), saved to " + h.workspace) << "\n";
-  out << "Reference: " << h.reference << "\n";
+  out << h.software << " - digital twin (" << h.twin << ")" << (h.workspace.empty() ? "" : ", saved to " + h.workspace)
+      << "\n";
+  out << "Reference: " << h.reference << " (" << modeName(h.mode) << " mode)\n";
   out << h.seeds.size() << " trial(s) of " << fmt(h.duration_s, 1, " s") << " at " << fmt(h.control_rate_hz, 0, " Hz")
       << ", seeds " << h.seeds.front() << "-" << h.seeds.back() << "; RMSE over the steady state "
       << fmt(h.steady_start_s, 1, "") << "-" << fmt(h.duration_s, 1, " s") << "\n";
@@ -111,16 +111,71 @@ void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector
   }
 }
 
-void writeAdaptiveNote(std::ostream& out, const std::vector<ReportRow>& rows) {
+namespace {
+
+// Mean over the row's trials of one figure (NaN entries skipped).
+template <class F>
+double meanOf(const ReportRow& r, F figure) {
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const JointRunFigures& f : r.figures) {
+    const double v = figure(f);
+    if (std::isnan(v)) continue;
+    sum += v;
+    ++n;
+  }
+  return n ? sum / static_cast<double>(n) : std::nan("");
+}
+
+double maxOf(const ReportRow& r, double (*figure)(const JointRunFigures&)) {
+  double m = std::nan("");
+  for (const JointRunFigures& f : r.figures) {
+    const double v = figure(f);
+    if (!std::isnan(v) && !(v <= m)) m = v;
+  }
+  return m;
+}
+
+constexpr const char* kEstimateNames[6] = {"psi", "b", "H", "theta_1", "theta_2", "theta_3"};
+
+}  // namespace
+
+void writeFiguresNote(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows) {
   for (const auto& r : rows) {
-    if (r.controller != ControllerKind::Adaptive || r.psi_at_upper_bound_fraction.empty()) continue;
-    double sum = 0.0;
-    for (double f : r.psi_at_upper_bound_fraction) sum += f;
-    out << "\nRobust adaptive (" << jointName(r.joint)
-        << "): with projection (psi^ within [psi_0/2, 1.2 psi_0], beyond "
-        << "the paper); psi^ sat at its upper bound for "
-        << fmt(100.0 * sum / static_cast<double>(r.psi_at_upper_bound_fraction.size()), 1, "")
-        << " % of the trial on average.\n";
+    if (r.figures.empty()) continue;
+    out << "\n"
+        << controllerTitle(r.controller) << " (" << jointName(r.joint) << ", " << modeName(h.mode)
+        << " mode), mean over the trials: command rms "
+        << fmt(meanOf(r, [](const JointRunFigures& f) { return f.command_rms_Nm; }), 3, " N m") << ", at its clamp "
+        << fmt(100.0 * meanOf(r, [](const JointRunFigures& f) { return f.command_at_clamp_fraction; }), 1, " %")
+        << " of the steady window\n";
+    if (r.controller == ControllerKind::Adaptive) {
+      out << "  estimates at a projection bound (share of the steady window):";
+      for (std::size_t b = 0; b < 6; ++b)
+        out << " " << kEstimateNames[b] << " "
+            << fmt(100.0 * meanOf(r, [b](const JointRunFigures& f) { return f.at_bound_fraction[b]; }), 1, " %");
+      const AdaptiveEstimates& e = r.figures.back().final_estimates;
+      out << "\n  final estimates (last trial): psi " << fmt(e.psi, 4, " N m s^2/rad") << ", b " << fmt(e.b, 3, " 1/s")
+          << ", H " << fmt(e.H, 3, " rad/s^2") << ", theta " << fmt(e.theta[0], 3, "") << " / "
+          << fmt(e.theta[1], 3, "") << " / " << fmt(e.theta[2], 3, "") << "\n";
+    }
+    const bool switches = r.figures.front().strike_error_rad.n > 0;
+    if (switches) {
+      out << "  foot strike: |angle error| mean "
+          << fmt(radToDeg(meanOf(r, [](const JointRunFigures& f) { return f.strike_error_rad.meanAbs(); })), 3, " deg")
+          << ", max "
+          << fmt(radToDeg(maxOf(r, [](const JointRunFigures& f) { return f.strike_error_rad.maxAbs(); })), 3, " deg")
+          << "; toe-off: mean "
+          << fmt(radToDeg(meanOf(r, [](const JointRunFigures& f) { return f.toe_off_error_rad.meanAbs(); })), 3, " deg")
+          << ", max "
+          << fmt(radToDeg(maxOf(r, [](const JointRunFigures& f) { return f.toe_off_error_rad.maxAbs(); })), 3, " deg")
+          << "; command step at a switch: max "
+          << fmt(maxOf(r, [](const JointRunFigures& f) { return f.switch_step_Nm.maxAbs(); }), 3, " N m") << "\n";
+    }
+    if (h.mode != ControlMode::Position)
+      out << "  joint torque in contact: RMSE (estimate - reference) "
+          << fmt(meanOf(r, [](const JointRunFigures& f) { return f.contact_torque_error_Nm.rms(); }), 3, " N m")
+          << "\n";
   }
 }
 
@@ -141,6 +196,7 @@ void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<Repor
   j["duration_s"] = h.duration_s;
   j["steady_start_s"] = h.steady_start_s;
   j["control_rate_hz"] = h.control_rate_hz;
+  j["mode"] = modeName(h.mode);
   j["seeds"] = h.seeds;
   if (!h.workspace.empty()) {
     j["workspace"] = h.workspace;
@@ -177,14 +233,31 @@ void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<Repor
     int unstable = 0;
     for (bool u : r.unstable) unstable += u ? 1 : 0;
     row["unstable_trials"] = unstable;
-    if (!r.final_estimates.empty()) {
-      json est = json::array();
-      for (const auto& e : r.final_estimates)
-        est.push_back({{"psi_Nm_s2_per_rad", e.psi}, {"b_per_s", e.b}, {"H_rad_s2", e.H}, {"theta", e.theta}});
-      row["final_estimates"] = est;
-      row["psi_at_upper_bound_fraction"] = r.psi_at_upper_bound_fraction;
-      row["projection"] = "psi^ within [psi_0/2, 1.2 psi_0]";
+    json figs = json::array();
+    for (const JointRunFigures& f : r.figures) {
+      json fj;
+      fj["command_rms_Nm"] = std::isnan(f.command_rms_Nm) ? json(nullptr) : json(f.command_rms_Nm);
+      fj["command_at_clamp_fraction"] = f.command_at_clamp_fraction;
+      if (r.controller == ControllerKind::Adaptive) {
+        const AdaptiveEstimates& e = f.final_estimates;
+        fj["final_estimates"] = {{"psi_Nm_s2_per_rad", e.psi}, {"b_per_s", e.b}, {"H_rad_s2", e.H}, {"theta", e.theta}};
+        json at;
+        for (std::size_t b = 0; b < 6; ++b) at[kEstimateNames[b]] = f.at_bound_fraction[b];
+        fj["at_bound_fraction"] = at;
+      }
+      if (f.strike_error_rad.n > 0) {
+        const auto stats = [&](const AbsStats& a, bool angle) {
+          const double k = angle ? radToDeg(1.0) : 1.0;
+          return json{{"count", a.n}, {"mean_abs", k * a.meanAbs()}, {"max_abs", k * a.maxAbs()}, {"rms", k * a.rms()}};
+        };
+        fj["foot_strike_error_deg"] = stats(f.strike_error_rad, true);
+        fj["toe_off_error_deg"] = stats(f.toe_off_error_rad, true);
+        fj["switch_command_step_Nm"] = stats(f.switch_step_Nm, false);
+      }
+      if (f.contact_torque_error_Nm.n > 0) fj["contact_torque_rmse_Nm"] = f.contact_torque_error_Nm.rms();
+      figs.push_back(fj);
     }
+    row["figures"] = figs;
     if (h.is_paper_sine && r.joint == Joint::Ankle) {
       const PaperRow p = paperRow(r.controller);
       row["paper"] = {{"mean_deg", p.mean_deg}, {"sd_deg", p.sd_deg}, {"pct_of_range", p.pct}};

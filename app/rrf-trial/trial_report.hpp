@@ -17,8 +17,7 @@ struct ReportRow {
   Joint joint = Joint::Ankle;
   std::vector<TrackingMetrics> trials;  // in seed order
   std::vector<bool> unstable;
-  std::vector<AdaptiveEstimates> final_estimates;   // adaptive only
-  std::vector<double> psi_at_upper_bound_fraction;  // adaptive only
+  std::vector<JointRunFigures> figures;  // in seed order: command, estimates, switching instants
   double reference_range_rad = 0.0;
   std::vector<std::int64_t> trial_ids;  // in seed order, when saved into a workspace
   // The statistics over the trials' steady-state RMSE.
@@ -44,13 +43,17 @@ struct ReportHeader {
   double control_rate_hz = 0.0;
   std::vector<std::uint64_t> seeds;
   bool is_paper_sine = false;  // print the paper's published row beside ours
-  std::string workspace;       // set: the trials ran on the engine and were saved there
+  ControlMode mode = ControlMode::Position;
+  std::string workspace;  // set: the trials ran on the engine and were saved there
   std::vector<SavedTrial> saved;
 };
 
 void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
-// A line per adaptive row saying how much of the trial psi^ spent at its projection bound.
-void writeAdaptiveNote(std::ostream& out, const std::vector<ReportRow>& rows);
+// Below the table, per row: the command (rms, share at the clamp); adaptive rows: each estimate's final
+// value and share of the steady window at a projection bound; with contact phases: the angle error at
+// foot strike and toe-off, the command step at the switches and, in torque and hybrid modes, the
+// joint-torque error in contact.
+void writeFiguresNote(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
 // With a workspace: where each trial was saved.
 void writeSavedNote(std::ostream& out, const ReportHeader& h);
 void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);

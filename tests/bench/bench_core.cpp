@@ -55,8 +55,8 @@ void BM_TwinAxisControlPeriod(benchmark::State& state) {
 }
 BENCHMARK(BM_TwinAxisControlPeriod);
 
-// A whole paper trial: 30 s at 1 kHz, controller + twin. The counter x_real_time is simulated seconds
-// per wall-clock second.
+// A whole paper trial through the engine (runSimTrial: Engine::cycle on the simulated clock, the hub,
+// the metrics sink): 30 s at 1 kHz. The counter x_real_time is simulated seconds per wall-clock second.
 void BM_Trial30s(benchmark::State& state) {
   SimTrialConfig cfg;
   cfg.controller = state.range(0) == 0 ? ControllerKind::Pid : ControllerKind::Adaptive;

@@ -6,7 +6,6 @@
 #include "common/units.hpp"
 #include "control/paper_presets.hpp"
 #include "reference/profile_csv.hpp"
-#include "reference/ramp_in.hpp"
 #include "reference/sine_reference.hpp"
 #include "trial/sim_trial.hpp"
 
@@ -83,9 +82,8 @@ TEST(SimTrial, RealRunningProfileRunsOnBothJoints) {
                          parseColumnMapping("pct=pct_gait_cycle,stride=0.864,mtp=mtp_deg,contact=contact"));
   SimTrialConfig cfg;
   cfg.controller = ControllerKind::Pid;
-  const double ankle0 = ankle.joint(Joint::Ankle)->at(0.0).angle_rad;
-  cfg.joints[0] = JointTrialSetup{std::make_shared<RampIn>(ankle.joint(Joint::Ankle), 1.0, ankle0), pidFromPaper(),
-                                  adaptiveFromPaper()};
+  cfg.joints[0] = JointTrialSetup{ankle.joint(Joint::Ankle), pidFromPaper(), adaptiveFromPaper()};
+  cfg.ramp_in_s = 1.0;
   cfg.joints[1] = JointTrialSetup{mtp.joint(Joint::Mtp), pidFromPaper(), adaptiveFromPaper()};
   cfg.duration_s = 10.0;
   cfg.steady_start_s = 2.0;
