@@ -66,14 +66,66 @@ void TrialOverlayPlot::setQuantity(Quantity q) {
   rebuild();
 }
 
+namespace {
+
+struct QuantityInfo {
+  TrialOverlayPlot::Quantity q;
+  PlotChannel channel;
+  const char* name;  // in the quantity box
+  const char* what;  // in the title: "<joint> <what> of the selected trials"
+  const char* axis;
+};
+
+// The one list of what the overlay can show (the Trials view's box is filled from it).
+const std::array<QuantityInfo, 9>& quantityTable() {
+  using Q = TrialOverlayPlot::Quantity;
+  static const std::array<QuantityInfo, 9> t{{
+      {Q::Error, PlotChannel::Error, QT_TRANSLATE_NOOP("TrialOverlayPlot", "error"), "tracking error", "error (deg)"},
+      {Q::Angle, PlotChannel::Angle, QT_TRANSLATE_NOOP("TrialOverlayPlot", "angle"), "angle", "angle (deg)"},
+      {Q::TorqueCmd, PlotChannel::TorqueCmd, QT_TRANSLATE_NOOP("TrialOverlayPlot", "torque command"),
+       "torque command u_c", "u_c (N m)"},
+      {Q::Psi, PlotChannel::Psi, QT_TRANSLATE_NOOP("TrialOverlayPlot", "psi^ estimate"), "adaptive estimate psi^",
+       "psi^ (N m s^2/rad)"},
+      {Q::B, PlotChannel::B, QT_TRANSLATE_NOOP("TrialOverlayPlot", "b^ estimate"), "adaptive estimate b^", "b^ (1/s)"},
+      {Q::H, PlotChannel::H, QT_TRANSLATE_NOOP("TrialOverlayPlot", "H^ estimate"), "adaptive estimate H^",
+       "H^ (rad/s^2)"},
+      {Q::Theta1, PlotChannel::Theta1, QT_TRANSLATE_NOOP("TrialOverlayPlot", "theta^_1 estimate"),
+       "adaptive estimate theta^_1", "theta^_1 (1/s^2)"},
+      {Q::Theta2, PlotChannel::Theta2, QT_TRANSLATE_NOOP("TrialOverlayPlot", "theta^_2 estimate"),
+       "adaptive estimate theta^_2", "theta^_2 (1/s)"},
+      {Q::Theta3, PlotChannel::Theta3, QT_TRANSLATE_NOOP("TrialOverlayPlot", "theta^_3 estimate"),
+       "adaptive estimate theta^_3", "theta^_3 (1)"},
+  }};
+  return t;
+}
+
+const QuantityInfo& infoOf(TrialOverlayPlot::Quantity q) {
+  for (const QuantityInfo& i : quantityTable())
+    if (i.q == q) return i;
+  return quantityTable().front();
+}
+
+}  // namespace
+
+const std::vector<TrialOverlayPlot::Quantity>& TrialOverlayPlot::allQuantities() {
+  static const std::vector<Quantity> all = [] {
+    std::vector<Quantity> v;
+    for (const QuantityInfo& i : quantityTable()) v.push_back(i.q);
+    return v;
+  }();
+  return all;
+}
+
+QString TrialOverlayPlot::quantityName(Quantity q) { return tr(infoOf(q).name); }
+
 void TrialOverlayPlot::rebuild() {
   detachItems(QwtPlotItem::Rtti_PlotCurve, true);
   curves_.clear();
-  const PlotChannel channel = quantity_ == Quantity::Angle ? PlotChannel::Angle : PlotChannel::Error;
+  const QuantityInfo& info = infoOf(quantity_);
+  const PlotChannel channel = info.channel;
   const double scale = PlotDataModel::displayScale(channel);
-  setTitle(quantity_ == Quantity::Angle ? tr("%1 angle of the selected trials").arg(jointText(joint_))
-                                        : tr("%1 tracking error of the selected trials").arg(jointText(joint_)));
-  setAxisTitle(QwtPlot::yLeft, quantity_ == Quantity::Angle ? tr("angle (deg)") : tr("error (deg)"));
+  setTitle(tr("%1 %2 of the selected trials").arg(jointText(joint_), QString::fromUtf8(info.what)));
+  setAxisTitle(QwtPlot::yLeft, QString::fromUtf8(info.axis));
   for (std::size_t i = 0; i < trials_.size(); ++i) {
     const auto& t = trials_[i];
     if (quantity_ == Quantity::Angle && i == 0) {

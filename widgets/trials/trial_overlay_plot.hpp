@@ -1,6 +1,8 @@
 #pragma once
 // The selected trials drawn over each other against trial time: one joint's angle (each trial's
-// feedback, with the first trial's reference dashed) or its tracking error, in degrees. Curves are
+// feedback, with the first trial's reference dashed) or its tracking error, in degrees; the torque
+// command; or one of the adaptive law's estimates (psi^, b^, H^, theta^_1..3 in SI, as recorded every
+// cycle), so that an estimate that drifts or sits at a bound shows after the trial as it did live. Curves are
 // DecimatedCurves: min/max-decimated at paint time for the canvas width, so 60 s x 1 kHz x several
 // trials redraws at once while zoom (wheel) and pan (drag) still reach every sample.
 #include <QString>
@@ -24,7 +26,10 @@ class DecimatedCurve;
 class TrialOverlayPlot : public QwtPlot {
   Q_OBJECT
  public:
-  enum class Quantity { Angle, Error };
+  enum class Quantity { Angle, Error, TorqueCmd, Psi, B, H, Theta1, Theta2, Theta3 };
+  // Every quantity, in the order the Trials view offers them, with the name it shows.
+  static const std::vector<Quantity>& allQuantities();
+  static QString quantityName(Quantity q);
 
   explicit TrialOverlayPlot(QWidget* parent = nullptr);
   ~TrialOverlayPlot() override;

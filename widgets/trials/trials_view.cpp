@@ -234,8 +234,9 @@ void TrialsView::buildUi() {
   oc->setContentsMargins(0, 0, 0, 0);
   overlay_joint_ = jointBox(overlay_controls);
   overlay_quantity_ = new QComboBox(overlay_controls);
-  overlay_quantity_->addItem(tr("error"), static_cast<int>(TrialOverlayPlot::Quantity::Error));
-  overlay_quantity_->addItem(tr("angle"), static_cast<int>(TrialOverlayPlot::Quantity::Angle));
+  overlay_quantity_->setObjectName(QStringLiteral("trials-overlay-quantity"));
+  for (TrialOverlayPlot::Quantity q : TrialOverlayPlot::allQuantities())
+    overlay_quantity_->addItem(TrialOverlayPlot::quantityName(q), static_cast<int>(q));
   oc->addWidget(overlay_joint_);
   oc->addWidget(overlay_quantity_);
   connect(overlay_joint_, QOverload<int>::of(&QComboBox::activated), this, [this](int i) {

@@ -197,6 +197,39 @@ TEST_F(ThreeTrials, TheGaitCycleViewDrawsEveryCycleWithItsBandAndTheReference) {
   EXPECT_EQ(view->gaitCyclePlot()->cycleCurveCount(), cycles.joints[1]->cycles.size());
 }
 
+TEST_F(ThreeTrials, TheOverlayShowsTheAdaptiveEstimatesAsRecorded) {
+  b.window.showTrialsView(true);
+  view->selectTrials(ids);
+  TrialOverlayPlot* p = view->overlayPlot();
+  // Every quantity the plot can show is offered, the estimates among them.
+  auto* box = view->findChild<QComboBox*>(QStringLiteral("trials-overlay-quantity"));
+  ASSERT_NE(box, nullptr);
+  ASSERT_EQ(static_cast<std::size_t>(box->count()), TrialOverlayPlot::allQuantities().size());
+  const int psi_item = box->findData(static_cast<int>(TrialOverlayPlot::Quantity::Psi));
+  ASSERT_GE(psi_item, 0);
+  EXPECT_EQ(box->itemText(psi_item), QStringLiteral("psi^ estimate"));
+  p->setQuantity(TrialOverlayPlot::Quantity::Psi);
+  ASSERT_EQ(p->curves().size(), 3u);
+  EXPECT_TRUE(p->title().text().contains(QStringLiteral("psi^")));
+  // The adaptive trial's (the second) psi^ moves during the trial; the PID trials' stays at psi_0.
+  const auto samples = b.store()->loadSamples(ids[1]);
+  double lo = 1e9, hi = -1e9;
+  for (const auto& s : samples)
+    if (s.state == EngineState::Running) {
+      lo = std::min(lo, s.axes[0].estimates.psi);
+      hi = std::max(hi, s.axes[0].estimates.psi);
+    }
+  EXPECT_GT(hi, lo);
+  const SignalBuffer& sig = p->curves()[1]->signal();
+  double slo = 1e9, shi = -1e9;
+  for (std::size_t i = 0; i < sig.size(); ++i) {
+    slo = std::min(slo, sig.v(i));
+    shi = std::max(shi, sig.v(i));
+  }
+  EXPECT_DOUBLE_EQ(slo, lo);
+  EXPECT_DOUBLE_EQ(shi, hi);
+}
+
 TEST_F(ThreeTrials, TheOverlayDrawsEachTrialDecimatedWhenPaintedWithoutThinningTheData) {
   b.window.showTrialsView(true);
   view->selectTrials(ids);
