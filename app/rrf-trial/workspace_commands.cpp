@@ -146,9 +146,11 @@ void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ost
       joints[std::string(jointName(jm.joint))] = {
           {"steady_rmse_rad", v(jm.metrics.steady_rmse_rad)},     {"whole_rmse_rad", v(jm.metrics.rmse_rad)},
           {"max_abs_error_rad", v(jm.metrics.max_abs_error_rad)}, {"pct_of_range", v(jm.metrics.steady_pct_of_range)},
-          {"contact_rmse_rad", v(jm.metrics.contact_rmse_rad)},   {"swing_rmse_rad", v(jm.metrics.swing_rmse_rad)}};
+          {"contact_rmse_rad", v(jm.metrics.contact_rmse_rad)},   {"swing_rmse_rad", v(jm.metrics.swing_rmse_rad)},
+          {"speed_limited_fraction", v(jm.speed_limited_fraction)}};
     }
     j["metrics"] = joints;
+    j["speed_limited_fraction"] = std::isfinite(m.speed_limited_fraction) ? json(m.speed_limited_fraction) : json(nullptr);
     out << j.dump(2) << "\n";
     return;
   }
@@ -177,7 +179,8 @@ void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ost
     const auto& x = jm.metrics;
     out << "  " << pad(std::string(jointName(jm.joint)), 11) << "RMSE " << deg(x.steady_rmse_rad) << " (whole trial "
         << deg(x.rmse_rad) << "), max |e| " << deg(x.max_abs_error_rad) << ", " << fixed(x.steady_pct_of_range, 4, " %")
-        << " of range; contact " << deg(x.contact_rmse_rad) << ", swing " << deg(x.swing_rmse_rad) << "\n";
+        << " of range; contact " << deg(x.contact_rmse_rad) << ", swing " << deg(x.swing_rmse_rad)
+        << "; speed limiter active " << fixed(100.0 * jm.speed_limited_fraction, 2, " %") << "\n";
   }
 }
 
@@ -239,7 +242,8 @@ void writeComparisonText(const TrialComparison& c, std::ostream& out) {
   }
   out << "\nPer trial\n"
       << pad("trial", 8) << pad("joint", 7) << pad("controller", 12) << pad("footwear", 11) << pad("steady", 10)
-      << pad("whole", 10) << pad("max|e|", 10) << pad("%range", 9) << pad("contact", 10) << pad("swing", 10);
+      << pad("whole", 10) << pad("max|e|", 10) << pad("%range", 9) << pad("contact", 10) << pad("swing", 10)
+      << pad("limiter", 9);
   if (c.baseline) out << pad("dRMSE", 11) << pad("RMS de(t)", 11) << pad("RMS de(cyc)", 11);
   out << "\n";
   for (const auto& row : c.rows) {
@@ -250,7 +254,8 @@ void writeComparisonText(const TrialComparison& c, std::ostream& out) {
           << pad(std::string(jointName(jm.joint)), 7) << pad(row.summary.controller, 12)
           << pad(row.summary.footwear_id.empty() ? "-" : row.summary.footwear_id, 11) << pad(deg(x.steady_rmse_rad), 10)
           << pad(deg(x.rmse_rad), 10) << pad(deg(x.max_abs_error_rad), 10) << pad(fixed(x.steady_pct_of_range, 3), 9)
-          << pad(deg(x.contact_rmse_rad), 10) << pad(deg(x.swing_rmse_rad), 10);
+          << pad(deg(x.contact_rmse_rad), 10) << pad(deg(x.swing_rmse_rad), 10)
+          << pad(fixed(100.0 * jm.speed_limited_fraction, 2, " %"), 9);
       if (c.baseline) {
         const auto& d = row.deviation[jointIndex(jm.joint)];
         out << pad(d ? deg(d->delta_steady_rmse_rad) : "-", 11) << pad(d ? deg(d->rms_error_diff_time_rad) : "-", 11)
@@ -259,6 +264,7 @@ void writeComparisonText(const TrialComparison& c, std::ostream& out) {
       out << "\n";
     }
   }
+  out << "(limiter: share of the steady state in which the drive's speed limiter cut the torque)\n";
   if (c.baseline) out << "(* the baseline; d: trial minus baseline; de: RMS difference of the tracking errors)\n";
   out << "\nSetup and outcome per trial\n";
   for (const auto& row : c.rows) {

@@ -1,6 +1,8 @@
 #include "engine/engine.hpp"
 
+#include "reference/gait_profile.hpp"
 #include "reference/ramp_in.hpp"
+#include "reference/sine_reference.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -69,6 +71,24 @@ std::optional<std::string> validate(const EngineConfig& c) {
   return modeNeeds(c.mode, c);
 }
 
+double referencePeakVelocityRadS(const Reference& r) {
+  double period_s = 0.0;
+  if (const auto* sine = dynamic_cast<const SineReference*>(&r)) {
+    if (sine->params().frequency_hz > 0.0) period_s = 1.0 / sine->params().frequency_hz;
+  } else if (const auto* profile = dynamic_cast<const ProfileJointReference*>(&r)) {
+    period_s = profile->periodS();
+  }
+  const bool periodic = std::isfinite(period_s) && period_s > 0.0;
+  const std::size_t n = periodic ? 20000 : static_cast<std::size_t>(kUnknownReferenceScanS * 1000.0);
+  const double step_s = periodic ? period_s / static_cast<double>(n) : 1e-3;
+  double peak = 0.0;
+  for (std::size_t k = 0; k <= n; ++k) {
+    const double v = std::abs(r.at(static_cast<double>(k) * step_s).velocity_rad_s);
+    if (std::isfinite(v)) peak = std::max(peak, v);
+  }
+  return peak;
+}
+
 Engine::Engine(EngineConfig config, std::unique_ptr<RigIo> io, std::unique_ptr<CycleClock> clock)
     : samples_(std::make_unique<SampleQueue>()),
       events_(std::make_unique<EventQueue>()),
@@ -83,6 +103,12 @@ Engine::Engine(EngineConfig config, std::unique_ptr<RigIo> io, std::unique_ptr<C
       supervisor_(shadow_.supervisor) {
   if (auto why = validate(shadow_)) throw std::invalid_argument("engine: " + *why);
   if (!io_ || !clock_) throw std::invalid_argument("engine: needs a rig I/O and a clock");
+  for (Joint j : kAllJoints) {
+    AxisConfig& a = shadow_.axes[jointIndex(j)];
+    const double peak = a.reference ? referencePeakVelocityRadS(*a.reference) : 0.0;
+    if (auto why = deriveSpeedFloors(j, a, peak)) throw std::invalid_argument("engine: " + *why);
+    ref_peak_velocity_rad_s_[jointIndex(j)] = peak;
+  }
   const int blend_cycles = std::max(1, static_cast<int>(std::lround(shadow_.blend_s * shadow_.rate_hz)));
   for (Joint j : kAllJoints) {
     const AxisConfig& a = shadow_.axes[jointIndex(j)];
@@ -113,6 +139,19 @@ Engine::~Engine() { stopThread(); }
 std::optional<std::string> Engine::submit(const ParamChange& c) {
   // Called with submit_mutex_ held.
   if (!mailbox_->tryPush(c)) return "the engine is not taking changes (mailbox full): is its loop running?";
+  return std::nullopt;
+}
+
+std::optional<std::string> Engine::deriveSpeedFloors(Joint j, AxisConfig& a, double peak_velocity_rad_s) const {
+  const double ratio = io_->motorTurnsPerJointTurn(j);
+  SpeedFloorResult pid = withDerivedFloor(a.pid.speed, peak_velocity_rad_s, ratio);
+  SpeedFloorResult adaptive = withDerivedFloor(a.adaptive.speed, peak_velocity_rad_s, ratio);
+  SpeedFloorResult torque = withDerivedFloor(a.torque.speed, peak_velocity_rad_s, ratio);
+  for (const SpeedFloorResult* r : {&pid, &adaptive, &torque})
+    if (r->infeasible) return std::string(jointName(j)) + ": " + *r->infeasible;
+  a.pid.speed = pid.gains;
+  a.adaptive.speed = adaptive.gains;
+  a.torque.speed = torque.gains;
   return std::nullopt;
 }
 
@@ -151,16 +190,23 @@ std::optional<std::string> Engine::reset() {
 std::optional<std::string> Engine::setPidGains(Joint j, const PidGains& g) {
   std::lock_guard lock(submit_mutex_);
   if (auto e = validate(g, shadow_.rate_hz)) return std::string(jointName(j)) + ": " + *e;
-  if (auto e = submit(SetPid{j, g})) return e;
-  shadow_.axes[jointIndex(j)].pid = g;
+  // The floor follows the axis's reference, whatever the new gains carried.
+  AxisConfig a = shadow_.axes[jointIndex(j)];
+  a.pid = g;
+  if (auto e = deriveSpeedFloors(j, a, ref_peak_velocity_rad_s_[jointIndex(j)])) return e;
+  if (auto e = submit(SetPid{j, a.pid})) return e;
+  shadow_.axes[jointIndex(j)].pid = a.pid;
   return std::nullopt;
 }
 
 std::optional<std::string> Engine::setAdaptiveGains(Joint j, const AdaptiveGains& g) {
   std::lock_guard lock(submit_mutex_);
   if (auto e = validate(g, shadow_.rate_hz)) return std::string(jointName(j)) + ": " + *e;
-  if (auto e = submit(SetAdaptive{j, g})) return e;
-  shadow_.axes[jointIndex(j)].adaptive = g;
+  AxisConfig a = shadow_.axes[jointIndex(j)];
+  a.adaptive = g;
+  if (auto e = deriveSpeedFloors(j, a, ref_peak_velocity_rad_s_[jointIndex(j)])) return e;
+  if (auto e = submit(SetAdaptive{j, a.adaptive})) return e;
+  shadow_.axes[jointIndex(j)].adaptive = a.adaptive;
   return std::nullopt;
 }
 
@@ -169,8 +215,11 @@ std::optional<std::string> Engine::setTorqueGains(Joint j, const TorqueGains& g)
   TorqueGains tg = g;
   tg.transmission_ratio = io_->transmissionRatio(j);  // a property of the rig, not a gain
   if (auto e = validate(tg)) return std::string(jointName(j)) + ": " + *e;
-  if (auto e = submit(SetTorque{j, tg})) return e;
-  shadow_.axes[jointIndex(j)].torque = tg;
+  AxisConfig a = shadow_.axes[jointIndex(j)];
+  a.torque = tg;
+  if (auto e = deriveSpeedFloors(j, a, ref_peak_velocity_rad_s_[jointIndex(j)])) return e;
+  if (auto e = submit(SetTorque{j, a.torque})) return e;
+  shadow_.axes[jointIndex(j)].torque = a.torque;
   return std::nullopt;
 }
 
@@ -196,10 +245,26 @@ std::optional<std::string> Engine::setReference(Joint j, std::shared_ptr<const R
   if (s == EngineState::Running || s == EngineState::Stopping)
     return "the reference cannot change during a trial (it would step the set-point); stop first";
   EngineConfig next = shadow_;
-  next.axes[jointIndex(j)].reference = r;
+  AxisConfig& a = next.axes[jointIndex(j)];
+  a.reference = r;
   if (auto e = modeNeeds(next.mode, next)) return *e;
+  // Scanning the reference and deriving the floor happen here, never in the loop.
+  const double peak = referencePeakVelocityRadS(*r);
+  if (auto e = deriveSpeedFloors(j, a, peak)) return e;
+  const AxisConfig& old = shadow_.axes[jointIndex(j)];
+  const bool floor_changed = a.pid.speed.min_motor_rad_s != old.pid.speed.min_motor_rad_s ||
+                             a.adaptive.speed.min_motor_rad_s != old.adaptive.speed.min_motor_rad_s ||
+                             a.torque.speed.min_motor_rad_s != old.torque.speed.min_motor_rad_s;
   if (auto e = submit(SetReference{j, r.get()})) return e;
+  // Not during a trial (refused above), so the cycle or two in which the loop may hold the new
+  // reference with the old floor drives nothing.
+  if (floor_changed) {
+    if (auto e = submit(SetPid{j, a.pid})) return e;
+    if (auto e = submit(SetAdaptive{j, a.adaptive})) return e;
+    if (auto e = submit(SetTorque{j, a.torque})) return e;
+  }
   keep_alive_.push_back(r);
+  ref_peak_velocity_rad_s_[jointIndex(j)] = peak;
   shadow_ = std::move(next);
   return std::nullopt;
 }
@@ -253,6 +318,15 @@ EngineStatus Engine::status() const {
                              trip_limit_.load(std::memory_order_relaxed)};
   if (s.last_trip) s.last_trip->detail = trip_detail_.load(std::memory_order_relaxed);
   return s;
+}
+
+SpeedLimiterCounts Engine::speedLimiterCounts() const noexcept {
+  SpeedLimiterCounts c;
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    c.running_cycles[i] = running_cycles_[i].load(std::memory_order_relaxed);
+    c.limited_cycles[i] = limited_cycles_[i].load(std::memory_order_relaxed);
+  }
+  return c;
 }
 
 void Engine::startThread() {
@@ -538,6 +612,13 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::int64_t stall_ns) noexcept
     as.estimates = ax.control->estimates();
     as.enabled = ax.enabled ? 1 : 0;
     as.io_ok = r.ok ? 1 : 0;
+    as.speed_limited = r.ok && r.speed_limited ? 1 : 0;
+    if (state_ == EngineState::Running && ax.enabled) {
+      // Single writer: a relaxed load and store, no read-modify-write needed.
+      running_cycles_[i].store(running_cycles_[i].load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+      if (as.speed_limited)
+        limited_cycles_[i].store(limited_cycles_[i].load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
+    }
   }
   command_.ground_contact = ground_contact;
   io_->write(command_);

@@ -61,6 +61,20 @@ struct EngineConfig {
 
 std::optional<std::string> validate(const EngineConfig& c);
 
+// The largest |velocity| a reference asks for, found by sampling it (non-real-time: up to some 60 000
+// evaluations): over one period of a periodic reference (the sine, a gait profile) at 20 000 points
+// per period, otherwise over kUnknownReferenceScanS at 1 ms. The speed limit's floor is derived from
+// it (speed_limit_law.hpp).
+inline constexpr double kUnknownReferenceScanS = 60.0;
+double referencePeakVelocityRadS(const Reference& r);
+
+// Cycles each axis ran (running, enabled) and in how many of them the drive's speed limiter cut the
+// torque, since the engine was made; a display takes differences over its own window.
+struct SpeedLimiterCounts {
+  std::array<std::uint64_t, kJointCount> running_cycles{};
+  std::array<std::uint64_t, kJointCount> limited_cycles{};
+};
+
 struct EngineStatus {
   EngineState state = EngineState::Idle;
   ControlMode mode = ControlMode::Position;
@@ -78,7 +92,14 @@ class Engine {
   using SampleQueue = SpscQueue<EngineSample, kSampleQueueCapacity>;
   using EventQueue = SpscQueue<EngineEvent, kEventQueueCapacity>;
 
-  // Throws std::invalid_argument when the configuration is invalid (with the reason).
+  // Throws std::invalid_argument when the configuration is invalid (with the reason), also when a
+  // reference is infeasible: the motor speed it needs (its peak velocity x the rig's motor turns per
+  // joint turn x the floor margin) exceeds the speed limit's ceiling, the motor's rated speed.
+  //
+  // The speed limit's floor (Eq. 10, speed_limit_law.hpp) is the engine's to set: whenever a reference
+  // or gains arrive, the front end derives it for the pid, adaptive and torque gains of that axis from
+  // the reference's peak velocity and io->motorTurnsPerJointTurn(), replacing whatever floor the gains
+  // carried; acceptedConfig() shows the floor with its inputs.
   Engine(EngineConfig config, std::unique_ptr<RigIo> io, std::unique_ptr<CycleClock> clock);
   ~Engine();
   Engine(const Engine&) = delete;
@@ -114,6 +135,7 @@ class Engine {
   EventQueue& events() noexcept { return *events_; }
   EngineStatus status() const;
   CycleStatsSnapshot cycleStats() const { return stats_.snapshot(); }
+  SpeedLimiterCounts speedLimiterCounts() const noexcept;
   const RealtimeSetupReport& realtimeReport() const noexcept { return rt_report_; }
   // The configuration as the front end has accepted it (what the loop has or will have at the next cycle).
   const EngineConfig& acceptedConfig() const noexcept { return shadow_; }
@@ -122,6 +144,9 @@ class Engine {
 
  private:
   std::optional<std::string> submit(const ParamChange& c);
+  // Sets the floor of every speed limit of axis a (joint j) from peak_velocity_rad_s and the rig's
+  // ratio; returns why the reference is infeasible (a's gains are then not to be used).
+  std::optional<std::string> deriveSpeedFloors(Joint j, AxisConfig& a, double peak_velocity_rad_s) const;
   void loop();
   // Waits for the next absolute deadline, runs one cycle, counts missed deadlines. Real-time safe.
   void pacedCycle() noexcept;
@@ -150,6 +175,8 @@ class Engine {
   std::atomic<double> trip_value_{0.0};
   std::atomic<double> trip_limit_{0.0};
   std::atomic<std::uint32_t> trip_detail_{0};
+  std::array<std::atomic<std::uint64_t>, kJointCount> running_cycles_{};
+  std::array<std::atomic<std::uint64_t>, kJointCount> limited_cycles_{};
   CycleStats stats_;
   std::unique_ptr<SampleQueue> samples_;
   std::unique_ptr<EventQueue> events_;
@@ -158,7 +185,8 @@ class Engine {
   // --- front end only (non-real-time) ---
   std::mutex submit_mutex_;
   EngineConfig shadow_;
-  std::vector<std::shared_ptr<const void>> keep_alive_;  // references the loop may still point at
+  std::vector<std::shared_ptr<const void>> keep_alive_;        // references the loop may still point at
+  std::array<double, kJointCount> ref_peak_velocity_rad_s_{};  // of each axis's accepted reference
   std::thread thread_;
   RealtimeSetupReport rt_report_;
 

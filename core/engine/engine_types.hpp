@@ -44,6 +44,9 @@ struct AxisSample {
   ActiveLaw active = ActiveLaw::None;
   std::uint8_t enabled = 0;
   std::uint8_t io_ok = 1;
+  // 1: the drive's speed limiter cut the torque in the period before this sample's reading
+  // (AxisReading::speed_limited).
+  std::uint8_t speed_limited = 0;
 };
 
 struct EngineSample {

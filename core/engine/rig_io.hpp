@@ -20,6 +20,9 @@ struct AxisReading {
   // reading arrives every cycle; k periods when it is the first new one after k - 1 cycles without
   // (feedback that came late on a bus). The encoder-jump check allows the motion of that time.
   double joint_sample_interval_s = 0.0;
+  // The drive's speed limiter cut the torque during the period that ended with this reading (a CiA 402
+  // drive's statusword bit 11, "internal limit active"; the twin: its drive model capped the torque).
+  bool speed_limited = false;
   bool ok = true;                  // false: this axis's I/O failed this cycle (the supervisor trips)
   std::uint32_t fault_detail = 0;  // when !ok: why (engine/io_fault.hpp packIoFault)
 };
@@ -52,6 +55,9 @@ class RigIo {
   virtual void write(const RigCommand& cmd) noexcept = 0;
   // Proximal turns per joint turn, to estimate joint torque from the actuator's torque sensor.
   virtual double transmissionRatio(Joint j) const noexcept = 0;
+  // Motor turns per joint turn (gear ratio x transmission ratio): the motor speed a joint velocity
+  // needs, from which the engine derives the speed limit's floor (speed_limit_law.hpp).
+  virtual double motorTurnsPerJointTurn(Joint j) const noexcept = 0;
   virtual const char* describe() const noexcept = 0;
 
   // Readiness, for the engine's arm() and start() (any thread; the twin is always ready):

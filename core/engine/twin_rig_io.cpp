@@ -14,10 +14,13 @@ TwinRigIo::TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double per
     axes_[jointIndex(j)] = std::make_unique<AxisTwin>(params.axis(j), axisSeed(seed, j));
     ground_[jointIndex(j)] = GroundContact(ground);
     ratio_[jointIndex(j)] = rrf::transmissionRatio(params.axis(j));
+    motor_per_joint_[jointIndex(j)] = params.axis(j).drive.gear_ratio * ratio_[jointIndex(j)];
   }
 }
 
 double TwinRigIo::transmissionRatio(Joint j) const noexcept { return ratio_[jointIndex(j)]; }
+
+double TwinRigIo::motorTurnsPerJointTurn(Joint j) const noexcept { return motor_per_joint_[jointIndex(j)]; }
 
 void TwinRigIo::read(RigReading& out) noexcept {
   for (Joint j : kAllJoints) {
@@ -28,6 +31,7 @@ void TwinRigIo::read(RigReading& out) noexcept {
     r.proximal_angle_rad = m.proximal_angle_rad;
     r.motor_velocity_rad_s = m.motor_velocity_rad_s;
     r.actuator_torque_Nm = m.actuator_torque_Nm;
+    r.speed_limited = m.speed_limited;
     r.ok = true;
     switch (static_cast<InjectedFault>(fault_[i].load(std::memory_order_relaxed))) {
       case InjectedFault::None:

@@ -25,6 +25,7 @@ class TwinRigIo final : public RigIo {
   void read(RigReading& out) noexcept override;
   void write(const RigCommand& cmd) noexcept override;
   double transmissionRatio(Joint j) const noexcept override;
+  double motorTurnsPerJointTurn(Joint j) const noexcept override;
   const char* describe() const noexcept override { return "digital twin (in-process)"; }
 
   // From any thread; takes effect in the next read of that axis.
@@ -37,6 +38,7 @@ class TwinRigIo final : public RigIo {
   std::array<std::unique_ptr<AxisTwin>, kJointCount> axes_;
   std::array<GroundContact, kJointCount> ground_;
   std::array<double, kJointCount> ratio_{};
+  std::array<double, kJointCount> motor_per_joint_{};
   std::array<double, kJointCount> last_load_Nm_{};
   std::array<double, kJointCount> stuck_angle_rad_{};
   std::array<std::atomic<std::uint32_t>, kJointCount> fault_{};

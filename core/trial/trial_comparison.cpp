@@ -187,13 +187,34 @@ TrialMetrics computeTrialMetrics(const std::vector<EngineSample>& samples, doubl
     }
     if (!jm.present) continue;
     TrackingMetricsAccumulator acc(steady_start_s, phases);
+    std::size_t steady = 0, limited = 0;
     for (const EngineSample& s : samples) {
       if (s.state != EngineState::Running || !s.axes[ji].enabled) continue;
       const AxisSample& a = s.axes[ji];
       acc.add(s.t_s, a.ref_angle_rad, a.joint_angle_rad, a.in_contact != 0);
+      if (s.t_s >= steady_start_s) {
+        ++steady;
+        limited += a.speed_limited != 0 ? 1 : 0;
+      }
     }
     jm.metrics = acc.result();
+    if (steady > 0) jm.speed_limited_fraction = static_cast<double>(limited) / static_cast<double>(steady);
   }
+  std::size_t steady = 0, limited = 0;
+  for (const EngineSample& s : samples) {
+    if (s.state != EngineState::Running || s.t_s < steady_start_s) continue;
+    bool any_present = false, any_limited = false;
+    for (Joint j : kAllJoints) {
+      const std::size_t ji = jointIndex(j);
+      if (!m.joints[ji].present || !s.axes[ji].enabled) continue;
+      any_present = true;
+      any_limited = any_limited || s.axes[ji].speed_limited != 0;
+    }
+    if (!any_present) continue;
+    ++steady;
+    limited += any_limited ? 1 : 0;
+  }
+  if (steady > 0) m.speed_limited_fraction = static_cast<double>(limited) / static_cast<double>(steady);
   return m;
 }
 

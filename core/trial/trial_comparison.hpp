@@ -65,12 +65,18 @@ struct TrialJointMetrics {
   Joint joint = Joint::Ankle;
   bool present = false;     // the joint was enabled in the trial
   TrackingMetrics metrics;  // steady_rmse_rad, rmse_rad (whole), max_abs_error_rad, range_rad, pct, contact, swing
+  // Share (0-1) of the steady window's running samples in which the drive's speed limiter cut the torque
+  // (AxisSample::speed_limited; 0 for trials recorded before the flag existed); NaN without samples there.
+  double speed_limited_fraction = TrackingMetrics::kNaN;
 };
 struct TrialMetrics {
   double steady_start_s = 0.0;
   double running_duration_s = 0.0;  // trial time of the last running sample + one period
   std::size_t running_samples = 0;
   std::array<TrialJointMetrics, kJointCount> joints;
+  // Share (0-1) of the steady window's running samples in which the speed limiter of any present joint
+  // was active; NaN without samples there.
+  double speed_limited_fraction = TrackingMetrics::kNaN;
 };
 TrialMetrics computeTrialMetrics(const std::vector<EngineSample>& samples, double steady_start_s);
 // With the steady start from options / config_json / the default, as documented above.

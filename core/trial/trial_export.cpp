@@ -356,6 +356,7 @@ void writeComparisonJson(std::ostream& out, const TrialComparison& c) {
     jr["steady_start_s"] = r.metrics.steady_start_s;
     jr["running_duration_s"] = r.metrics.running_duration_s;
     jr["is_baseline"] = r.is_baseline;
+    jr["speed_limited_fraction"] = v(r.metrics.speed_limited_fraction);
     json joints = json::object();
     for (const TrialJointMetrics& jm : r.metrics.joints) {
       if (!jm.present) continue;
@@ -364,7 +365,7 @@ void writeComparisonJson(std::ostream& out, const TrialComparison& c) {
              {"max_abs_error_rad", v(m.max_abs_error_rad)}, {"range_rad", v(m.range_rad)},
              {"pct_of_range", v(m.steady_pct_of_range)},    {"contact_rmse_rad", v(m.contact_rmse_rad)},
              {"swing_rmse_rad", v(m.swing_rmse_rad)},       {"samples", m.samples},
-             {"steady_samples", m.steady_samples}};
+             {"steady_samples", m.steady_samples},          {"speed_limited_fraction", v(jm.speed_limited_fraction)}};
       if (const auto& d = r.deviation[jointIndex(jm.joint)])
         x["baseline_deviation"] = {{"delta_steady_rmse_rad", v(d->delta_steady_rmse_rad)},
                                    {"rms_error_diff_time_rad", v(d->rms_error_diff_time_rad)},

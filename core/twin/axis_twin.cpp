@@ -43,6 +43,7 @@ AxisMeasurement AxisTwin::read() noexcept {
   m.proximal_angle_rad = proximal_enc_.read(x_.proximal_angle_rad, pv);
   m.motor_velocity_rad_s = x_.proximal_velocity_rad_s * plant_.params().drive.gear_ratio;
   m.actuator_torque_Nm = x_.actuator_torque_Nm;
+  m.speed_limited = speed_limited_;
   return m;
 }
 
@@ -73,6 +74,7 @@ void AxisTwin::advance(const AxisCommand& cmd, double dt_s) noexcept {
   u.load_torque_Nm = cmd.load_torque_Nm;               // the load acts at once: it is physics, not a command
   u.friction_scale = std::max(0.1, 1.0 + scale_dev_);  // friction never vanishes or reverses
   u.offset_T0_Nm = offset_T0_Nm_;
+  speed_limited_ = false;
   for (std::uint64_t j = 0; j < n_sub; ++j) {
     // Substep j of this period acts on the command issued delay_sub substeps earlier: the one of
     // period (now - delay) / n; before the first command, the drive idles (zero torque and speed).
@@ -80,7 +82,7 @@ void AxisTwin::advance(const AxisCommand& cmd, double dt_s) noexcept {
     const AxisCommand acting = now >= delay_sub ? history_[((now - delay_sub) / n_sub) % kHistory] : AxisCommand{};
     u.torque_cmd_Nm = acting.torque_cmd_Nm;
     u.speed_limit_motor_rad_s = acting.speed_limit_motor_rad_s;
-    plant_.step(x_, u, h);
+    speed_limited_ = plant_.step(x_, u, h) || speed_limited_;
   }
   ++cycle_;
 }

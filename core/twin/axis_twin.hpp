@@ -24,6 +24,7 @@ struct AxisMeasurement {
   double proximal_angle_rad = 0.0;    // proximal encoder, in proximal pulley rad
   double motor_velocity_rad_s = 0.0;  // the drive's velocity actual value
   double actuator_torque_Nm = 0.0;    // the torque sensor between gearbox and pulley
+  bool speed_limited = false;         // the drive's speed limiter cut the torque in the last advance()
 };
 
 // The per-axis seed a trial seed expands to (each axis has its own random stream).
@@ -44,6 +45,8 @@ class AxisTwin {
   void advance(const AxisCommand& cmd, double dt_s) noexcept;
 
   const PlantState& truth() const noexcept { return x_; }
+  // The drive model's speed limiter cut the torque in some substep of the last advance().
+  bool speedLimited() const noexcept { return speed_limited_; }
   const CcmAxisPlant& plant() const noexcept { return plant_; }
   double frictionScale() const noexcept { return 1.0 + scale_dev_; }
   double offsetT0Nm() const noexcept { return offset_T0_Nm_; }
@@ -57,6 +60,7 @@ class AxisTwin {
   double scale_dev_ = 0.0;
   double joint_vibration_rad_ = 0.0;
   double proximal_vibration_rad_ = 0.0;
+  bool speed_limited_ = false;
   // The last commands, one per control period, for the transport delay; fixed size, so advance() never
   // allocates. 64 periods cover the longest delay (20 ms) down to a 3.2 kHz control rate; above that
   // the delay is capped at what the history holds.

@@ -32,6 +32,17 @@ double CcmAxisPlant::frictionTorqueNm(const PlantState& x, const PlantInput& u) 
 }
 
 double CcmAxisPlant::torqueTargetNm(const PlantState& x, const PlantInput& u) const noexcept {
+  bool cut = false;
+  return torqueTargetNm(x, u, cut);
+}
+
+bool CcmAxisPlant::speedLimiterCuts(const PlantState& x, const PlantInput& u) const noexcept {
+  bool cut = false;
+  torqueTargetNm(x, u, cut);
+  return cut;
+}
+
+double CcmAxisPlant::torqueTargetNm(const PlantState& x, const PlantInput& u, bool& limiter_cut) const noexcept {
   const auto& d = p_.drive;
   double tau = u.torque_cmd_Nm;
   // Speed limit in torque mode: a proportional speed regulator with the limit as its set-point caps the
@@ -41,10 +52,13 @@ double CcmAxisPlant::torqueTargetNm(const PlantState& x, const PlantInput& u) co
   const double w = x.proximal_velocity_rad_s;
   tau = std::min(tau, d.speed_limiter_gain_Nm_s_per_rad * (limit_rad_s - w));
   tau = std::max(tau, d.speed_limiter_gain_Nm_s_per_rad * (-limit_rad_s - w));
-  return std::clamp(tau, -d.peak_torque_Nm, d.peak_torque_Nm);
+  const double target = std::clamp(tau, -d.peak_torque_Nm, d.peak_torque_Nm);
+  // A cut the peak clamp would have made anyway is the torque limit's, not the speed limiter's.
+  limiter_cut = limiter_cut || target != std::clamp(u.torque_cmd_Nm, -d.peak_torque_Nm, d.peak_torque_Nm);
+  return target;
 }
 
-CcmAxisPlant::Vec CcmAxisPlant::derivative(const Vec& s, const PlantInput& u) const noexcept {
+CcmAxisPlant::Vec CcmAxisPlant::derivative(const Vec& s, const PlantInput& u, bool& limiter_cut) const noexcept {
   const PlantState x{s[kPhiP], s[kWP], s[kPhi], s[kW], s[kEta], s[kTau]};
   const auto& c = p_.ccm;
   const auto t = cableTensionsN(x);
@@ -68,11 +82,11 @@ CcmAxisPlant::Vec CcmAxisPlant::derivative(const Vec& s, const PlantInput& u) co
            u.load_torque_Nm) /
           p_.joint.inertia_kgm2;
   d[kEta] = deta;
-  d[kTau] = (torqueTargetNm(x, u) - x.actuator_torque_Nm) / p_.drive.torque_lag_s;
+  d[kTau] = (torqueTargetNm(x, u, limiter_cut) - x.actuator_torque_Nm) / p_.drive.torque_lag_s;
   return d;
 }
 
-void CcmAxisPlant::step(PlantState& x, const PlantInput& u, double h) const noexcept {
+bool CcmAxisPlant::step(PlantState& x, const PlantInput& u, double h) const noexcept {
   const Vec s0{x.proximal_angle_rad, x.proximal_velocity_rad_s, x.joint_angle_rad, x.joint_velocity_rad_s, x.bw_eta,
                x.actuator_torque_Nm};
   auto axpy = [](const Vec& a, const Vec& b, double k) {
@@ -80,13 +94,15 @@ void CcmAxisPlant::step(PlantState& x, const PlantInput& u, double h) const noex
     for (std::size_t i = 0; i < r.size(); ++i) r[i] = a[i] + k * b[i];
     return r;
   };
-  const Vec k1 = derivative(s0, u);
-  const Vec k2 = derivative(axpy(s0, k1, 0.5 * h), u);
-  const Vec k3 = derivative(axpy(s0, k2, 0.5 * h), u);
-  const Vec k4 = derivative(axpy(s0, k3, h), u);
+  bool cut = false;
+  const Vec k1 = derivative(s0, u, cut);
+  const Vec k2 = derivative(axpy(s0, k1, 0.5 * h), u, cut);
+  const Vec k3 = derivative(axpy(s0, k2, 0.5 * h), u, cut);
+  const Vec k4 = derivative(axpy(s0, k3, h), u, cut);
   Vec s1{};
   for (std::size_t i = 0; i < s1.size(); ++i) s1[i] = s0[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
   x = PlantState{s1[kPhiP], s1[kWP], s1[kPhi], s1[kW], s1[kEta], s1[kTau]};
+  return cut;
 }
 
 double CcmAxisPlant::mechanicalEnergyJ(const PlantState& x) const noexcept {

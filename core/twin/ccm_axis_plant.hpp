@@ -45,14 +45,18 @@ class CcmAxisPlant {
  public:
   explicit CcmAxisPlant(const AxisTwinParams& p) noexcept : p_(p) {}
 
-  // One RK4 step of length h_s. Real-time safe.
-  void step(PlantState& x, const PlantInput& u, double h_s) const noexcept;
+  // One RK4 step of length h_s. Returns whether the speed limiter cut the torque target in any of the
+  // step's four evaluations (speedLimiterCuts). Real-time safe.
+  bool step(PlantState& x, const PlantInput& u, double h_s) const noexcept;
 
   // Quantities derived from a state (for plots, tests and the drive's actual values).
   double cableStretchM(const PlantState& x) const noexcept;
   std::array<double, 2> cableTensionsN(const PlantState& x) const noexcept;
   double frictionTorqueNm(const PlantState& x, const PlantInput& u) const noexcept;
   double torqueTargetNm(const PlantState& x, const PlantInput& u) const noexcept;
+  // The speed limiter decides the torque target: torqueTargetNm differs from the command clamped to the
+  // peak torque (what a CiA 402 drive reports as statusword bit 11, "internal limit active").
+  bool speedLimiterCuts(const PlantState& x, const PlantInput& u) const noexcept;
   // Kinetic energy plus the cables' elastic energy sum T_i^2 / (2k) (the potential of a one-sided spring
   // with pretension, up to a constant). Conserved when there is no input, friction or damping.
   double mechanicalEnergyJ(const PlantState& x) const noexcept;
@@ -61,7 +65,8 @@ class CcmAxisPlant {
 
  private:
   using Vec = std::array<double, 6>;
-  Vec derivative(const Vec& s, const PlantInput& u) const noexcept;
+  Vec derivative(const Vec& s, const PlantInput& u, bool& limiter_cut) const noexcept;
+  double torqueTargetNm(const PlantState& x, const PlantInput& u, bool& limiter_cut) const noexcept;
 
   AxisTwinParams p_;
 };

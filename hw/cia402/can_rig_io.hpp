@@ -67,6 +67,10 @@ class CanRigIo final : public RigIo {
   void read(RigReading& out) noexcept override;
   void write(const RigCommand& cmd) noexcept override;
   double transmissionRatio(Joint j) const noexcept override { return config_.transmission_ratio[jointIndex(j)]; }
+  // The drive's gear ratio (its scaling, the rig configuration) x the transmission ratio.
+  double motorTurnsPerJointTurn(Joint j) const noexcept override {
+    return config_.drives[jointIndex(j)].scaling.gear_ratio * config_.transmission_ratio[jointIndex(j)];
+  }
   const char* describe() const noexcept override { return description_.data(); }
   const CanRigIoConfig& config() const noexcept { return config_; }
 

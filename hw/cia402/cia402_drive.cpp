@@ -83,6 +83,10 @@ void Cia402Drive::fill(AxisReading& r) const noexcept {
   r.motor_velocity_rad_s = velocity_rad_s_;
   r.actuator_torque_Nm = config_.scaling.torqueNmFromPermille(torque_permille_);
   r.joint_sample_interval_s = joint_interval_s_;
+  // Bit 11 "internal limit active" while operation is enabled: on this rig's drives in torque mode the
+  // speed limit 0x6080 (the torque limits sit above what the laws command).
+  r.speed_limited =
+      have_feedback_ && state_ == State::OperationEnabled && (statusword_ & statusword::kInternalLimit) != 0;
 }
 
 canopen::DriveCommandPdo Cia402Drive::command(const AxisDrive& cmd, canopen::CanopenMaster& master, std::size_t i,

@@ -36,7 +36,8 @@ class Cia402Drive {
   // After the master's receive(): takes this cycle's TPDOs of drive i, checks freshness and the drive's
   // state, latches faults into the master. Real-time safe.
   void update(canopen::CanopenMaster& master, std::size_t i) noexcept;
-  // The engine's view of this cycle. ok/fault_detail are left to the caller.
+  // The engine's view of this cycle (speed_limited: the statusword's internal-limit bit). ok/fault_detail
+  // are left to the caller.
   void fill(AxisReading& r) const noexcept;
   // This cycle's RPDO1. allowed: no fault is latched for this drive or the bus. Real-time safe.
   canopen::DriveCommandPdo command(const AxisDrive& cmd, canopen::CanopenMaster& master, std::size_t i,

@@ -837,6 +837,10 @@ void SimCia402Drive::stepPhysics(double dt_s) noexcept {
       ground_.loadTorqueNm(ground_contact_.load(std::memory_order_relaxed), x.joint_angle_rad, x.joint_velocity_rad_s);
   twin_->advance(cmd, dt_s);
   last_cmd_ = cmd;
+  // The speed limiter is an internal limit whenever the twin's drive model let it cap the torque during
+  // the period just simulated (its regulator: a proportional speed loop with 0x6080 as set-point,
+  // ccm_axis_plant.cpp); the statusword the next SYNC's TPDO carries says so.
+  if (powered && fsa_ == State::OperationEnabled && twin_->speedLimited()) limit_active_ = true;
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -986,18 +990,8 @@ void SimCia402Drive::updateTorqueDemand(double dt_s) noexcept {
       break;
   }
   od_.setInternalSigned({0x6074, 0}, std::llround(demand_permille_));
-  // The speed limiter is an internal limit when it caps the torque (the twin's regulator: a proportional
-  // speed loop with the limit as set-point, ccm_axis_plant.cpp).
-  if (fsa_ == State::OperationEnabled) {
-    const auto& d = twin_->plant().params().drive;
-    const double w_p = twin_->truth().proximal_velocity_rad_s;
-    const double lim_p =
-        cia402::DriveScaling::radSFromRpm(static_cast<double>(od_.raw(od::kMaxMotorSpeed))) / d.gear_ratio;
-    const double tau = scaling_.torqueNmFromPermille(demand_permille_);
-    if (tau > d.speed_limiter_gain_Nm_s_per_rad * (lim_p - w_p) ||
-        tau < d.speed_limiter_gain_Nm_s_per_rad * (-lim_p - w_p))
-      limit_active_ = true;
-  }
+  // The speed limiter's share of the internal limit is added by stepPhysics(), from the twin's drive
+  // model as it advances over this period.
 }
 
 std::uint16_t SimCia402Drive::statusword() const noexcept {

@@ -2,6 +2,7 @@
 
 #include <QFormLayout>
 #include <QLabel>
+#include <QStringList>
 
 #include "common/units.hpp"
 #include "engine/io_fault.hpp"
@@ -78,12 +79,16 @@ StatusPanel::StatusPanel(Engine& engine, QWidget* parent) : QWidget(parent), eng
   overrun_warning_->setStyleSheet(QStringLiteral("color: #a05a00;"));
   overrun_warning_->hide();
   form->addRow(overrun_warning_);
+  limiter_ = new QLabel(this);
+  limiter_->setObjectName(QStringLiteral("speed-limiter"));
+  form->addRow(tr("Speed limit"), limiter_);
   clock_.start();
   refresh();
 }
 
 QString StatusPanel::stateText() const { return state_->text(); }
 QString StatusPanel::tripText() const { return trip_->text(); }
+QString StatusPanel::speedLimiterText() const { return limiter_->text(); }
 QString StatusPanel::overrunWarning() const {
   return overrun_warning_->isHidden() ? QString() : overrun_warning_->text();
 }
@@ -115,13 +120,36 @@ void StatusPanel::refresh() {
   overrun_warning_->setVisible(recent_overruns_ > 0);
   if (recent_overruns_ > 0)
     overrun_warning_->setText(
-        tr("%1 missed control deadlines in the last %2 s (the worst wake-up so far was %3 ms late). %4 Close other programs "
+        tr("%1 missed control deadlines in the last %2 s (the worst wake-up so far was %3 ms late). %4 Close other "
+           "programs "
            "and see the real-time setup in docs/engine.md.")
             .arg(recent_overruns_)
             .arg(std::max<qint64>(1, (now_ms - overrun_history_.front().first + 500) / 1000))
             .arg(static_cast<double>(c.latency.max_ns) * 1e-6, 0, 'f', 1)
             .arg(max_stall_s > 0.0 ? tr("The trial trips if one stall exceeds %1 ms.").arg(max_stall_s * 1e3, 0, 'f', 0)
                                    : tr("On this rig the plant steps with the cycle, so the trial goes on.")));
+  // The limiter's share of the running cycles in the last ten seconds, per joint.
+  const SpeedLimiterCounts lc = engine_.speedLimiterCounts();
+  if (limiter_history_.empty() || now_ms - limiter_history_.back().first >= 1000)
+    limiter_history_.emplace_back(now_ms, lc);
+  while (limiter_history_.size() > 1 && now_ms - limiter_history_.front().first > 10000) limiter_history_.pop_front();
+  const SpeedLimiterCounts& then = limiter_history_.front().second;
+  const qint64 window_s = std::max<qint64>(1, (now_ms - limiter_history_.front().first + 500) / 1000);
+  QStringList lines;
+  for (Joint j : kAllJoints) {
+    const std::size_t i = jointIndex(j);
+    if (!engine_.acceptedConfig().axes[i].enabled) continue;
+    const std::uint64_t run = lc.running_cycles[i] - std::min(lc.running_cycles[i], then.running_cycles[i]);
+    const std::uint64_t lim = lc.limited_cycles[i] - std::min(lc.limited_cycles[i], then.limited_cycles[i]);
+    const QString share =
+        run == 0 ? tr("- (not running)")
+                 : QStringLiteral("%1 %").arg(100.0 * static_cast<double>(lim) / static_cast<double>(run), 0, 'f', 1);
+    lines << tr("%1: speed limiter active %2 of the last %3 s")
+                 .arg(QString::fromUtf8(jointName(j).data(), static_cast<int>(jointName(j).size())))
+                 .arg(share)
+                 .arg(window_s);
+  }
+  limiter_->setText(lines.join(QLatin1Char('\n')));
   drops_->setText(tr("%1 samples, %2 events").arg(s.samples_dropped).arg(s.events_dropped));
   const auto& rt = engine_.realtimeReport();
   rt_->setText(rt.warning.empty() ? (rt.fifo_ok ? tr("SCHED_FIFO") : tr("not running"))

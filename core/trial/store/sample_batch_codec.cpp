@@ -121,7 +121,8 @@ void encodeSampleBatch(std::span<const EngineSample> samples, std::vector<std::u
       putU64(p + 8 * kAxisDoubles, static_cast<std::uint64_t>(a.in_contact) |
                                        (static_cast<std::uint64_t>(static_cast<std::uint8_t>(a.active)) << 8) |
                                        (static_cast<std::uint64_t>(a.enabled) << 16) |
-                                       (static_cast<std::uint64_t>(a.io_ok) << 24));
+                                       (static_cast<std::uint64_t>(a.io_ok) << 24) |
+                                       (static_cast<std::uint64_t>(a.speed_limited ? 1 : 0) << 32));
       p += kSampleAxisWords * 8;
     }
   }
@@ -173,14 +174,20 @@ std::optional<std::string> decodeSampleBatch(std::span<const std::uint8_t> bytes
       for (std::size_t i = 0; i < kAxisDoubles; ++i) d[i] = getF64(p + 8 * i);
       setAxisDoubles(a, d);
       const std::uint64_t af = getU64(p + 8 * kAxisDoubles);
-      if (byteOf(af, 1) > static_cast<std::uint8_t>(ActiveLaw::Torque) || (af >> 32) != 0) {
+      if (byteOf(af, 1) > static_cast<std::uint8_t>(ActiveLaw::Torque)) {
         out.resize(first);
         return "sample " + std::to_string(k) + " of a batch has an unknown active-law code";
+      }
+      // Byte 4 is 0 or 1 (batches written before it existed hold 0: not limited); bytes 5-7 are unused.
+      if (byteOf(af, 4) > 1 || (af >> 40) != 0) {
+        out.resize(first);
+        return "sample " + std::to_string(k) + " of a batch has unknown axis flags";
       }
       a.in_contact = byteOf(af, 0);
       a.active = static_cast<ActiveLaw>(byteOf(af, 1));
       a.enabled = byteOf(af, 2);
       a.io_ok = byteOf(af, 3);
+      a.speed_limited = byteOf(af, 4);
       p += kSampleAxisWords * 8;
     }
   }

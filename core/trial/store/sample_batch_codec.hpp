@@ -25,8 +25,13 @@
 //                                            7     joint_torque_est_Nm      16  estimates.theta[2]
 //                                            8     torque_cmd_Nm            17  byte 0 in_contact, byte 1
 //                                                                               active (ActiveLaw), byte 2
-//                                                                               enabled, byte 3 io_ok
+//                                                                               enabled, byte 3 io_ok,
+//                                                                               byte 4 speed_limited (0/1),
+//                                                                               bytes 5-7 zero
 //
+// speed_limited was added within version 1: byte 4 was written as zero before, so an older batch reads
+// as "speed limiter never active", which is what its drives could not report. A build older than the
+// field refuses a batch with the byte set (its decoder wanted bytes 4-7 zero).
 // Doubles are stored as their IEEE 754 binary64 bit patterns, integers as two's complement. At 2
 // joints a sample takes 328 bytes: a 1000-sample batch (1 s at 1 kHz) is 328 016 bytes.
 #include <cstddef>
