@@ -27,7 +27,7 @@ constexpr std::array<GainLimit, 5> kPid{{
      "a low limit saturates the command during the fast parts of a profile and the joint falls behind"},
 }};
 
-constexpr std::array<GainLimit, 11> kAdaptive{{
+constexpr std::array<GainLimit, 24> kAdaptive{{
     {"k", "adaptive k", "1/s", 300.0, 100.0, 330.0, 0.0, 3000.0, true,
      "a high feedback gain amplifies encoder noise until the command chatters at its clamps; a low one tracks "
      "loosely"},
@@ -52,6 +52,34 @@ constexpr std::array<GainLimit, 11> kAdaptive{{
      "above about 1.3 ψ₀ the inner loop (k + λ) ψ^ α limit-cycles at the torque clamp"},
     {"boundary_layer_deg_s", "adaptive boundary layer", "deg/s", 0.0, 0.0, 30.0, 0.0, 360.0, false,
      "a wide boundary layer weakens the robust term: the joint tracks loosely against friction"},
+    {"sigma_theta", "adaptive θ^ leakage σ_θ", "1/s", 0.01, 0.0, 3.0, 0.0, 10.0, false,
+     "a weak θ^ leakage lets θ^ wander and amplify the noisy proximal acceleration ξ₃ into the command; a strong one "
+     "stops θ^ adapting"},
+    {"dead_zone_deg_s", "adaptive dead zone", "deg/s", 0.0, 0.0, 40.0, 0.0, 360.0, false,
+     "below about three times the velocity noise (9.5 deg/s rms on the twin) noise drives ψ^ onto its bounds; a "
+     "wide dead zone stops the adaptation"},
+    {"psi_lower_factor", "adaptive ψ^ lower bound", "× ψ₀", 0.5, 0.3, 1.0, 0.0, 1.0, true,
+     "a low ψ^ softens the whole law: the joint lags the reference"},
+    {"b_lower_per_s", "adaptive b^ lower bound", "1/s", 0.0, 0.0, 5.0, -50.0, 50.0, false,
+     "a negative viscous estimate feeds velocity noise forward with the wrong sign"},
+    {"b_upper_per_s", "adaptive b^ upper bound", "1/s", 50.0, 10.0, 150.0, 0.0, 500.0, false,
+     "a high viscous estimate amplifies the velocity noise into the command"},
+    {"H_lower_deg_s2", "adaptive H^ lower bound", "deg/s²", 0.0, 0.0, 200.0, 0.0, 1000.0, false,
+     "a high floor keeps a large sign term: the command chatters"},
+    {"H_upper_deg_s2", "adaptive H^ upper bound", "deg/s²", 1000.0, 200.0, 3000.0, 0.0, 10000.0, false,
+     "a high ceiling lets the sign term grow until the command chatters"},
+    {"theta_1_lower", "adaptive θ^₁ lower bound", "deg/(s² rad)", 0.0, -8594.37, 0.0, -28647.9, 0.0, false,
+     "a wide bound lets θ^ follow the proximal encoder's noise into the command"},
+    {"theta_2_lower", "adaptive θ^₂ lower bound", "deg/(s rad)", 0.0, -3437.75, 0.0, -11459.2, 0.0, false,
+     "a wide bound lets θ^ follow the proximal encoder's noise into the command"},
+    {"theta_3_lower", "adaptive θ^₃ lower bound", "deg/rad", 0.0, -343.775, 0.0, -1145.92, 0.0, false,
+     "a wide bound lets θ^ follow the proximal encoder's noise into the command"},
+    {"theta_1_upper", "adaptive θ^₁ upper bound", "deg/(s² rad)", 2864.79, 0.0, 8594.37, 0.0, 28647.9, false,
+     "a wide bound lets θ^ follow the proximal encoder's noise into the command"},
+    {"theta_2_upper", "adaptive θ^₂ upper bound", "deg/(s rad)", 1145.92, 0.0, 3437.75, 0.0, 11459.2, false,
+     "a wide bound lets θ^ follow the proximal encoder's noise into the command"},
+    {"theta_3_upper", "adaptive θ^₃ upper bound", "deg/rad", 114.592, 0.0, 343.775, 0.0, 1145.92, false,
+     "a wide bound lets θ^ follow the proximal encoder's noise into the command"},
 }};
 
 constexpr std::array<GainLimit, 4> kTorque{{

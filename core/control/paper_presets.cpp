@@ -35,11 +35,30 @@ AdaptiveGains adaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConv
   g.initial.H = t.H0 / D;
   g.initial.b = t.b0;
 
-  // Projection bounds (not in the paper). psi^ is held within [psi_0 / 2, 1.2 psi_0]: its update law
-  // contains +delta (k + lambda) z2^2 >= 0, so any residual error or encoder noise pushes it up, and
-  // the 1 % leakage hardly holds it; on the twin the inner loop (k + lambda) psi^ alpha limit-cycles
-  // at the torque clamp once psi^ exceeds about 1.3 psi_0 (docs/digital-twin.md). The others stay
-  // within physically plausible ranges for this rig.
+  g.variant = AdaptationVariant::Projection;
+  g.dead_zone_rad_s = 0.0;
+  setLegacyProjectionBounds(g);
+  return g;
+}
+
+AdaptiveGains robustAdaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConvention& c) {
+  AdaptiveGains g = adaptiveFromPaper(t, c);
+  g.variant = AdaptationVariant::DesiredCompensation;
+  g.dead_zone_rad_s = kDefaultAdaptationDeadZoneRadS;
+  g.sigma_theta_per_s = {kDefaultThetaLeakagePerS, kDefaultThetaLeakagePerS, kDefaultThetaLeakagePerS};
+  setRobustAdaptiveBounds(g);
+  return g;
+}
+
+void setRobustAdaptiveBounds(AdaptiveGains& g) noexcept {
+  setLegacyProjectionBounds(g);
+  g.lower.theta = {-g.upper.theta[0], -g.upper.theta[1], -g.upper.theta[2]};
+}
+
+void setLegacyProjectionBounds(AdaptiveGains& g) noexcept {
+  // psi^ within [psi_0 / 2, 1.2 psi_0]: on the twin the inner loop (k + lambda) psi^ alpha limit-cycles
+  // at the torque clamp once psi^ exceeds about 1.3 psi_0 (docs/digital-twin.md). The others within
+  // physically plausible ranges for this rig.
   g.lower.psi = g.initial.psi / 2.0;
   g.upper.psi = g.initial.psi * 1.2;
   g.lower.H = 0.0;
@@ -48,6 +67,11 @@ AdaptiveGains adaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConv
   g.upper.b = 50.0;
   g.lower.theta = {0.0, 0.0, 0.0};
   g.upper.theta = {50.0, 20.0, 2.0};
+}
+
+AdaptiveGains literalAdaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConvention& c) {
+  AdaptiveGains g = adaptiveFromPaper(t, c);
+  g.variant = AdaptationVariant::Literal;
   return g;
 }
 

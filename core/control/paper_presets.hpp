@@ -47,7 +47,40 @@ struct PaperAdaptiveTable {  // Table 1
   double sigma = 0.01;
 };
 
+// The adaptation law's settings beyond Table 1 of the recommended law, robustAdaptiveFromPaper()
+// (docs/adaptive-law.md has the measurements that chose them on the twin):
+// - dead zone on z2: three times the rms of the joint-velocity noise the 100 Hz SVF passes from the
+//   twin's 0.05 deg encoder vibration (0.166 rad/s = 9.5 deg/s measured), so that 99.7 % of noise-only
+//   samples do not adapt (twice it still left psi^ at a bound 13 % of a Fukuchi trial);
+// - theta leakage 1 1/s toward theta_0: the proximal acceleration xi_3 is the noisiest regressor, and with
+//   Table 1's 1 % the theta^ wander far enough to amplify it into the command (8 N m rms on the sine).
+inline constexpr double kDefaultAdaptationDeadZoneRadS = 0.5;  // 28.6 deg/s
+inline constexpr double kDefaultThetaLeakagePerS = 1.0;
+
 PidGains pidFromPaper(const PaperPidTable& t = {}, const PaperUnitConvention& c = {});
+// Table 1 in SI with the project's law so far: AdaptationVariant::Projection at
+// setLegacyProjectionBounds(), no dead zone, one leakage for every estimate. This is what a gain set file
+// or stored trial without a variant means, and what "projection at the old bounds" runs in an ablation.
+// (The recommended law is robustAdaptiveFromPaper(); docs/adaptive-law.md says why it is not yet the
+// default.)
 AdaptiveGains adaptiveFromPaper(const PaperAdaptiveTable& t = {}, const PaperUnitConvention& c = {});
+// The same, by the name an ablation reads best with.
+inline AdaptiveGains legacyAdaptiveFromPaper(const PaperAdaptiveTable& t = {}, const PaperUnitConvention& c = {}) {
+  return adaptiveFromPaper(t, c);
+}
+// Table 1 with the recommended law: AdaptationVariant::DesiredCompensation, the dead zone and theta
+// leakage above, and setRobustAdaptiveBounds().
+AdaptiveGains robustAdaptiveFromPaper(const PaperAdaptiveTable& t = {}, const PaperUnitConvention& c = {});
+
+// The projection bounds of the former law, from g.initial: psi within [psi_0 / 2, 1.2 psi_0] (above
+// about 1.3 psi_0 the inner loop (k + lambda) psi^ alpha limit-cycles at the torque clamp on the twin),
+// H within [0, 5 H_0], b within [0, 50] 1/s, theta_i within [0, (50, 20, 2)].
+void setLegacyProjectionBounds(AdaptiveGains& g) noexcept;
+// The recommended law's bounds: as the legacy ones, but theta_i within [-(50, 20, 2), (50, 20, 2)] (the
+// coupling terms' sign depends on the model's conventions; a bound at 0 held theta_3 on it 20-35 % of
+// a trial).
+void setRobustAdaptiveBounds(AdaptiveGains& g) noexcept;
+// Table 1 as printed: AdaptationVariant::Literal (bounds set as the default's, unused by the law).
+AdaptiveGains literalAdaptiveFromPaper(const PaperAdaptiveTable& t = {}, const PaperUnitConvention& c = {});
 
 }  // namespace rrf

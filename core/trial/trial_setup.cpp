@@ -80,12 +80,22 @@ TrialSetup trialSetup(const TrialMeta& m) {
       const std::string law = member(ax, "law").is_string() ? member(ax, "law").get<std::string>() : "";
       const json& si = member(ax, "gains_si");
       const json& paper = member(ax, "gains_paper");
-      gains_key += name + ":" + law + "=" + member(si, law.c_str()).dump();
+      json law_si = member(si, law.c_str());
+      // A record from before the adaptation variants ran the former law: projection, no dead zone. So it
+      // compares equal to a newer record of the same law, and differs from one of another variant.
+      if (law == "adaptive" && law_si.is_object() && !law_si.contains("variant")) {
+        law_si["variant"] = "projection";
+        law_si["dead_zone_rad_s"] = 0.0;
+      }
+      gains_key += name + ":" + law + "=" + law_si.dump();
       if (torque_law) gains_key += ",torque=" + member(si, "torque").dump();
       gains_key += ";";
       std::string text = law == "pid"        ? numbers(member(paper, "pid"), {"K", "K_I", "K_D"})
                          : law == "adaptive" ? numbers(member(paper, "adaptive"), {"k", "lambda", "delta", "mu", "rho"})
                                              : std::string();
+      if (law == "adaptive" && law_si.is_object())
+        text += std::string(text.empty() ? "" : " ") +
+                (member(law_si, "variant").is_string() ? member(law_si, "variant").get<std::string>() : "?");
       if (torque_law) {
         const std::string t = numbers(member(si, "torque"), {"kp", "ki_per_s"});
         if (!t.empty()) text += (text.empty() ? "" : ", ") + std::string("torque ") + t;

@@ -8,9 +8,11 @@
 //   profile     key: the profile's content hash (its name when the record has no hash);
 //               text: the name, with the hash's first 8 hex digits
 //   gains       key: the SI gains of the laws that drive (per enabled joint: PID or adaptive, plus the
-//               torque law in torque and hybrid mode), every digit;
+//               torque law in torque and hybrid mode), every digit; the adaptive law's variant and
+//               dead zone among them (a record without them counts as "projection", no dead zone);
 //               text: the gain set's name when the record names one (config_json "extra": {"gain_set":
-//               "..."}), else those gains in the paper's units, 4 significant digits
+//               "..."}), else those gains in the paper's units, 4 significant digits, with the
+//               adaptive law's variant
 //   rig         key: the drive identity on a rig, the twin's parameters on the twin (the twin's seed is
 //               noise, not a different rig); text: the drive identity, or "digital twin" with the
 //               parameters' hash

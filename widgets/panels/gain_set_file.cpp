@@ -30,6 +30,9 @@ AdaptiveGains unitAdaptive(const PaperUnitConvention& c) {
   t.mu = 1.0;
   t.rho = 1.0;
   t.gamma = {1.0, 1.0, 1.0};
+  t.psi0 = 1.0;  // initial: the scale of psi (C D), H (1/D) and theta (1/D with xi in rad)
+  t.H0 = 1.0;
+  t.theta0 = {1.0, 1.0, 1.0};
   return adaptiveFromPaper(t, c);
 }
 
@@ -53,6 +56,19 @@ constexpr const char* gamma3 = "gamma_3_s2_per_rad2";
 constexpr const char* sigma = "sigma_per_s";
 constexpr const char* psi_upper = "psi_upper_bound_x_psi0";
 constexpr const char* boundary_layer = "boundary_layer_deg_s";
+// Since version 2.
+constexpr const char* variant = "adaptation_variant";
+constexpr const char* dead_zone = "dead_zone_deg_s";
+constexpr const char* sigma_theta = "sigma_theta_per_s";
+constexpr const char* psi_lower = "psi_lower_bound_x_psi0";
+constexpr const char* b_lower = "b_lower_per_s";
+constexpr const char* b_upper = "b_upper_per_s";
+constexpr const char* H_lower = "H_lower_deg_s2";
+constexpr const char* H_upper = "H_upper_deg_s2";
+constexpr const char* theta_lower[3] = {"theta_1_lower_deg_s2_per_rad", "theta_2_lower_deg_s_per_rad",
+                                        "theta_3_lower_deg_per_rad"};
+constexpr const char* theta_upper[3] = {"theta_1_upper_deg_s2_per_rad", "theta_2_upper_deg_s_per_rad",
+                                        "theta_3_upper_deg_per_rad"};
 }  // namespace key
 
 json toJson(const JointGainFields& f) {
@@ -74,6 +90,18 @@ json toJson(const JointGainFields& f) {
   ad[key::sigma] = f.adaptive.sigma_per_s;
   ad[key::psi_upper] = f.adaptive.psi_upper_factor;
   ad[key::boundary_layer] = f.adaptive.boundary_layer_deg_s;
+  ad[key::variant] = adaptationVariantName(f.adaptive.variant);
+  ad[key::dead_zone] = f.adaptive.dead_zone_deg_s;
+  ad[key::sigma_theta] = f.adaptive.sigma_theta_per_s;
+  ad[key::psi_lower] = f.adaptive.psi_lower_factor;
+  ad[key::b_lower] = f.adaptive.b_lower_per_s;
+  ad[key::b_upper] = f.adaptive.b_upper_per_s;
+  ad[key::H_lower] = f.adaptive.H_lower_deg_s2;
+  ad[key::H_upper] = f.adaptive.H_upper_deg_s2;
+  for (std::size_t i = 0; i < 3; ++i) {
+    ad[key::theta_lower[i]] = f.adaptive.theta_lower[i];
+    ad[key::theta_upper[i]] = f.adaptive.theta_upper[i];
+  }
   return json{{"pid", pid}, {"adaptive", ad}};
 }
 
@@ -133,7 +161,10 @@ class Reader {
   std::string file_;
 };
 
-JointGainFields readJoint(const Reader& r, const json& joint, const std::string& parent) {
+// What a version 1 file's adaptive law was: the former law (gain_set_file.hpp).
+PaperAdaptiveFields legacyAdaptiveFields() { return paperAdaptiveFields(legacyAdaptiveFromPaper()); }
+
+JointGainFields readJoint(const Reader& r, const json& joint, const std::string& parent, long long version) {
   r.onlyKeys(joint, parent, {"pid", "adaptive"});
   JointGainFields f;
   const std::string pp = Reader::join(parent, "pid");
@@ -147,9 +178,37 @@ JointGainFields readJoint(const Reader& r, const json& joint, const std::string&
 
   const std::string ap = Reader::join(parent, "adaptive");
   const json& ad = r.object(joint, parent, "adaptive");
-  r.onlyKeys(ad, ap,
-             {key::k, key::lambda, key::delta, key::mu, key::rho, key::gamma1, key::gamma2, key::gamma3, key::sigma,
-              key::psi_upper, key::boundary_layer});
+  if (version < 2)
+    r.onlyKeys(ad, ap,
+               {key::k, key::lambda, key::delta, key::mu, key::rho, key::gamma1, key::gamma2, key::gamma3, key::sigma,
+                key::psi_upper, key::boundary_layer});
+  else
+    r.onlyKeys(ad, ap,
+               {key::k,
+                key::lambda,
+                key::delta,
+                key::mu,
+                key::rho,
+                key::gamma1,
+                key::gamma2,
+                key::gamma3,
+                key::sigma,
+                key::psi_upper,
+                key::boundary_layer,
+                key::variant,
+                key::dead_zone,
+                key::sigma_theta,
+                key::psi_lower,
+                key::b_lower,
+                key::b_upper,
+                key::H_lower,
+                key::H_upper,
+                key::theta_lower[0],
+                key::theta_lower[1],
+                key::theta_lower[2],
+                key::theta_upper[0],
+                key::theta_upper[1],
+                key::theta_upper[2]});
   f.adaptive.k_per_s = r.number(ad, ap, key::k);
   f.adaptive.lambda_per_s = r.number(ad, ap, key::lambda);
   f.adaptive.delta = r.number(ad, ap, key::delta);
@@ -161,6 +220,37 @@ JointGainFields readJoint(const Reader& r, const json& joint, const std::string&
   f.adaptive.sigma_per_s = r.number(ad, ap, key::sigma);
   f.adaptive.psi_upper_factor = r.number(ad, ap, key::psi_upper);
   f.adaptive.boundary_layer_deg_s = r.number(ad, ap, key::boundary_layer);
+  if (version < 2) {
+    const PaperAdaptiveFields old = legacyAdaptiveFields();
+    f.adaptive.variant = old.variant;
+    f.adaptive.dead_zone_deg_s = old.dead_zone_deg_s;
+    f.adaptive.sigma_theta_per_s = f.adaptive.sigma_per_s;  // one leakage for every estimate, as then
+    f.adaptive.psi_lower_factor = old.psi_lower_factor;
+    f.adaptive.b_lower_per_s = old.b_lower_per_s;
+    f.adaptive.b_upper_per_s = old.b_upper_per_s;
+    f.adaptive.H_lower_deg_s2 = old.H_lower_deg_s2;
+    f.adaptive.H_upper_deg_s2 = old.H_upper_deg_s2;
+    f.adaptive.theta_lower = old.theta_lower;
+    f.adaptive.theta_upper = old.theta_upper;
+    return f;
+  }
+  const std::string variant = r.string(ad, ap, key::variant);
+  const auto v = parseAdaptationVariant(variant);
+  if (!v)
+    r.failKey(Reader::join(ap, key::variant),
+              "must be \"literal\", \"projection\" or \"desired-compensation\", not \"" + variant + "\"");
+  f.adaptive.variant = *v;
+  f.adaptive.dead_zone_deg_s = r.number(ad, ap, key::dead_zone);
+  f.adaptive.sigma_theta_per_s = r.number(ad, ap, key::sigma_theta);
+  f.adaptive.psi_lower_factor = r.number(ad, ap, key::psi_lower);
+  f.adaptive.b_lower_per_s = r.number(ad, ap, key::b_lower);
+  f.adaptive.b_upper_per_s = r.number(ad, ap, key::b_upper);
+  f.adaptive.H_lower_deg_s2 = r.number(ad, ap, key::H_lower);
+  f.adaptive.H_upper_deg_s2 = r.number(ad, ap, key::H_upper);
+  for (std::size_t i = 0; i < 3; ++i) {
+    f.adaptive.theta_lower[i] = r.number(ad, ap, key::theta_lower[i]);
+    f.adaptive.theta_upper[i] = r.number(ad, ap, key::theta_upper[i]);
+  }
   return f;
 }
 
@@ -184,8 +274,8 @@ PaperPidFields paperTable2Fields() {
 
 PaperAdaptiveFields paperTable1Fields() {
   const PaperAdaptiveTable t;
-  const AdaptiveGains g = adaptiveFromPaper(t);
-  PaperAdaptiveFields f;
+  PaperAdaptiveFields f = paperAdaptiveFields(adaptiveFromPaper(t));
+  // Table 1's own numbers, not their round trip through SI.
   f.k_per_s = t.k;
   f.lambda_per_s = t.lambda;
   f.delta = t.delta;
@@ -193,8 +283,6 @@ PaperAdaptiveFields paperTable1Fields() {
   f.rho = t.rho;
   f.gamma = t.gamma;
   f.sigma_per_s = t.sigma;
-  f.psi_upper_factor = ratio(g.upper.psi, g.initial.psi);
-  f.boundary_layer_deg_s = radToDeg(g.boundary_layer_rad_s);
   return f;
 }
 
@@ -216,6 +304,18 @@ PaperAdaptiveFields paperAdaptiveFields(const AdaptiveGains& g, const PaperUnitC
   f.sigma_per_s = g.sigma_psi_per_s;
   f.psi_upper_factor = ratio(g.upper.psi, g.initial.psi);
   f.boundary_layer_deg_s = radToDeg(g.boundary_layer_rad_s);
+  f.variant = g.variant;
+  f.dead_zone_deg_s = radToDeg(g.dead_zone_rad_s);
+  f.sigma_theta_per_s = g.sigma_theta_per_s[0];
+  f.psi_lower_factor = ratio(g.lower.psi, g.initial.psi);
+  f.b_lower_per_s = g.lower.b;
+  f.b_upper_per_s = g.upper.b;
+  f.H_lower_deg_s2 = ratio(g.lower.H, u.initial.H);
+  f.H_upper_deg_s2 = ratio(g.upper.H, u.initial.H);
+  for (std::size_t i = 0; i < 3; ++i) {
+    f.theta_lower[i] = ratio(g.lower.theta[i], u.initial.theta[i]);
+    f.theta_upper[i] = ratio(g.upper.theta[i], u.initial.theta[i]);
+  }
   return f;
 }
 
@@ -254,6 +354,19 @@ AdaptiveGains adaptiveGainsFromFields(const PaperAdaptiveFields& f, const Adapti
   g.sigma_theta_per_s = si.sigma_theta_per_s;
   g.upper.psi = f.psi_upper_factor * base.initial.psi;
   g.boundary_layer_rad_s = degToRad(f.boundary_layer_deg_s);
+  g.variant = f.variant;
+  g.dead_zone_rad_s = degToRad(f.dead_zone_deg_s);
+  g.sigma_theta_per_s = {f.sigma_theta_per_s, f.sigma_theta_per_s, f.sigma_theta_per_s};
+  const AdaptiveGains u = unitAdaptive(c);
+  g.lower.psi = f.psi_lower_factor * base.initial.psi;
+  g.lower.b = f.b_lower_per_s;
+  g.upper.b = f.b_upper_per_s;
+  g.lower.H = f.H_lower_deg_s2 * u.initial.H;
+  g.upper.H = f.H_upper_deg_s2 * u.initial.H;
+  for (std::size_t i = 0; i < 3; ++i) {
+    g.lower.theta[i] = f.theta_lower[i] * u.initial.theta[i];
+    g.upper.theta[i] = f.theta_upper[i] * u.initial.theta[i];
+  }
   return g;
 }
 
@@ -358,7 +471,7 @@ GainSet loadGainSet(const std::filesystem::path& path) {
   for (Joint j : kAllJoints) {
     const std::string name(jointName(j));
     const json& one = r.object(joints, "joints", name.c_str());
-    set.joints[jointIndex(j)] = readJoint(r, one, "joints." + name);
+    set.joints[jointIndex(j)] = readJoint(r, one, "joints." + name, version);
   }
   return set;
 }

@@ -27,7 +27,7 @@ namespace rrf::gui {
 namespace {
 
 // The fields, in the order of fieldNames(); index into JointGainFields through fieldRef().
-constexpr std::size_t kFieldCount = 16;
+constexpr std::size_t kFieldCount = 29;
 const char* const kFieldNames[kFieldCount] = {"K",
                                               "K_I",
                                               "K_D",
@@ -43,7 +43,20 @@ const char* const kFieldNames[kFieldCount] = {"K",
                                               "gamma_3",
                                               "sigma",
                                               "psi_upper_factor",
-                                              "boundary_layer_deg_s"};
+                                              "boundary_layer_deg_s",
+                                              "sigma_theta",
+                                              "dead_zone_deg_s",
+                                              "psi_lower_factor",
+                                              "b_lower_per_s",
+                                              "b_upper_per_s",
+                                              "H_lower_deg_s2",
+                                              "H_upper_deg_s2",
+                                              "theta_1_lower",
+                                              "theta_2_lower",
+                                              "theta_3_lower",
+                                              "theta_1_upper",
+                                              "theta_2_upper",
+                                              "theta_3_upper"};
 
 double& fieldRef(JointGainFields& f, std::size_t i) {
   switch (i) {
@@ -77,8 +90,31 @@ double& fieldRef(JointGainFields& f, std::size_t i) {
       return f.adaptive.sigma_per_s;
     case 14:
       return f.adaptive.psi_upper_factor;
-    default:
+    case 15:
       return f.adaptive.boundary_layer_deg_s;
+    case 16:
+      return f.adaptive.sigma_theta_per_s;
+    case 17:
+      return f.adaptive.dead_zone_deg_s;
+    case 18:
+      return f.adaptive.psi_lower_factor;
+    case 19:
+      return f.adaptive.b_lower_per_s;
+    case 20:
+      return f.adaptive.b_upper_per_s;
+    case 21:
+      return f.adaptive.H_lower_deg_s2;
+    case 22:
+      return f.adaptive.H_upper_deg_s2;
+    case 23:
+    case 24:
+    case 25:
+      return f.adaptive.theta_lower[i - 23];
+    case 26:
+    case 27:
+      return f.adaptive.theta_upper[i - 26];
+    default:
+      return f.adaptive.theta_upper[2];
   }
 }
 
@@ -95,11 +131,13 @@ bool close(double a, double b) {
   return std::abs(a - b) <= 1e-11 * std::max(std::abs(a), std::abs(b));
 }
 
+constexpr std::size_t kFirstAdaptiveFieldIndex() { return 5; }
 // Whether the fields [from, to) of a and b hold the same gains (up to the round trip through SI).
+// The variant is not a number: it counts with the adaptive fields.
 bool sameFields(const JointGainFields& a, const JointGainFields& b, std::size_t from, std::size_t to) {
   for (std::size_t i = from; i < to; ++i)
     if (!close(fieldGet(a, i), fieldGet(b, i))) return false;
-  return true;
+  return to <= kFirstAdaptiveFieldIndex() || a.adaptive.variant == b.adaptive.variant;
 }
 constexpr std::size_t kFirstAdaptiveField = 5;
 
@@ -130,7 +168,7 @@ GainSpinBox::GainSpinBox(QWidget* parent) : QDoubleSpinBox(parent) {
 QString GainSpinBox::textFromValue(double value) const {
   QLocale loc = locale();
   loc.setNumberOptions(loc.numberOptions() | QLocale::OmitGroupSeparator);
-  return loc.toString(value, 'g', 10);
+  return loc.toString(value, 'g', 12);  // as fillEditors rounds: the text reads back as the value
 }
 
 bool GainSpinBox::parse(const QString& text, double& value) const {
@@ -272,7 +310,7 @@ void GainsPanel::buildUi() {
   addField(ad, QStringLiteral("gamma_2"), tr("γ₂"), tr("θ^₂ adaptation, ξ in rad (Eq. 16). Table 1: 0.05"));
   addField(ad, QStringLiteral("gamma_3"), tr("γ₃"), tr("θ^₃ adaptation, ξ in rad (Eq. 16). Table 1: 0.01"));
   addField(ad, QStringLiteral("sigma"), tr("Leakage σ"),
-           tr("σ-modification of every estimate (\"1 %\" in the paper). Table 1: 0.01"));
+           tr("σ-modification of ψ^, b^ and H^ (\"1 %\" in the paper; θ^: Adaptation tab). Table 1: 0.01"));
   addField(ad, QStringLiteral("psi_upper_factor"), tr("ψ^ upper bound"),
            tr("Projection bound of ψ^ as a multiple of its initial value (not in the paper; 1.2 by default: "
               "above about 1.3 ψ₀ the inner loop limit-cycles at the torque clamp)"));
@@ -280,6 +318,42 @@ void GainsPanel::buildUi() {
            tr("sgn(z2) becomes sat(z2 / φ) when > 0 (not in the paper: 0 = the paper's sign function)"));
   tabs->addTab(ad_page, tr("Adaptive (Eq. 12-16)"));
   tabs->setTabToolTip(1, tr("The robust adaptive law (Eq. 12-16)"));
+
+  // How the estimates adapt (AdaptationVariant) and the projection bounds: docs/adaptive-law.md.
+  auto* law_page = new QWidget(tabs);
+  auto* law = new QFormLayout(law_page);
+  variant_ = new QComboBox(law_page);
+  variant_->setObjectName(QStringLiteral("gain_adaptation_variant"));
+  for (AdaptationVariant v : kAllAdaptationVariants)
+    variant_->addItem(QString::fromLatin1(adaptationVariantName(v)), static_cast<int>(v));
+  variant_->setToolTip(
+      tr("literal: Eq. 16 as printed, no bounds (it diverges on the twin); projection: Eq. 16 "
+         "held within the bounds below; desired-compensation: the regressors of ψ^ and b^ from "
+         "the reference, leakage toward the initial values, the dead zone and the bounds "
+         "(recommended; docs/adaptive-law.md)"));
+  law->addRow(tr("Adaptation"), variant_);
+  connect(variant_, QOverload<int>::of(&QComboBox::activated), this, [this](int) {
+    if (filling_) return;
+    draft_[jointIndex(current_)] = readEditors();
+    markEdited();
+  });
+  addField(law, QStringLiteral("dead_zone_deg_s"), tr("Dead zone"),
+           tr("No adaptation while |z2| is below it (not the control): about three times the velocity noise"));
+  addField(law, QStringLiteral("sigma_theta"), tr("Leakage σ_θ"), tr("σ-modification of θ^ (σ above: ψ^, b^, H^)"));
+  addField(law, QStringLiteral("psi_lower_factor"), tr("ψ^ lower bound"),
+           tr("Projection bound of ψ^ as a multiple of its initial value"));
+  addField(law, QStringLiteral("b_lower_per_s"), tr("b^ lower bound"), tr("Projection bound of b^"));
+  addField(law, QStringLiteral("b_upper_per_s"), tr("b^ upper bound"), tr("Projection bound of b^"));
+  addField(law, QStringLiteral("H_lower_deg_s2"), tr("H^ lower bound"), tr("Projection bound of H^"));
+  addField(law, QStringLiteral("H_upper_deg_s2"), tr("H^ upper bound"), tr("Projection bound of H^"));
+  for (int i = 1; i <= 3; ++i) {
+    addField(law, QStringLiteral("theta_%1_lower").arg(i), tr("θ^%1 lower bound").arg(i),
+             tr("Projection bound of θ^%1, so that θ^%1 ξ%1 is in deg/s² with ξ in rad").arg(i));
+    addField(law, QStringLiteral("theta_%1_upper").arg(i), tr("θ^%1 upper bound").arg(i),
+             tr("Projection bound of θ^%1, so that θ^%1 ξ%1 is in deg/s² with ξ in rad").arg(i));
+  }
+  tabs->addTab(law_page, tr("Adaptation"));
+  tabs->setTabToolTip(2, tr("How the adaptive law's estimates adapt, and their bounds"));
   layout->addWidget(tabs);
 
   auto* note = new QLabel(tr("Paper units (Tables 1-2): angles in deg, proximal ξ in rad, 1 cmd = %1 N m; the "
@@ -375,12 +449,15 @@ void GainsPanel::fillEditors(const JointGainFields& f) {
     const double v = fieldGet(f, fieldIndex(fields_[i].name));
     fields_[i].box->setValue(std::isfinite(v) ? QString::number(v, 'g', 12).toDouble() : v);
   }
+  if (variant_) variant_->setCurrentIndex(variant_->findData(static_cast<int>(f.adaptive.variant)));
   filling_ = false;
 }
 
 JointGainFields GainsPanel::readEditors() const {
   JointGainFields f = draft_[jointIndex(current_)];
   for (std::size_t i = 0; i < field_count_; ++i) fieldRef(f, fieldIndex(fields_[i].name)) = fields_[i].box->value();
+  if (variant_ && variant_->currentIndex() >= 0)
+    f.adaptive.variant = static_cast<AdaptationVariant>(variant_->currentData().toInt());
   return f;
 }
 
@@ -414,6 +491,16 @@ double GainsPanel::fieldValue(Joint j, const QString& name) const {
   if (j == current_) return fieldValue(name);
   const std::size_t i = fieldIndex(name);
   return i < kFieldCount ? fieldGet(draft_[jointIndex(j)], i) : std::numeric_limits<double>::quiet_NaN();
+}
+
+AdaptationVariant GainsPanel::variant() const {
+  return static_cast<AdaptationVariant>(variant_->currentData().toInt());
+}
+
+void GainsPanel::setVariantForTest(AdaptationVariant v) {
+  variant_->setCurrentIndex(variant_->findData(static_cast<int>(v)));
+  draft_[jointIndex(current_)] = readEditors();
+  markEdited();
 }
 
 GainFieldsByJoint GainsPanel::fields() const {

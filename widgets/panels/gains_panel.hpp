@@ -67,7 +67,10 @@ class GainsPanel : public QWidget {
   explicit GainsPanel(Engine& engine, QWidget* parent = nullptr);
 
   // The fields, by name: K, K_I, K_D (paper units), derivative_cutoff_hz, output_limit_Nm; k, lambda,
-  // delta, mu, rho, gamma_1, gamma_2, gamma_3, sigma, psi_upper_factor, boundary_layer_deg_s.
+  // delta, mu, rho, gamma_1, gamma_2, gamma_3, sigma, psi_upper_factor, boundary_layer_deg_s; the
+  // Adaptation tab's sigma_theta, dead_zone_deg_s, psi_lower_factor, b_lower_per_s, b_upper_per_s,
+  // H_lower_deg_s2, H_upper_deg_s2, theta_{1,2,3}_lower, theta_{1,2,3}_upper. The adaptation variant is
+  // a choice, not a number: variant().
   static QStringList fieldNames();
 
   Joint currentJoint() const noexcept { return current_; }
@@ -80,6 +83,9 @@ class GainsPanel : public QWidget {
   double fieldValue(const QString& name) const;
   double fieldValue(Joint j, const QString& name) const;
   GainSpinBox* field(const QString& name) const;  // nullptr for an unknown name
+  // The current joint's adaptation variant as shown; set as if the user had chosen it.
+  AdaptationVariant variant() const;
+  void setVariantForTest(AdaptationVariant v);
 
   // The fields of each joint as they stand (the current joint's editors included), in paper units.
   GainFieldsByJoint fields() const;
@@ -156,7 +162,8 @@ class GainsPanel : public QWidget {
 
   QComboBox* joint_ = nullptr;
   QLineEdit* set_name_ = nullptr;
-  std::array<Field, 16> fields_{};
+  std::array<Field, 29> fields_{};
+  QComboBox* variant_ = nullptr;
   std::size_t field_count_ = 0;
   QLabel* status_ = nullptr;
   QLabel* error_ = nullptr;

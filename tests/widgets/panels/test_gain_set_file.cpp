@@ -129,7 +129,7 @@ TEST(GainSetFile, SaveAndLoadRoundTrip) {
   // A readable file with the format marker, the version and the unit in every key.
   const auto doc = nlohmann::json::parse(readAll(file));
   EXPECT_EQ(doc.at("format"), "rrf-gain-set");
-  EXPECT_EQ(doc.at("version"), 1);
+  EXPECT_EQ(doc.at("version"), 2);
   EXPECT_EQ(doc.at("command_unit_Nm"), 0.1);
   const auto& pid = doc.at("joints").at("mtp").at("pid");
   EXPECT_EQ(pid.at("K_cmd_per_deg"), 12.25);

@@ -47,7 +47,7 @@ TEST(GainsPanel, ShowsTheEngineGainsInPaperUnits) {
   EXPECT_FALSE(panel.isModified());
   EXPECT_EQ(panel.field(QStringLiteral("K"))->text(), QStringLiteral("18"));
   EXPECT_EQ(panel.field(QStringLiteral("delta"))->text(), QStringLiteral("0.0001"));
-  EXPECT_EQ(GainsPanel::fieldNames().size(), 16);
+  EXPECT_EQ(GainsPanel::fieldNames().size(), 29);
   for (const QString& n : GainsPanel::fieldNames()) EXPECT_NE(panel.field(n), nullptr) << n.toStdString();
 }
 
