@@ -51,6 +51,9 @@ json adaptiveJson(const AdaptiveGains& g) {
           {"initial", estimatesJson(g.initial)},
           {"lower", estimatesJson(g.lower)},
           {"upper", estimatesJson(g.upper)},
+          // Since the variants: a record without them ran the former law (legacyAdaptiveFromPaper()).
+          {"variant", adaptationVariantName(g.variant)},
+          {"dead_zone_rad_s", g.dead_zone_rad_s},
           {"boundary_layer_rad_s", g.boundary_layer_rad_s},
           {"joint_velocity_cutoff_hz", g.joint_velocity_cutoff_hz},
           {"proximal_cutoff_hz", g.proximal_cutoff_hz},
