@@ -18,12 +18,18 @@ namespace {
 
 using nlohmann::json;
 
+// The floor with the inputs it was derived from (speed_limit_law.hpp): floor = max(floor_margin x
+// reference_peak_velocity_rad_s x motor_turns_per_joint_turn, the standstill floor).
 json speedJson(const SpeedLimitGains& g) {
   return {{"kv_per_s", g.kv_per_s},
           {"kvi_per_s2", g.kvi_per_s2},
           {"min_motor_rad_s", g.min_motor_rad_s},
           {"max_motor_rad_s", g.max_motor_rad_s},
-          {"integral_limit_rad_s", g.integral_limit_rad_s}};
+          {"integral_limit_rad_s", g.integral_limit_rad_s},
+          {"floor_margin", g.floor_margin},
+          {"reference_peak_velocity_rad_s", g.reference_peak_velocity_rad_s},
+          {"motor_turns_per_joint_turn", g.motor_turns_per_joint_turn},
+          {"standstill_floor_motor_rad_s", kStandstillSpeedFloorMotorRadS}};
 }
 
 json estimatesJson(const AdaptiveEstimates& e) {
