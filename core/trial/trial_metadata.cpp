@@ -18,8 +18,8 @@ namespace {
 
 using nlohmann::json;
 
-// The floor with the inputs it was derived from (speed_limit_law.hpp): floor = max(floor_margin x
-// reference_peak_velocity_rad_s x motor_turns_per_joint_turn, the standstill floor).
+// The floor with the inputs it was derived from (speed_limit_law.hpp): floor = min(max(floor_margin x
+// reference_peak_velocity_rad_s x motor_turns_per_joint_turn, the standstill floor), max_motor_rad_s).
 json speedJson(const SpeedLimitGains& g) {
   return {{"kv_per_s", g.kv_per_s},
           {"kvi_per_s2", g.kvi_per_s2},
