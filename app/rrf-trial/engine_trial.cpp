@@ -132,7 +132,7 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
     ctx.drive_identity = rig.description + " - " + identity;
     if (spec.rig == hw::RigKind::SocketCan) ctx.twin.reset();  // the plant is not (known to be) the twin
   }
-  if (recorder) out.id = recorder->begin(buildTrialMeta(c, ctx));
+  if (recorder) out.id = recorder->begin(buildTrialMeta(engine.acceptedConfig(), ctx));
 
   TrialSequenceHooks hooks;
   hooks.advance = advance;

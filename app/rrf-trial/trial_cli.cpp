@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <map>
 #include <memory>
@@ -36,8 +37,13 @@ constexpr const char* kUsage = R"(usage: rrf-trial <command> [options]
 Runs closed-loop trials of the paper's controllers against the digital twin of the robotic running
 foot, faster than real time, and reports RMSE in the paper's Table 3 layout.
 
+Every trial runs through the real-time engine's control cycle (the same as the workbench's), on a
+simulated clock unless the rig is real (--bus socketcan).
+
 commands:
   paper                  reproduce Table 3: PID and robust adaptive, 9 trials each, paper's sine and gains
+  paper --ablation       the adaptive law taken apart: PID, the default law, literal (Eqs. 12-16 as printed),
+                         projection at the former bounds, no adaptation, delta = 0 (also with run and --format json)
   run                    run N trials of one controller on a reference or profile
   twin-params            print the twin parameters in use (JSON, the format --twin reads)
 
@@ -69,8 +75,18 @@ the CAN path:
       [--bring-up-log FILE]   write every drive's bring-up, a step per line with its duration ("-": stderr)
   can-replay FILE [--format text|summary]   decode a candump -L log frame by frame (NMT, SDO, PDO, EMCY...)
 
-options (run; paper takes --trials, --duration, --twin, --format, --seed):
+options (run; paper takes --trials, --duration, --twin, --format, --seed, --steady-start and the adaptive options):
   --controller pid|adaptive   controller (default pid; gains: the paper's Table 2 / Table 1)
+  --mode position|torque|hybrid   position (default); torque: the joint torque follows the profile's synthetic
+                              contact torque; hybrid: position in swing, torque in contact (as the workbench)
+  --contact-torque NM         torque and hybrid modes: peak of the synthetic half-sine contact torque (default 5)
+  --reentry SECONDS           hybrid: after each toe-off the angle reference is blended in again from the
+                              measured angle over this time (default 0.15; 0: none)
+  --adaptation literal|projection|desired-compensation   the adaptive law's update (default: desired-compensation,
+                              docs/adaptive-law.md; projection: the former law at its former bounds)
+  --psi-bounds MIN,MAX        adaptive: psi^'s projection bounds in multiples of psi_0 (e.g. 0.5,1.2)
+  --dead-zone DEG_S           adaptive: dead zone on z2 of the update laws (0: none)
+  --delta-scale X             adaptive: delta (psi adaptation gain) times X (0: no psi adaptation)
   --trials N                  number of trials, one seed each (default 9)
   --seed S                    seed of the first trial (default 1; trial i uses S + i)
   --duration SECONDS          trial length (default 30)
@@ -85,7 +101,8 @@ options (run; paper takes --trials, --duration, --twin, --format, --seed):
   --mtp-profile FILE          a second profile for the MTP (e.g. the shipped synthetic one beside the real ankle)
   --mtp-map SPEC              its column mapping (its stride defaults to --stride)
   --joint ankle|mtp|both      joints to run (default: every joint the reference has; the sine drives the ankle)
-  --ramp SECONDS              smooth ramp-in from rest (default 0 for the sine, as in the paper; 1 for profiles)
+  --ramp SECONDS              the engine's ramp-in from the measured angle (default 0 for the sine, as in the
+                              paper; 1 for profiles)
   --boundary-layer DEG_S      adaptive: replace sign(z2) by a boundary layer of this width (default 0 = sign)
   --twin FILE                 twin parameter file (default: the calibrated twin, resources/twin/default-twin.json)
   --format text|json          output format (default text)
@@ -131,7 +148,9 @@ struct Options {
 
 Options parseOptions(const std::vector<std::string>& args) {
   static const std::map<std::string, std::vector<std::string>> allowed = {
-      {"paper", {"--trials", "--duration", "--twin", "--format", "--seed", "--steady-start"}},
+      {"paper",
+       {"--trials", "--duration", "--twin", "--format", "--seed", "--steady-start", "--ablation", "--adaptation",
+        "--psi-bounds", "--dead-zone", "--delta-scale", "--boundary-layer"}},
       {"run",
        {"--controller",
         "--trials",
@@ -148,7 +167,13 @@ Options parseOptions(const std::vector<std::string>& args) {
         "--ramp",
         "--mode",
         "--contact-torque",
+        "--reentry",
         "--boundary-layer",
+        "--adaptation",
+        "--psi-bounds",
+        "--dead-zone",
+        "--delta-scale",
+        "--ablation",
         "--twin",
         "--format",
         "--workspace",
@@ -194,6 +219,10 @@ Options parseOptions(const std::vector<std::string>& args) {
     bool known = false;
     for (const auto& k : it->second) known = known || k == a;
     if (!known) throw UsageError("'" + a + "' is not an option of '" + o.command + "'");
+    if (a == "--ablation") {  // a flag
+      o.values[a] = "1";
+      continue;
+    }
     if (i + 1 >= args.size()) throw UsageError(a + ": missing its value");
     if (a == "--tag")
       o.tags.push_back(args[++i]);
@@ -211,13 +240,24 @@ Options parseOptions(const std::vector<std::string>& args) {
   return o;
 }
 
+// One column of a report: a controller with its gains. `paper` runs PID and the adaptive law; the
+// ablation adds the adaptive law's variants, each a change to the adaptive gains of every joint.
+struct Arm {
+  std::string label;        // the column title
+  std::string description;  // what differs, in words
+  ControllerKind kind = ControllerKind::Pid;
+  std::function<void(AdaptiveGains&)> adapt;  // empty: the plan's adaptive gains as they are
+};
+
 struct Plan {
   ReportHeader header;
-  std::vector<ControllerKind> controllers;
+  std::vector<Arm> arms;
+  bool ablation = false;
+  AdaptiveGains adaptive;  // Table 1 with the chosen variant and bounds (the rate's filters applied per trial)
   std::array<std::shared_ptr<const Reference>, kJointCount> references{};
   RigTwinParams twin;
-  double boundary_layer_rad_s = 0.0;
   ControlMode mode = ControlMode::Position;
+  std::optional<double> hybrid_reentry_s;  // --reentry
   double ramp_in_s = 0.0;  // the engine's ramp-in from the measured angle (0: none, as the paper's sine)
   // Torque and hybrid modes: each joint's torque reference (a profile's contact phases).
   std::array<std::shared_ptr<const TorqueReference>, kJointCount> torque_references{};
@@ -234,6 +274,79 @@ struct Plan {
   std::string bring_up_log;  // --bring-up-log: a file, or "-" for stderr
   TrialContext context;      // operator, footwear, notes, tags, profile name and hash, reference period
 };
+
+// The adaptive law of a run: the recommended law (robustAdaptiveFromPaper) or the variant --adaptation
+// names, with the bounds and dead zone the options give.
+AdaptiveGains adaptiveGainsFrom(const Options& o) {
+  AdaptiveGains g = robustAdaptiveFromPaper();
+  if (o.has("--adaptation")) {
+    const auto v = parseAdaptationVariant(o.get("--adaptation"));
+    if (!v)
+      throw UsageError("--adaptation: expected literal, projection or desired-compensation, got '" +
+                       o.get("--adaptation") + "'");
+    if (*v == AdaptationVariant::Literal)
+      g = literalAdaptiveFromPaper();
+    else if (*v == AdaptationVariant::Projection)
+      g = legacyAdaptiveFromPaper();
+    g.variant = *v;
+  }
+  if (o.has("--psi-bounds")) {
+    const std::string& v = o.get("--psi-bounds");
+    const auto comma = v.find(',');
+    if (comma == std::string::npos)
+      throw UsageError("--psi-bounds: expected MIN,MAX (multiples of psi_0), got '" + v + "'");
+    const double lo = parseNumber("--psi-bounds", v.substr(0, comma), 0.01, 1000.0);
+    const double hi = parseNumber("--psi-bounds", v.substr(comma + 1), 0.01, 1000.0);
+    if (!(lo <= 1.0 && 1.0 <= hi)) throw UsageError("--psi-bounds: MIN <= 1 <= MAX (psi_0 must lie within them)");
+    g.lower.psi = lo * g.initial.psi;
+    g.upper.psi = hi * g.initial.psi;
+  }
+  if (o.has("--dead-zone")) g.dead_zone_rad_s = degToRad(parseNumber("--dead-zone", o.get("--dead-zone"), 0.0, 1000.0));
+  if (o.has("--delta-scale")) g.delta *= parseNumber("--delta-scale", o.get("--delta-scale"), 0.0, 1000.0);
+  if (o.has("--boundary-layer"))
+    g.boundary_layer_rad_s = degToRad(parseNumber("--boundary-layer", o.get("--boundary-layer"), 0.0, 1000.0));
+  if (auto why = validate(g, 1000.0)) throw UsageError(*why);
+  return g;
+}
+
+// The ablation of the adaptive law: what each part contributes, against the PID.
+std::vector<Arm> ablationArms(const AdaptiveGains& recommended) {
+  std::vector<Arm> arms;
+  arms.push_back(Arm{"pid", "PID, Table 2", ControllerKind::Pid, {}});
+  arms.push_back(
+      Arm{"adaptive",
+          std::string("robust adaptive, the default law (") + adaptationVariantName(recommended.variant) + ")",
+          ControllerKind::Adaptive,
+          {}});
+  arms.push_back(Arm{"literal", "Eqs. 12-16 as printed: no projection, no dead zone", ControllerKind::Adaptive,
+                     [](AdaptiveGains& g) {
+                       const AdaptiveGains l = literalAdaptiveFromPaper();
+                       g.variant = l.variant;
+                       g.lower = l.lower;
+                       g.upper = l.upper;
+                       g.dead_zone_rad_s = 0.0;
+                       g.sigma_theta_per_s = l.sigma_theta_per_s;
+                     }});
+  arms.push_back(Arm{"projection-old", "projection at the former bounds (psi^ in [psi_0/2, 1.2 psi_0])",
+                     ControllerKind::Adaptive, [](AdaptiveGains& g) {
+                       const AdaptiveGains l = legacyAdaptiveFromPaper();
+                       g.variant = l.variant;
+                       g.lower = l.lower;
+                       g.upper = l.upper;
+                       g.dead_zone_rad_s = l.dead_zone_rad_s;
+                       g.sigma_theta_per_s = l.sigma_theta_per_s;
+                     }});
+  arms.push_back(Arm{"no-adaptation", "estimates fixed at psi_0, H_0, b_0, theta_0 (no update, no leakage)",
+                     ControllerKind::Adaptive, [](AdaptiveGains& g) {
+                       g.delta = g.mu = g.rho = 0.0;
+                       g.gamma = {0.0, 0.0, 0.0};
+                       g.sigma_psi_per_s = g.sigma_b_per_s = g.sigma_H_per_s = 0.0;
+                       g.sigma_theta_per_s = {0.0, 0.0, 0.0};
+                     }});
+  arms.push_back(Arm{"delta=0", "the default law without psi adaptation (delta = 0)", ControllerKind::Adaptive,
+                     [](AdaptiveGains& g) { g.delta = 0.0; }});
+  return arms;
+}
 
 Plan makePlan(const Options& o) {
   Plan p;
@@ -303,13 +416,18 @@ Plan makePlan(const Options& o) {
   }
   if (p.bus != hw::RigKind::Twin) p.header.twin += std::string(" (rig: --bus ") + hw::rigKindName(p.bus) + ")";
 
-  if (o.command == "paper") {
-    p.controllers = {ControllerKind::Pid, ControllerKind::Adaptive};
+  p.adaptive = adaptiveGainsFrom(o);
+  p.ablation = o.has("--ablation");
+  if (p.ablation) {
+    if (o.has("--controller")) throw UsageError("--ablation runs every controller: leave out --controller");
+    p.arms = ablationArms(p.adaptive);
+  } else if (o.command == "paper") {
+    p.arms = {Arm{"pid", "Table 2", ControllerKind::Pid, {}}, Arm{"adaptive", "Table 1", ControllerKind::Adaptive, {}}};
   } else {
     const std::string c = o.has("--controller") ? o.get("--controller") : "pid";
     const auto kind = parseControllerKind(c);
     if (!kind) throw UsageError("--controller: expected pid or adaptive, got '" + c + "'");
-    p.controllers = {*kind};
+    p.arms = {Arm{c, c == "pid" ? "Table 2" : "Table 1", *kind, {}}};
   }
   if (o.has("--mode")) {
     const auto m = parseControlMode(o.get("--mode"));
@@ -317,10 +435,12 @@ Plan makePlan(const Options& o) {
     p.mode = *m;
   }
   p.header.mode = p.mode;
+  if (o.has("--reentry")) {
+    if (p.mode != ControlMode::Hybrid) throw UsageError("--reentry needs --mode hybrid");
+    p.hybrid_reentry_s = parseNumber("--reentry", o.get("--reentry"), 0.0, 1.0);
+  }
   if (o.has("--contact-torque") && p.mode == ControlMode::Position)
     throw UsageError("--contact-torque needs --mode torque or --mode hybrid");
-  if (o.has("--boundary-layer"))
-    p.boundary_layer_rad_s = degToRad(parseNumber("--boundary-layer", o.get("--boundary-layer"), 0.0, 1000.0));
 
   std::array<bool, kJointCount> wanted{true, true};
   if (o.has("--joint")) {
@@ -423,21 +543,22 @@ Plan makePlan(const Options& o) {
 }
 
 // The trial of one seed as the plan describes it.
-SimTrialConfig trialConfig(const Plan& p, ControllerKind kind, std::uint64_t seed) {
+SimTrialConfig trialConfig(const Plan& p, const Arm& arm, std::uint64_t seed) {
   SimTrialConfig cfg;
-  cfg.controller = kind;
+  cfg.controller = arm.kind;
   cfg.mode = p.mode;
   cfg.twin = p.twin;
   cfg.duration_s = p.header.duration_s;
   cfg.steady_start_s = p.header.steady_start_s;
   cfg.control_rate_hz = p.header.control_rate_hz;
   cfg.ramp_in_s = p.ramp_in_s;
+  if (p.hybrid_reentry_s) cfg.hybrid_reentry_s = *p.hybrid_reentry_s;
   cfg.seed = seed;
   for (Joint j : kAllJoints) {
     if (!p.references[jointIndex(j)]) continue;
     JointTrialSetup s{p.references[jointIndex(j)], withFiltersForRate(pidFromPaper(), cfg.control_rate_hz),
-                      withFiltersForRate(adaptiveFromPaper(), cfg.control_rate_hz)};
-    s.adaptive.boundary_layer_rad_s = p.boundary_layer_rad_s;
+                      withFiltersForRate(p.adaptive, cfg.control_rate_hz)};
+    if (arm.adapt) arm.adapt(s.adaptive);
     s.torque_reference = p.torque_references[jointIndex(j)];
     cfg.joints[jointIndex(j)] = s;
   }
@@ -503,22 +624,27 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
   std::optional<TrialStore> store;
   ReportHeader header = p.header;
   if (!p.workspace.empty()) store.emplace(TrialStore::open(p.workspace));
-  for (ControllerKind kind : p.controllers) {
+  for (std::size_t a = 0; a < p.arms.size(); ++a) {
+    const Arm& arm = p.arms[a];
     for (Joint j : kAllJoints) {
       if (!p.references[jointIndex(j)]) continue;
       ReportRow row;
-      row.controller = kind;
+      row.controller = arm.kind;
+      row.label = arm.label;
+      row.description = arm.description;
+      row.arm = a;
       row.joint = j;
       rows.push_back(row);
     }
     for (std::uint64_t seed : p.header.seeds) {
-      const SimTrialConfig cfg = trialConfig(p, kind, seed);
+      const SimTrialConfig cfg = trialConfig(p, arm, seed);
       const SimTrialResult r = runOneTrial(p, cfg, store ? &*store : nullptr, header, err);
       for (const auto& jr : r.joints) {
         for (auto& row : rows) {
-          if (row.controller != kind || row.joint != jr.joint) continue;
+          if (row.arm != a || row.joint != jr.joint) continue;
           row.trials.push_back(jr.metrics);
           row.unstable.push_back(jr.unstable);
+          row.trip_causes.push_back(r.trip ? tripName(r.trip->cause) : "");
           row.figures.push_back(jr.figures);
           if (std::isfinite(jr.metrics.range_rad)) row.reference_range_rad = jr.metrics.range_rad;
           if (store) row.trial_ids.push_back(header.saved.back().id);
@@ -528,6 +654,9 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
   }
   if (p.json) {
     writeJson(out, header, rows);
+  } else if (p.ablation) {
+    writeAblationText(out, header, rows);
+    writeSavedNote(out, header);
   } else {
     writeTable3Text(out, header, rows);
     writeFiguresNote(out, header, rows);

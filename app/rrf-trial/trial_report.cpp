@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <iomanip>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -136,7 +137,32 @@ double maxOf(const ReportRow& r, double (*figure)(const JointRunFigures&)) {
   return m;
 }
 
+// "; stopped: torque chattering x9" - what stopped the row's trials, by cause.
+std::string tripsOf(const ReportRow& r) {
+  std::map<std::string, int> n;
+  for (const auto& c : r.trip_causes)
+    if (!c.empty()) ++n[c];
+  std::string out;
+  for (const auto& [cause, count] : n)
+    out += (out.empty() ? "; stopped: " : ", ") + cause + " x" + std::to_string(count);
+  return out;
+}
+
 constexpr const char* kEstimateNames[6] = {"psi", "b", "H", "theta_1", "theta_2", "theta_3"};
+
+// "3.2 % psi": the estimate with the largest mean share of the steady window at a bound.
+std::string worstAtBound(const ReportRow& r) {
+  std::size_t worst = 0;
+  double share = -1.0;
+  for (std::size_t b = 0; b < 6; ++b) {
+    const double v = meanOf(r, [b](const JointRunFigures& f) { return f.at_bound_fraction[b]; });
+    if (v > share) {
+      share = v;
+      worst = b;
+    }
+  }
+  return fmt(100.0 * share, 1, " % ") + kEstimateNames[worst];
+}
 
 }  // namespace
 
@@ -148,6 +174,8 @@ void writeFiguresNote(std::ostream& out, const ReportHeader& h, const std::vecto
         << " mode), mean over the trials: command rms "
         << fmt(meanOf(r, [](const JointRunFigures& f) { return f.command_rms_Nm; }), 3, " N m") << ", at its clamp "
         << fmt(100.0 * meanOf(r, [](const JointRunFigures& f) { return f.command_at_clamp_fraction; }), 1, " %")
+        << ", speed limiter (Eq. 10) active "
+        << fmt(100.0 * meanOf(r, [](const JointRunFigures& f) { return f.speed_limited_fraction; }), 2, " %")
         << " of the steady window\n";
     if (r.controller == ControllerKind::Adaptive) {
       out << "  estimates at a projection bound (share of the steady window):";
@@ -177,6 +205,52 @@ void writeFiguresNote(std::ostream& out, const ReportHeader& h, const std::vecto
           << fmt(meanOf(r, [](const JointRunFigures& f) { return f.contact_torque_error_Nm.rms(); }), 3, " N m")
           << "\n";
   }
+}
+
+void writeAblationText(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows) {
+  out << h.software << " - ablation of the robust adaptive law - digital twin (" << h.twin << ")\n";
+  out << "Reference: " << h.reference << " (" << modeName(h.mode) << " mode)\n";
+  out << h.seeds.size() << " trial(s) per line of " << fmt(h.duration_s, 1, " s") << " at "
+      << fmt(h.control_rate_hz, 0, " Hz") << ", seeds " << h.seeds.front() << "-" << h.seeds.back()
+      << "; RMSE over the steady state " << fmt(h.steady_start_s, 1, "") << "-" << fmt(h.duration_s, 1, " s") << "\n";
+  for (Joint j : kAllJoints) {
+    bool any = false;
+    for (const auto& r : rows) any = any || r.joint == j;
+    if (!any) continue;
+    out << "\n" << jointName(j) << "\n";
+    out << std::left << std::setw(16) << "law" << std::right << std::setw(18) << "RMSE mean +- SD" << std::setw(9)
+        << "% range" << std::setw(10) << "contact" << std::setw(10) << "swing" << std::setw(12) << "cmd rms"
+        << std::setw(10) << "at clamp" << std::setw(10) << "limiter" << std::setw(16) << "worst at bound"
+        << std::setw(10) << "unstable"
+        << "  gains\n";
+    for (const auto& r : rows) {
+      if (r.joint != j) continue;
+      const TrialStatistics st = r.stats();
+      std::vector<double> c, sw;
+      for (const auto& m : r.trials) {
+        c.push_back(m.contact_rmse_rad);
+        sw.push_back(m.swing_rmse_rad);
+      }
+      int unstable = 0;
+      for (bool u : r.unstable) unstable += u ? 1 : 0;
+      const std::string rmse = fmt(radToDeg(st.mean), 4, "") + " +- " + fmt(radToDeg(st.sd), 4, "");
+      out << std::left << std::setw(16) << r.label << std::right << std::setw(18) << rmse << std::setw(9)
+          << fmt(r.pctOfRange(), 3, "") << std::setw(10) << fmt(radToDeg(summarize(c.data(), c.size()).mean), 4, "")
+          << std::setw(10) << fmt(radToDeg(summarize(sw.data(), sw.size()).mean), 4, "") << std::setw(12)
+          << fmt(meanOf(r, [](const JointRunFigures& f) { return f.command_rms_Nm; }), 3, " N m") << std::setw(10)
+          << fmt(100.0 * meanOf(r, [](const JointRunFigures& f) { return f.command_at_clamp_fraction; }), 1, " %")
+          << std::setw(10)
+          << fmt(100.0 * meanOf(r, [](const JointRunFigures& f) { return f.speed_limited_fraction; }), 2, " %")
+          << std::setw(16) << (r.controller == ControllerKind::Adaptive ? worstAtBound(r) : std::string("-"))
+          << std::setw(10) << (std::to_string(unstable) + "/" + std::to_string(r.unstable.size())) << "  "
+          << r.description << tripsOf(r) << "\n";
+    }
+  }
+  out << "\nRMSE, contact and swing in degrees; cmd rms, at clamp and limiter (Eq. 10's speed limit cutting the "
+         "torque) over the steady window; worst at bound: the "
+         "estimate that sat at a projection bound longest, with its share of the steady window. Paper (Table 3): PID "
+         "0.8001 +- 0.0051, robust "
+         "adaptive 0.8109 +- 0.0305 deg.\n";
 }
 
 void writeSavedNote(std::ostream& out, const ReportHeader& h) {
@@ -210,6 +284,8 @@ void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<Repor
   for (const auto& r : rows) {
     json row;
     row["controller"] = std::string(controllerName(r.controller));
+    if (!r.label.empty()) row["label"] = r.label;
+    if (!r.description.empty()) row["description"] = r.description;
     row["joint"] = std::string(jointName(r.joint));
     json rmse = json::array(), whole = json::array(), maxe = json::array(), contact = json::array(),
          swing = json::array();
@@ -233,11 +309,14 @@ void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<Repor
     int unstable = 0;
     for (bool u : r.unstable) unstable += u ? 1 : 0;
     row["unstable_trials"] = unstable;
+    row["trip_causes"] = r.trip_causes;
     json figs = json::array();
     for (const JointRunFigures& f : r.figures) {
       json fj;
       fj["command_rms_Nm"] = std::isnan(f.command_rms_Nm) ? json(nullptr) : json(f.command_rms_Nm);
       fj["command_at_clamp_fraction"] = f.command_at_clamp_fraction;
+      fj["speed_limited_fraction"] =
+          std::isnan(f.speed_limited_fraction) ? json(nullptr) : json(f.speed_limited_fraction);
       if (r.controller == ControllerKind::Adaptive) {
         const AdaptiveEstimates& e = f.final_estimates;
         fj["final_estimates"] = {{"psi_Nm_s2_per_rad", e.psi}, {"b_per_s", e.b}, {"H_rad_s2", e.H}, {"theta", e.theta}};

@@ -14,9 +14,13 @@ namespace rrf::cli {
 // All trials of one controller on one joint.
 struct ReportRow {
   ControllerKind controller = ControllerKind::Pid;
+  std::string label;        // the column's name (pid, adaptive, or an ablation variant)
+  std::string description;  // what the column's gains are
+  std::size_t arm = 0;      // which column of the run
   Joint joint = Joint::Ankle;
   std::vector<TrackingMetrics> trials;  // in seed order
   std::vector<bool> unstable;
+  std::vector<std::string> trip_causes;  // in seed order: what stopped the trial ("" when nothing did)
   std::vector<JointRunFigures> figures;  // in seed order: command, estimates, switching instants
   double reference_range_rad = 0.0;
   std::vector<std::int64_t> trial_ids;  // in seed order, when saved into a workspace
@@ -56,6 +60,9 @@ void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector
 void writeFiguresNote(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
 // With a workspace: where each trial was saved.
 void writeSavedNote(std::ostream& out, const ReportHeader& h);
+// The ablation of the adaptive law: one line per column (label), per joint: steady RMSE mean +- SD,
+// % of range, contact / swing RMSE, command rms, share at the clamp, psi^ at a bound, unstable trials.
+void writeAblationText(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
 void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<ReportRow>& rows);
 
 }  // namespace rrf::cli

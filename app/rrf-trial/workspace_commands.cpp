@@ -144,13 +144,14 @@ void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ost
       if (!jm.present) continue;
       const auto v = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
       joints[std::string(jointName(jm.joint))] = {
-          {"steady_rmse_rad", v(jm.metrics.steady_rmse_rad)},     {"whole_rmse_rad", v(jm.metrics.rmse_rad)},
-          {"max_abs_error_rad", v(jm.metrics.max_abs_error_rad)}, {"pct_of_range", v(jm.metrics.steady_pct_of_range)},
-          {"contact_rmse_rad", v(jm.metrics.contact_rmse_rad)},   {"swing_rmse_rad", v(jm.metrics.swing_rmse_rad)},
+          {"steady_rmse_rad", v(jm.metrics.steady_rmse_rad)},      {"whole_rmse_rad", v(jm.metrics.rmse_rad)},
+          {"max_abs_error_rad", v(jm.metrics.max_abs_error_rad)},  {"pct_of_range", v(jm.metrics.steady_pct_of_range)},
+          {"contact_rmse_rad", v(jm.metrics.contact_rmse_rad)},    {"swing_rmse_rad", v(jm.metrics.swing_rmse_rad)},
           {"speed_limited_fraction", v(jm.speed_limited_fraction)}};
     }
     j["metrics"] = joints;
-    j["speed_limited_fraction"] = std::isfinite(m.speed_limited_fraction) ? json(m.speed_limited_fraction) : json(nullptr);
+    j["speed_limited_fraction"] =
+        std::isfinite(m.speed_limited_fraction) ? json(m.speed_limited_fraction) : json(nullptr);
     out << j.dump(2) << "\n";
     return;
   }

@@ -13,7 +13,7 @@ PidGains pidFromPaper(const PaperPidTable& t, const PaperUnitConvention& c) {
   return g;
 }
 
-AdaptiveGains adaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConvention& c) {
+AdaptiveGains legacyAdaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConvention& c) {
   const double D = kDegPerRad;
   const double C = c.command_unit_Nm;
   AdaptiveGains g;
@@ -41,8 +41,12 @@ AdaptiveGains adaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConv
   return g;
 }
 
+AdaptiveGains adaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConvention& c) {
+  return robustAdaptiveFromPaper(t, c);
+}
+
 AdaptiveGains robustAdaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConvention& c) {
-  AdaptiveGains g = adaptiveFromPaper(t, c);
+  AdaptiveGains g = legacyAdaptiveFromPaper(t, c);
   g.variant = AdaptationVariant::DesiredCompensation;
   g.dead_zone_rad_s = kDefaultAdaptationDeadZoneRadS;
   g.sigma_theta_per_s = {kDefaultThetaLeakagePerS, kDefaultThetaLeakagePerS, kDefaultThetaLeakagePerS};
@@ -70,7 +74,7 @@ void setLegacyProjectionBounds(AdaptiveGains& g) noexcept {
 }
 
 AdaptiveGains literalAdaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConvention& c) {
-  AdaptiveGains g = adaptiveFromPaper(t, c);
+  AdaptiveGains g = legacyAdaptiveFromPaper(t, c);
   g.variant = AdaptationVariant::Literal;
   return g;
 }

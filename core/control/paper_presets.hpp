@@ -58,16 +58,14 @@ inline constexpr double kDefaultAdaptationDeadZoneRadS = 0.5;  // 28.6 deg/s
 inline constexpr double kDefaultThetaLeakagePerS = 1.0;
 
 PidGains pidFromPaper(const PaperPidTable& t = {}, const PaperUnitConvention& c = {});
-// Table 1 in SI with the project's law so far: AdaptationVariant::Projection at
-// setLegacyProjectionBounds(), no dead zone, one leakage for every estimate. This is what a gain set file
-// or stored trial without a variant means, and what "projection at the old bounds" runs in an ablation.
-// (The recommended law is robustAdaptiveFromPaper(); docs/adaptive-law.md says why it is not yet the
-// default.)
+// Table 1 in SI with the project's default law: robustAdaptiveFromPaper() (docs/adaptive-law.md has the
+// measurements that chose it). The engine's axes, the Gains panel's Table 1 preset and rrf-trial start
+// from it.
 AdaptiveGains adaptiveFromPaper(const PaperAdaptiveTable& t = {}, const PaperUnitConvention& c = {});
-// The same, by the name an ablation reads best with.
-inline AdaptiveGains legacyAdaptiveFromPaper(const PaperAdaptiveTable& t = {}, const PaperUnitConvention& c = {}) {
-  return adaptiveFromPaper(t, c);
-}
+// Table 1 in SI with the former law: AdaptationVariant::Projection at setLegacyProjectionBounds(), no
+// dead zone, one leakage for every estimate. This is what a gain set file or stored trial without a
+// variant means, and what "projection at the old bounds" runs in the ablation.
+AdaptiveGains legacyAdaptiveFromPaper(const PaperAdaptiveTable& t = {}, const PaperUnitConvention& c = {});
 // Table 1 with the recommended law: AdaptationVariant::DesiredCompensation, the dead zone and theta
 // leakage above, and setRobustAdaptiveBounds().
 AdaptiveGains robustAdaptiveFromPaper(const PaperAdaptiveTable& t = {}, const PaperUnitConvention& c = {});

@@ -32,6 +32,7 @@ void PidController::reset() noexcept {
   integral_Nm_ = 0.0;
   e_ = 0.0;
   de_ = 0.0;
+  align_pending_ = false;
 }
 
 void PidController::setGains(const PidGains& g) noexcept {
@@ -58,6 +59,10 @@ ControlOutput PidController::step(const ControlInput& in) noexcept {
   de_ = velocity_.velocity() - in.ref.velocity_rad_s;
 
   const double pd = -g_.kp_Nm_per_rad * e_ - g_.kd_Nm_s_per_rad * de_;
+  if (align_pending_) {  // u = pd - I = the torque applied before the handover
+    integral_Nm_ = std::clamp(pd - align_torque_Nm_, -g_.integral_limit_Nm, g_.integral_limit_Nm);
+    align_pending_ = false;
+  }
   const double candidate_I =
       std::clamp(integral_Nm_ + g_.ki_Nm_per_rad_s * e_ * in.dt_s, -g_.integral_limit_Nm, g_.integral_limit_Nm);
   const double u_unclamped = pd - candidate_I;

@@ -45,6 +45,13 @@ class PidController final : public Controller {
 
   // Bumpless: call between steps (at a cycle boundary). Real-time safe.
   void setGains(const PidGains& g) noexcept;
+  // A handover: the next step() starts from the torque applied so far, its integrator set from that
+  // step's own error (u = applied), not from the error track() saw against the reference before the
+  // switch (a hybrid re-entry moves the reference at the switch). Real-time safe.
+  void alignNextStep(double applied_torque_Nm) noexcept {
+    align_pending_ = true;
+    align_torque_Nm_ = applied_torque_Nm;
+  }
   const PidGains& gains() const noexcept { return g_; }
 
   // Last step's terms, for plots and tests.
@@ -59,6 +66,8 @@ class PidController final : public Controller {
   double integral_Nm_ = 0.0;
   double e_ = 0.0;
   double de_ = 0.0;
+  bool align_pending_ = false;
+  double align_torque_Nm_ = 0.0;
 };
 
 }  // namespace rrf

@@ -28,10 +28,11 @@ struct SpeedLimitGains {
   double integral_limit_rad_s = 1.0;
   // How far above the reference's own need the floor sits: the drive's speed regulator starts cutting
   // torque a little below its limit, and the law's command noise and tracking error add motor speed of
-  // their own (the adaptive law on the twin runs up to 1.21x the paper sine's need; at 1.25 its
-  // regulator still bit). 1.4 keeps the shipped Fukuchi ankle profile (need 211 rad/s) under the rated
-  // speed; the measured effect is in docs/digital-twin.md.
-  double floor_margin = 1.4;
+  // their own. 2 (the factor the former fixed 150 rad/s floor had over the paper sine's need): at 1.6
+  // the default adaptive law still met the floor in the sine's first seconds and its steady RMSE moved
+  // by 1.2 %; at 2 nothing on the sine changes. A profile whose 2 x need exceeds the rated speed runs at
+  // the ceiling (the Fukuchi ankle: need 211 rad/s, floor 314). docs/digital-twin.md has the figures.
+  double floor_margin = 2.0;
   // The floor's inputs as the engine derived them (0 until then): the reference's peak |velocity| and
   // the rig's motor turns per joint turn.
   double reference_peak_velocity_rad_s = 0.0;

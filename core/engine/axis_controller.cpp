@@ -49,6 +49,7 @@ AxisStepResult AxisController::step(const ControlInput& in, ControlMode mode, Po
     blend_from_u_ = last_u_;
     blend_done_ = r.switched ? 0 : blend_cycles_;
     active_ = want;
+    if (r.switched && active_ == ActiveLaw::Pid) pid_.alignNextStep(last_u_);
   }
   ControlOutput out = law(active_).step(in);
   if (blend_done_ < blend_cycles_) {

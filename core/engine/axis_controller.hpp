@@ -5,7 +5,11 @@
 //
 // Handover: every law that is not driving tracks the torque actually applied (PID and torque laws
 // back-calculate their integrators; the adaptive law keeps its estimators warm with its estimates
-// frozen), so a law that takes over starts close to the applied torque. What remains (the adaptive
+// frozen), so a law that takes over starts close to the applied torque. The PID, when it takes over,
+// sets its integrator once more from its first step's own error (alignNextStep): in hybrid mode the
+// engine moves the angle reference onto the joint at a toe-off (the re-entry), and an integrator
+// back-calculated against the contact phase's error of several degrees would sit at its clamp and
+// take the whole swing phase to unwind. What remains (the adaptive
 // law has no integrator to align) is blended: for blend_cycles after a switch the command is
 //   u = w u_new + (1 - w) u_switch,   w = k / blend_cycles,
 // u_switch the torque applied just before the switch. The command step between two cycles at a switch

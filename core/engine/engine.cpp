@@ -51,6 +51,8 @@ std::optional<std::string> validate(const EngineConfig& c) {
   if (!(std::isfinite(c.rate_hz) && c.rate_hz >= 100.0 && c.rate_hz <= 5000.0))
     return "control rate must be within 100-5000 Hz";
   if (!(std::isfinite(c.blend_s) && c.blend_s >= 0.0 && c.blend_s <= 1.0)) return "blend time must be within 0-1 s";
+  if (!(std::isfinite(c.hybrid_reentry_s) && c.hybrid_reentry_s >= 0.0 && c.hybrid_reentry_s <= 1.0))
+    return "hybrid re-entry blend must be within 0-1 s";
   if (!(std::isfinite(c.ramp_in_s) && c.ramp_in_s >= 0.0 && c.ramp_in_s <= 60.0))
     return "ramp-in time must be within 0-60 s";
   if (!(std::isfinite(c.supervisor.max_stall_s) && c.supervisor.max_stall_s >= 0.0 && c.supervisor.max_stall_s <= 10.0))
@@ -99,6 +101,7 @@ Engine::Engine(EngineConfig config, std::unique_ptr<RigIo> io, std::unique_ptr<C
       period_s_(1.0 / shadow_.rate_hz),
       period_ns_(std::llround(1e9 / shadow_.rate_hz)),
       ramp_in_s_(shadow_.ramp_in_s),
+      hybrid_reentry_s_(shadow_.hybrid_reentry_s),
       mode_(shadow_.mode),
       supervisor_(shadow_.supervisor) {
   if (auto why = validate(shadow_)) throw std::invalid_argument("engine: " + *why);
@@ -451,7 +454,11 @@ void Engine::apply(const ParamChange& c) noexcept {
             case OperatorCommand::Start:
               if (state_ != EngineState::Armed) return;
               trial_start_cycle_ = cycle_;
-              for (std::size_t i = 0; i < kJointCount; ++i) axes_[i].hold_angle_rad = reading_.axes[i].joint_angle_rad;
+              for (std::size_t i = 0; i < kJointCount; ++i) {
+                axes_[i].hold_angle_rad = reading_.axes[i].joint_angle_rad;
+                axes_[i].reentry_t0_s = -1.0;
+                axes_[i].last_contact = false;
+              }
               setState(EngineState::Running);
               break;
             case OperatorCommand::Stop:
@@ -537,10 +544,21 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::int64_t stall_ns) noexcept
   bool ground_contact = false;
   for (Joint j : kAllJoints) {
     const std::size_t i = jointIndex(j);
-    const Axis& ax = axes_[i];
+    Axis& ax = axes_[i];
     const AxisReading& r = reading_.axes[i];
     if (state_ == EngineState::Running && ax.enabled) {
       ref[i] = rampBlend(ax.reference->at(t), t, ramp_in_s_, ax.hold_angle_rad);
+      if (mode_ == ControlMode::Hybrid && hybrid_reentry_s_ > 0.0) {
+        if (ax.last_contact && !ref[i].in_contact) {  // toe-off: ax.last_contact is the previous cycle's
+          const double n = io_->motorTurnsPerJointTurn(j);
+          ax.reentry_t0_s = t;
+          ax.reentry_offset_rad = r.joint_angle_rad - ref[i].angle_rad;
+          ax.reentry_rate_rad_s = n > 0.0 ? r.motor_velocity_rad_s / n - ref[i].velocity_rad_s : 0.0;
+        }
+        if (ax.reentry_t0_s >= 0.0 && !ref[i].in_contact)
+          ref[i] =
+              offsetFade(ref[i], t - ax.reentry_t0_s, hybrid_reentry_s_, ax.reentry_offset_rad, ax.reentry_rate_rad_s);
+      }
       torque_ref[i] = ax.torque_reference ? ax.torque_reference->torqueAtNm(t) : 0.0;
       ground_contact =
           ground_contact || mode_ == ControlMode::Torque || (mode_ == ControlMode::Hybrid && ref[i].in_contact);

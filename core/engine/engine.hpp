@@ -55,6 +55,14 @@ struct EngineConfig {
   // Each trial starts from wherever the joints stand: the references are blended in from the angle
   // measured at the start over this time (C2 quintic blend, ramp_in.hpp). 0: no ramp.
   double ramp_in_s = 1.0;
+  // Hybrid mode: at each toe-off the position law takes over a joint that the contact phase left
+  // wherever the shoe and the torque law put it (several degrees off the angle reference, and moving).
+  // The angle reference starts at the joint's measured angle and velocity and fades onto the profile
+  // over this time (offsetFade, ramp_in.hpp: the same quintic as the ramp-in), so the position law
+  // starts with no error step and no derivative kick, and the supervisor's tracking-error watchdog sees
+  // the error of tracking, not the contact phase's deviation. 0: none. It must end well before the next
+  // foot strike (a stride's swing phase is about 0.5 s at a running pace).
+  double hybrid_reentry_s = 0.15;
   int fifo_priority = 80;
   bool lock_memory = true;
 };
@@ -195,7 +203,8 @@ class Engine {
   std::unique_ptr<CycleClock> clock_;
   double period_s_;
   std::int64_t period_ns_;
-  double ramp_in_s_;  // the loop's copy (fixed for the engine's life)
+  double ramp_in_s_;         // the loop's copy (fixed for the engine's life)
+  double hybrid_reentry_s_;  // likewise
   EngineState state_ = EngineState::Idle;
   ControlMode mode_;
   struct Axis {
@@ -205,7 +214,10 @@ class Engine {
     const TorqueReference* torque_reference = nullptr;
     std::unique_ptr<AxisController> control;
     bool last_contact = false;
-    double hold_angle_rad = 0.0;  // measured when the trial started, for the ramp-in
+    double hold_angle_rad = 0.0;      // measured when the trial started, for the ramp-in
+    double reentry_t0_s = -1.0;       // hybrid: trial time of the last toe-off (< 0: none yet)
+    double reentry_offset_rad = 0.0;  // hybrid: joint - reference at it
+    double reentry_rate_rad_s = 0.0;  // hybrid: and its rate
     // Each law's output limit (its clamp), for the supervisor's chattering check; kept in step with
     // the gains the loop applies.
     double pid_clamp_Nm = 0.0;

@@ -26,6 +26,22 @@ ReferenceSample rampBlend(const ReferenceSample& r, double t_s, double ramp_s, d
   return out;
 }
 
+ReferenceSample offsetFade(const ReferenceSample& r, double t_s, double fade_s, double e0_rad,
+                           double de0_rad_s) noexcept {
+  if (fade_s <= 0.0 || t_s >= fade_s) return r;
+  const double t = std::max(0.0, t_s);
+  const double tau = t / fade_s;
+  const double w = 1.0 - tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+  const double dw = -30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / fade_s;
+  const double ddw = -60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (fade_s * fade_s);
+  const double g = e0_rad + de0_rad_s * t;  // the offset carried on; g' = de0, g'' = 0
+  ReferenceSample out = r;
+  out.angle_rad = r.angle_rad + w * g;
+  out.velocity_rad_s = r.velocity_rad_s + dw * g + w * de0_rad_s;
+  out.accel_rad_s2 = r.accel_rad_s2 + ddw * g + 2.0 * dw * de0_rad_s;
+  return out;
+}
+
 ReferenceSample RampIn::at(double t_s) const noexcept {
   return rampBlend(inner_->at(t_s), t_s, ramp_s_, hold_angle_rad_);
 }

@@ -13,6 +13,15 @@ namespace rrf {
 // Real-time safe.
 ReferenceSample rampBlend(const ReferenceSample& r, double t_s, double ramp_s, double hold_angle_rad) noexcept;
 
+// Re-entry onto a reference from a state off it: the offset the joint had from r at the start, angle
+// e0_rad and rate de0_rad_s, carried on as a straight line e0 + de0 t and faded out with the same
+// quintic smoothstep over fade_s:
+//   phi = phi_r + (1 - s(t / fade_s)) (e0 + de0 t)
+// so at t = 0 the blended reference is where the joint is and moves as it moves (no error step, no
+// derivative kick), and from fade_s on it is r (C2 at that end). t_s: time since the start. Real-time safe.
+ReferenceSample offsetFade(const ReferenceSample& r, double t_s, double fade_s, double e0_rad,
+                           double de0_rad_s) noexcept;
+
 class RampIn final : public Reference {
  public:
   // hold_angle_rad is where the joint rests before the trial (usually 0 or the measured start angle).

@@ -32,6 +32,7 @@ EngineConfig engineConfigFor(const SimTrialConfig& cfg) {
   c.rate_hz = cfg.control_rate_hz;
   c.mode = cfg.mode;
   c.ramp_in_s = cfg.ramp_in_s;
+  c.hybrid_reentry_s = cfg.hybrid_reentry_s;
   c.lock_memory = false;  // a trial on the simulated clock has nothing to protect from paging
   for (AxisConfig& a : c.axes) {
     a.pid = withFiltersForRate(a.pid, c.rate_hz);
@@ -85,6 +86,7 @@ JointTrialResult jointResultOf(Joint j, const TrialMetrics& m, const TrialMetric
   const TrialJointMetrics& jm = m.joints[jointIndex(j)];
   if (jm.present) r.metrics = jm.metrics;
   r.figures = figures.figures(j);
+  r.figures.speed_limited_fraction = jm.speed_limited_fraction;
   // A joint without running samples (the trial tripped at once) has no figures (NaN prints as "-").
   if (trip || !jm.present) {
     r.unstable = true;

@@ -49,6 +49,7 @@ struct SimTrialConfig {
   double steady_start_s = 5.0;
   // The engine's ramp-in from the measured angle to the reference (0: none, as the paper's sine).
   double ramp_in_s = 0.0;
+  double hybrid_reentry_s = EngineConfig{}.hybrid_reentry_s;  // hybrid: re-entry blend after each toe-off
   std::uint64_t seed = 1;
   bool record_trace = false;
 };

@@ -1,5 +1,7 @@
 #include "trial/trial_comparison.hpp"
 
+#include "trial/trial_metrics_sink.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -167,55 +169,10 @@ std::optional<GroupBy> parseGroupBy(std::string_view s) noexcept {
 double defaultSteadyStartS(double running_duration_s) noexcept { return std::min(5.0, running_duration_s / 2.0); }
 
 TrialMetrics computeTrialMetrics(const std::vector<EngineSample>& samples, double steady_start_s) {
-  TrialMetrics m;
-  m.steady_start_s = steady_start_s;
-  const auto [duration, n] = runningSpan(samples);
-  m.running_duration_s = duration;
-  m.running_samples = n;
-  for (Joint j : kAllJoints) {
-    const std::size_t ji = jointIndex(j);
-    TrialJointMetrics& jm = m.joints[ji];
-    jm.joint = j;
-    bool phases = false;
-    for (const EngineSample& s : samples) {
-      if (s.state != EngineState::Running || !s.axes[ji].enabled) continue;
-      jm.present = true;
-      if (s.axes[ji].in_contact) {
-        phases = true;
-        break;
-      }
-    }
-    if (!jm.present) continue;
-    TrackingMetricsAccumulator acc(steady_start_s, phases);
-    std::size_t steady = 0, limited = 0;
-    for (const EngineSample& s : samples) {
-      if (s.state != EngineState::Running || !s.axes[ji].enabled) continue;
-      const AxisSample& a = s.axes[ji];
-      acc.add(s.t_s, a.ref_angle_rad, a.joint_angle_rad, a.in_contact != 0);
-      if (s.t_s >= steady_start_s) {
-        ++steady;
-        limited += a.speed_limited != 0 ? 1 : 0;
-      }
-    }
-    jm.metrics = acc.result();
-    if (steady > 0) jm.speed_limited_fraction = static_cast<double>(limited) / static_cast<double>(steady);
-  }
-  std::size_t steady = 0, limited = 0;
-  for (const EngineSample& s : samples) {
-    if (s.state != EngineState::Running || s.t_s < steady_start_s) continue;
-    bool any_present = false, any_limited = false;
-    for (Joint j : kAllJoints) {
-      const std::size_t ji = jointIndex(j);
-      if (!m.joints[ji].present || !s.axes[ji].enabled) continue;
-      any_present = true;
-      any_limited = any_limited || s.axes[ji].speed_limited != 0;
-    }
-    if (!any_present) continue;
-    ++steady;
-    limited += any_limited ? 1 : 0;
-  }
-  if (steady > 0) m.speed_limited_fraction = static_cast<double>(limited) / static_cast<double>(steady);
-  return m;
+  // The sink a trial's figures are computed with while it runs: one definition of every figure.
+  TrialMetricsSink sink(steady_start_s);
+  sink.onSamples(samples.data(), samples.size());
+  return sink.metrics();
 }
 
 TrialMetrics computeTrialMetrics(const std::vector<EngineSample>& samples, const TrialMeta& meta,

@@ -173,6 +173,7 @@ std::string trialConfigJson(const EngineConfig& config, const TrialContext& cont
   j["rate_hz"] = config.rate_hz;
   j["mode"] = modeName(config.mode);
   j["ramp_in_s"] = config.ramp_in_s;
+  j["hybrid_reentry_s"] = config.hybrid_reentry_s;
   j["blend_s"] = config.blend_s;
   j["steady_start_s"] = context.steady_start_s;
   j["reference_period_s"] = context.reference_period_s ? json(*context.reference_period_s) : json(nullptr);

@@ -100,6 +100,51 @@ TEST(TrialCli, RealAnkleAndSyntheticMtpRunTogether) {
   EXPECT_NE(j["reference"].get<std::string>().find("MTP:"), std::string::npos);
 }
 
+TEST(TrialCli, AblationTakesTheAdaptiveLawApartInOneTable) {
+  const CliRun r = run({"paper", "--ablation", "--trials", "2", "--duration", "6", "--format", "json"});
+  // The literal law diverges on the twin (the supervisor stops it): the run says so and exits 1.
+  EXPECT_EQ(r.code, 1) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  std::vector<std::string> labels;
+  for (const auto& row : j["rows"]) labels.push_back(row["label"]);
+  EXPECT_EQ(labels,
+            (std::vector<std::string>{"pid", "adaptive", "literal", "projection-old", "no-adaptation", "delta=0"}));
+  for (const auto& row : j["rows"]) {
+    ASSERT_EQ(row["figures"].size(), 2u) << row["label"];
+    if (row["label"] == "literal") {
+      EXPECT_EQ(row["unstable_trials"], 2);
+      EXPECT_NE(row["trip_causes"][0].get<std::string>(), "");
+      continue;
+    }
+    EXPECT_EQ(row["unstable_trials"], 0) << row["label"];
+    EXPECT_GT(row["figures"][0]["command_rms_Nm"].get<double>(), 0.0);
+  }
+  // The former law sits at its psi bound; with no adaptation nothing moves off psi_0.
+  EXPECT_GT(j["rows"][3]["figures"][0]["at_bound_fraction"]["psi"].get<double>(), 0.5);
+  EXPECT_EQ(j["rows"][4]["figures"][0]["final_estimates"]["psi_Nm_s2_per_rad"].get<double>(),
+            j["rows"][4]["figures"][1]["final_estimates"]["psi_Nm_s2_per_rad"].get<double>());
+  const CliRun text = run({"paper", "--ablation", "--trials", "2", "--duration", "6"});
+  for (const char* s :
+       {"ablation of the robust adaptive law", "projection-old", "no-adaptation", "delta=0", "stopped: "})
+    EXPECT_NE(text.out.find(s), std::string::npos) << s << "\n" << text.out;
+}
+
+TEST(TrialCli, HybridModeReportsTheSwitchingInstants) {
+  const CliRun r = run({"run", "--controller", "pid", "--mode", "hybrid", "--profile",
+                        RRF_RESOURCES_DIR "/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv", "--map",
+                        "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms", "--stride", "0.864",
+                        "--trials", "1", "--duration", "8", "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["mode"], "hybrid");
+  const auto& f = j["rows"][0]["figures"][0];
+  // 8 s at a 0.864 s stride: 9 foot strikes and toe-offs, give or take the first and the last.
+  EXPECT_GE(f["foot_strike_error_deg"]["count"].get<int>(), 8);
+  EXPECT_GE(f["toe_off_error_deg"]["count"].get<int>(), 8);
+  EXPECT_TRUE(f["switch_command_step_Nm"]["max_abs"].is_number());
+  EXPECT_TRUE(f["contact_torque_rmse_Nm"].is_number());
+}
+
 TEST(TrialCli, BadArgumentsSayWhatIsWrongAndExit2) {
   struct Case {
     std::vector<std::string> args;
@@ -121,6 +166,17 @@ TEST(TrialCli, BadArgumentsSayWhatIsWrongAndExit2) {
       {{"run", "--profile", RRF_TEST_DATA_DIR "/cli/foreign_time_s.csv", "--map", "time=time_s,ankle=ankle_angle_r_deg",
         "--mtp-map", "x=y"},
        "--mtp-map needs --mtp-profile"},
+      {{"run", "--mode", "walk"}, "--mode: expected position, torque or hybrid, got 'walk'"},
+      {{"run", "--mode", "hybrid"}, "needs a profile with contact phases (--profile): the paper's sine has none"},
+      {{"run", "--profile", RRF_TEST_DATA_DIR "/cli/foreign_time_s.csv", "--map", "time=time_s,ankle=ankle_angle_r_deg",
+        "--mode", "hybrid"},
+       "has no contact phases for the ankle"},
+      {{"run", "--contact-torque", "3"}, "--contact-torque needs --mode torque or --mode hybrid"},
+      {{"run", "--adaptation", "magic"}, "--adaptation: expected literal, projection or desired-compensation"},
+      {{"run", "--psi-bounds", "2"}, "--psi-bounds: expected MIN,MAX"},
+      {{"run", "--psi-bounds", "1.1,2"}, "MIN <= 1 <= MAX"},
+      {{"paper", "--ablation", "--controller", "pid"}, "'--controller' is not an option of 'paper'"},
+      {{"run", "--ablation", "--controller", "pid"}, "--ablation runs every controller"},
   };
   for (const auto& c : cases) {
     const CliRun r = run(c.args);

@@ -340,18 +340,19 @@ void GainsPanel::buildUi() {
   addField(law, QStringLiteral("dead_zone_deg_s"), tr("Dead zone"),
            tr("No adaptation while |z2| is below it (not the control): about three times the velocity noise"));
   addField(law, QStringLiteral("sigma_theta"), tr("Leakage σ_θ"), tr("σ-modification of θ^ (σ above: ψ^, b^, H^)"));
-  addField(law, QStringLiteral("psi_lower_factor"), tr("ψ^ lower bound"),
+  addField(law, QStringLiteral("psi_lower_factor"), tr("ψ^ min"),
            tr("Projection bound of ψ^ as a multiple of its initial value"));
-  addField(law, QStringLiteral("b_lower_per_s"), tr("b^ lower bound"), tr("Projection bound of b^"));
-  addField(law, QStringLiteral("b_upper_per_s"), tr("b^ upper bound"), tr("Projection bound of b^"));
-  addField(law, QStringLiteral("H_lower_deg_s2"), tr("H^ lower bound"), tr("Projection bound of H^"));
-  addField(law, QStringLiteral("H_upper_deg_s2"), tr("H^ upper bound"), tr("Projection bound of H^"));
+  addField(law, QStringLiteral("b_lower_per_s"), tr("b^ min"), tr("Projection bound of b^"));
+  addField(law, QStringLiteral("b_upper_per_s"), tr("b^ max"), tr("Projection bound of b^"));
+  addField(law, QStringLiteral("H_lower_deg_s2"), tr("H^ min"), tr("Projection bound of H^"));
+  addField(law, QStringLiteral("H_upper_deg_s2"), tr("H^ max"), tr("Projection bound of H^"));
   for (int i = 1; i <= 3; ++i) {
-    addField(law, QStringLiteral("theta_%1_lower").arg(i), tr("θ^%1 lower bound").arg(i),
+    addField(law, QStringLiteral("theta_%1_lower").arg(i), tr("θ^%1 min").arg(i),
              tr("Projection bound of θ^%1, so that θ^%1 ξ%1 is in deg/s² with ξ in rad").arg(i));
-    addField(law, QStringLiteral("theta_%1_upper").arg(i), tr("θ^%1 upper bound").arg(i),
+    addField(law, QStringLiteral("theta_%1_upper").arg(i), tr("θ^%1 max").arg(i),
              tr("Projection bound of θ^%1, so that θ^%1 ξ%1 is in deg/s² with ξ in rad").arg(i));
   }
+  // Row labels short ("min", "max"): a label, a spin box and a unit must fit the side panel at 1366 px.
   tabs->addTab(law_page, tr("Adaptation"));
   tabs->setTabToolTip(2, tr("How the adaptive law's estimates adapt, and their bounds"));
   layout->addWidget(tabs);

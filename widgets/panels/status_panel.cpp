@@ -81,6 +81,7 @@ StatusPanel::StatusPanel(Engine& engine, QWidget* parent) : QWidget(parent), eng
   form->addRow(overrun_warning_);
   limiter_ = new QLabel(this);
   limiter_->setObjectName(QStringLiteral("speed-limiter"));
+  limiter_->setWordWrap(true);
   form->addRow(tr("Speed limit"), limiter_);
   clock_.start();
   refresh();

@@ -204,8 +204,9 @@ TEST(AdaptiveController, StepNeverAllocates) {
 TEST(PaperPresets, Table1InSiGivesThePaperCommand) {
   // A state in the paper's units: z1 = 1 deg, z2 = 2 deg/s, phi_r'' = 100 deg/s^2, xi in rad. With
   // Table 1's initial estimates u = psi_0 * u_bar in command units; the SI controller must give the
-  // same command times 0.1 N m.
-  const AdaptiveGains g = adaptiveFromPaper();
+  // same command times 0.1 N m. The update laws as printed (Eq. 16, projection not reached): the former
+  // law, whose updates are the paper's; the default law's regressors differ (docs/adaptive-law.md).
+  const AdaptiveGains g = legacyAdaptiveFromPaper();
   AdaptiveGains frozen = g;
   frozen.delta = frozen.mu = frozen.rho = 0.0;
   frozen.gamma = {0, 0, 0};

@@ -54,19 +54,31 @@ TEST(Engine, StateMachineFollowsIdleArmedRunningStoppingIdle) {
 }
 
 TEST(Engine, TracksThePapersSineWithinTheCalibratedBand) {
-  for (PositionLaw law : {PositionLaw::Pid, PositionLaw::Adaptive}) {
-    auto t = makeTwinEngine(sineAnkleConfig(law), 3);
+  // The PID and the former adaptive law (projection at its former bounds) within the paper's band; the
+  // default adaptive law tracks better than both (test_paper_calibration.cpp, docs/adaptive-law.md).
+  struct Case {
+    const char* name;
+    PositionLaw law;
+    bool former;
+    double lo_deg, hi_deg;
+  };
+  for (const Case& k :
+       {Case{"pid", PositionLaw::Pid, false, 0.5, 1.1}, Case{"former adaptive", PositionLaw::Adaptive, true, 0.5, 1.1},
+        Case{"default adaptive", PositionLaw::Adaptive, false, 0.2, 0.7}}) {
+    EngineConfig c = sineAnkleConfig(k.law);
+    if (k.former) c.axes[0].adaptive = withFiltersForRate(legacyAdaptiveFromPaper(), c.rate_hz);
+    auto t = makeTwinEngine(c, 3);
     Engine& e = *t.engine;
     armAndStart(e);
     TrackingMetricsAccumulator acc(5.0);
-    for (int k = 0; k < 15; ++k) {  // 15 s, drained every second (the queue holds 16 s)
+    for (int i = 0; i < 15; ++i) {  // 15 s, drained every second (the queue holds 16 s)
       e.runCycles(1000);
       for (const auto& s : drainSamples(e))
         if (s.state == EngineState::Running) acc.add(s.t_s, s.axes[0].ref_angle_rad, s.axes[0].joint_angle_rad, false);
     }
     const double rmse_deg = radToDeg(acc.result().steady_rmse_rad);
-    EXPECT_GT(rmse_deg, 0.5) << lawName(law);
-    EXPECT_LT(rmse_deg, 1.1) << lawName(law);
+    EXPECT_GT(rmse_deg, k.lo_deg) << k.name;
+    EXPECT_LT(rmse_deg, k.hi_deg) << k.name;
     EXPECT_EQ(e.status().samples_dropped, 0u);
   }
 }

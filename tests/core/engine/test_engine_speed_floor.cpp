@@ -187,11 +187,9 @@ TEST(SpeedLimitFloor, OnTheRealAnkleProfileTheLimiterStaysOutOfTheSteadyWindow) 
 }
 
 // And on the paper's sine nothing changes. After the start (the sine starts at its peak velocity from
-// rest: a transient that is the same with either floor) the PID never meets the limiter, with the derived
-// floor (1.4 x 76 = 107 rad/s) or the old fixed one (150 rad/s): the twin is driven by the same torque
-// and the joint angles are bit-identical. The adaptive law's noisier command runs the motor into the
-// derived floor now and then (measured 0.22 % of the window): its RMSE may move by at most 0.5 %
-// (measured +0.07 %).
+// rest: a transient that is the same with either floor) neither law meets the limiter, with the derived
+// floor (2 x 76 = 152 rad/s) or the old fixed one (150 rad/s): the PID's joint angles are bit-identical,
+// and the adaptive law's RMSE may move by at most 0.5 % (measured: equal to 4 digits).
 TEST(SpeedLimitFloor, OnThePaperSineTheDerivedFloorChangesNothing) {
   for (PositionLaw law : {PositionLaw::Pid, PositionLaw::Adaptive}) {
     EngineConfig c = test::sineAnkleConfig(law);

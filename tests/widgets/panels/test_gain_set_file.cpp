@@ -101,7 +101,8 @@ TEST(PaperUnits, FieldsTheUiDoesNotShowComeFromTheBase) {
   const AdaptiveGains a = adaptiveGainsFromFields(f, abase);
   EXPECT_EQ(a.proximal_cutoff_hz, 33.0);
   EXPECT_EQ(a.sigma_psi_per_s, 0.02);
-  EXPECT_EQ(a.sigma_theta_per_s[2], 0.02);
+  // The default law's theta leakage is its own field (docs/adaptive-law.md): it stays the fields' value.
+  EXPECT_EQ(a.sigma_theta_per_s[2], f.sigma_theta_per_s);
 }
 
 TEST(PaperUnits, AnotherCommandUnitConvertsThroughSi) {

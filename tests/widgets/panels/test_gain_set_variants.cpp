@@ -107,8 +107,15 @@ TEST(GainSetVariants, NewKeysInAVersionOneFileAndUnknownVariantsAreRefused) {
 
 TEST(GainsPanelVariants, ShowsAndAppliesTheVariantAndABound) {
   auto engine = makeTwinEngine();
+  {
+    GainsPanel fresh(*engine);  // the engine starts on adaptiveFromPaper(), the default law
+    EXPECT_EQ(fresh.variant(), AdaptationVariant::DesiredCompensation);
+  }
+  // From the former law (projection at its former bounds), as a workspace of before the variants has it.
+  for (Joint j : kAllJoints)
+    ASSERT_FALSE(engine->setAdaptiveGains(j, withFiltersForRate(legacyAdaptiveFromPaper(), 1.0 / engine->periodS())));
   GainsPanel panel(*engine);
-  EXPECT_EQ(panel.variant(), AdaptationVariant::Projection);  // the engine starts on adaptiveFromPaper()
+  EXPECT_EQ(panel.variant(), AdaptationVariant::Projection);
   auto* combo = panel.findChild<QComboBox*>(QStringLiteral("gain_adaptation_variant"));
   ASSERT_NE(combo, nullptr);
   EXPECT_EQ(combo->count(), 3);
