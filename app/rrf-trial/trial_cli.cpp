@@ -87,6 +87,10 @@ options (run; paper takes --trials, --duration, --twin, --format, --seed, --stea
   --psi-bounds MIN,MAX        adaptive: psi^'s projection bounds in multiples of psi_0 (e.g. 0.5,1.2)
   --dead-zone DEG_S           adaptive: dead zone on z2 of the update laws (0: none)
   --delta-scale X             adaptive: delta (psi adaptation gain) times X (0: no psi adaptation)
+  --command-unit NM           how the paper's gains are read: 1 command unit = NM at the proximal pulley
+                              (default 0.1, docs/paper-units.md)
+  --angle-unit deg|rad        ... its output-side angles (default deg)
+  --xi-unit deg|rad           ... its proximal signals xi (default rad)
   --trials N                  number of trials, one seed each (default 9)
   --seed S                    seed of the first trial (default 1; trial i uses S + i)
   --duration SECONDS          trial length (default 30)
@@ -150,7 +154,8 @@ Options parseOptions(const std::vector<std::string>& args) {
   static const std::map<std::string, std::vector<std::string>> allowed = {
       {"paper",
        {"--trials", "--duration", "--twin", "--format", "--seed", "--steady-start", "--ablation", "--adaptation",
-        "--psi-bounds", "--dead-zone", "--delta-scale", "--boundary-layer"}},
+        "--psi-bounds", "--dead-zone", "--delta-scale", "--boundary-layer", "--command-unit", "--xi-unit",
+        "--angle-unit"}},
       {"run",
        {"--controller",
         "--trials",
@@ -174,6 +179,9 @@ Options parseOptions(const std::vector<std::string>& args) {
         "--dead-zone",
         "--delta-scale",
         "--ablation",
+        "--command-unit",
+        "--xi-unit",
+        "--angle-unit",
         "--twin",
         "--format",
         "--workspace",
@@ -253,6 +261,7 @@ struct Plan {
   ReportHeader header;
   std::vector<Arm> arms;
   bool ablation = false;
+  PidGains pid;            // Table 2 in SI (in the --command-unit / --angle-unit reading)
   AdaptiveGains adaptive;  // Table 1 with the chosen variant and bounds (the rate's filters applied per trial)
   std::array<std::shared_ptr<const Reference>, kJointCount> references{};
   RigTwinParams twin;
@@ -277,17 +286,33 @@ struct Plan {
 
 // The adaptive law of a run: the recommended law (robustAdaptiveFromPaper) or the variant --adaptation
 // names, with the bounds and dead zone the options give.
+// --command-unit, --xi-unit, --angle-unit: how the paper's gains are read (paper_presets.hpp).
+PaperUnitConvention unitsFrom(const Options& o) {
+  PaperUnitConvention c;
+  if (o.has("--command-unit")) c.command_unit_Nm = parseNumber("--command-unit", o.get("--command-unit"), 1e-4, 100.0);
+  const auto unit = [&](const char* opt, bool& degrees) {
+    if (!o.has(opt)) return;
+    const std::string& v = o.get(opt);
+    if (v != "deg" && v != "rad") throw UsageError(std::string(opt) + ": expected deg or rad, got '" + v + "'");
+    degrees = v == "deg";
+  };
+  unit("--xi-unit", c.xi_in_degrees);
+  unit("--angle-unit", c.angles_in_degrees);
+  return c;
+}
+
 AdaptiveGains adaptiveGainsFrom(const Options& o) {
-  AdaptiveGains g = robustAdaptiveFromPaper();
+  const PaperUnitConvention units = unitsFrom(o);
+  AdaptiveGains g = robustAdaptiveFromPaper(PaperAdaptiveTable{}, units);
   if (o.has("--adaptation")) {
     const auto v = parseAdaptationVariant(o.get("--adaptation"));
     if (!v)
       throw UsageError("--adaptation: expected literal, projection or desired-compensation, got '" +
                        o.get("--adaptation") + "'");
     if (*v == AdaptationVariant::Literal)
-      g = literalAdaptiveFromPaper();
+      g = literalAdaptiveFromPaper(PaperAdaptiveTable{}, units);
     else if (*v == AdaptationVariant::Projection)
-      g = legacyAdaptiveFromPaper();
+      g = legacyAdaptiveFromPaper(PaperAdaptiveTable{}, units);
     g.variant = *v;
   }
   if (o.has("--psi-bounds")) {
@@ -310,7 +335,7 @@ AdaptiveGains adaptiveGainsFrom(const Options& o) {
 }
 
 // The ablation of the adaptive law: what each part contributes, against the PID.
-std::vector<Arm> ablationArms(const AdaptiveGains& recommended) {
+std::vector<Arm> ablationArms(const AdaptiveGains& recommended, const PaperUnitConvention& units) {
   std::vector<Arm> arms;
   arms.push_back(Arm{"pid", "PID, Table 2", ControllerKind::Pid, {}});
   arms.push_back(
@@ -319,8 +344,8 @@ std::vector<Arm> ablationArms(const AdaptiveGains& recommended) {
           ControllerKind::Adaptive,
           {}});
   arms.push_back(Arm{"literal", "Eqs. 12-16 as printed: no projection, no dead zone", ControllerKind::Adaptive,
-                     [](AdaptiveGains& g) {
-                       const AdaptiveGains l = literalAdaptiveFromPaper();
+                     [units](AdaptiveGains& g) {
+                       const AdaptiveGains l = literalAdaptiveFromPaper(PaperAdaptiveTable{}, units);
                        g.variant = l.variant;
                        g.lower = l.lower;
                        g.upper = l.upper;
@@ -328,8 +353,8 @@ std::vector<Arm> ablationArms(const AdaptiveGains& recommended) {
                        g.sigma_theta_per_s = l.sigma_theta_per_s;
                      }});
   arms.push_back(Arm{"projection-old", "projection at the former bounds (psi^ in [psi_0/2, 1.2 psi_0])",
-                     ControllerKind::Adaptive, [](AdaptiveGains& g) {
-                       const AdaptiveGains l = legacyAdaptiveFromPaper();
+                     ControllerKind::Adaptive, [units](AdaptiveGains& g) {
+                       const AdaptiveGains l = legacyAdaptiveFromPaper(PaperAdaptiveTable{}, units);
                        g.variant = l.variant;
                        g.lower = l.lower;
                        g.upper = l.upper;
@@ -417,10 +442,18 @@ Plan makePlan(const Options& o) {
   if (p.bus != hw::RigKind::Twin) p.header.twin += std::string(" (rig: --bus ") + hw::rigKindName(p.bus) + ")";
 
   p.adaptive = adaptiveGainsFrom(o);
+  p.pid = pidFromPaper(PaperPidTable{}, unitsFrom(o));
+  if (o.has("--command-unit") || o.has("--xi-unit") || o.has("--angle-unit")) {
+    const PaperUnitConvention u = unitsFrom(o);
+    std::ostringstream units;
+    units << "; paper units read as: command unit " << u.command_unit_Nm << " N m, angles in "
+          << (u.angles_in_degrees ? "deg" : "rad") << ", xi in " << (u.xi_in_degrees ? "deg" : "rad");
+    p.header.twin += units.str();
+  }
   p.ablation = o.has("--ablation");
   if (p.ablation) {
     if (o.has("--controller")) throw UsageError("--ablation runs every controller: leave out --controller");
-    p.arms = ablationArms(p.adaptive);
+    p.arms = ablationArms(p.adaptive, unitsFrom(o));
   } else if (o.command == "paper") {
     p.arms = {Arm{"pid", "Table 2", ControllerKind::Pid, {}}, Arm{"adaptive", "Table 1", ControllerKind::Adaptive, {}}};
   } else {
@@ -556,7 +589,7 @@ SimTrialConfig trialConfig(const Plan& p, const Arm& arm, std::uint64_t seed) {
   cfg.seed = seed;
   for (Joint j : kAllJoints) {
     if (!p.references[jointIndex(j)]) continue;
-    JointTrialSetup s{p.references[jointIndex(j)], withFiltersForRate(pidFromPaper(), cfg.control_rate_hz),
+    JointTrialSetup s{p.references[jointIndex(j)], withFiltersForRate(p.pid, cfg.control_rate_hz),
                       withFiltersForRate(p.adaptive, cfg.control_rate_hz)};
     if (arm.adapt) arm.adapt(s.adaptive);
     s.torque_reference = p.torque_references[jointIndex(j)];

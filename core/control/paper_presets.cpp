@@ -5,7 +5,7 @@
 namespace rrf {
 
 PidGains pidFromPaper(const PaperPidTable& t, const PaperUnitConvention& c) {
-  const double cd = c.command_unit_Nm * kDegPerRad;
+  const double cd = c.command_unit_Nm * (c.angles_in_degrees ? kDegPerRad : 1.0);
   PidGains g;
   g.kp_Nm_per_rad = cd * t.K;
   g.ki_Nm_per_rad_s = cd * t.K_I;
@@ -14,7 +14,7 @@ PidGains pidFromPaper(const PaperPidTable& t, const PaperUnitConvention& c) {
 }
 
 AdaptiveGains legacyAdaptiveFromPaper(const PaperAdaptiveTable& t, const PaperUnitConvention& c) {
-  const double D = kDegPerRad;
+  const double D = c.angles_in_degrees ? kDegPerRad : 1.0;
   const double C = c.command_unit_Nm;
   AdaptiveGains g;
   g.k_per_s = t.k;

@@ -24,6 +24,9 @@ namespace rrf {
 struct PaperUnitConvention {
   double command_unit_Nm = 0.1;
   bool xi_in_degrees = false;
+  // The alternative the project rejected: every angle in radians (D = 1 below). Kept so that its Table 3
+  // can be run (rrf-trial paper --angle-unit rad; docs/digital-twin.md, "Assumptions").
+  bool angles_in_degrees = true;
 };
 
 struct PaperPidTable {  // Table 2
