@@ -666,6 +666,9 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
       row.label = arm.label;
       row.description = arm.description;
       row.arm = a;
+      AdaptiveGains g = p.adaptive;
+      if (arm.adapt) arm.adapt(g);
+      row.has_bounds = g.variant != AdaptationVariant::Literal;
       row.joint = j;
       rows.push_back(row);
     }

@@ -241,7 +241,8 @@ void writeAblationText(std::ostream& out, const ReportHeader& h, const std::vect
           << fmt(100.0 * meanOf(r, [](const JointRunFigures& f) { return f.command_at_clamp_fraction; }), 1, " %")
           << std::setw(10)
           << fmt(100.0 * meanOf(r, [](const JointRunFigures& f) { return f.speed_limited_fraction; }), 2, " %")
-          << std::setw(16) << (r.controller == ControllerKind::Adaptive ? worstAtBound(r) : std::string("-"))
+          << std::setw(16)
+          << (r.controller == ControllerKind::Adaptive && r.has_bounds ? worstAtBound(r) : std::string("-"))
           << std::setw(10) << (std::to_string(unstable) + "/" + std::to_string(r.unstable.size())) << "  "
           << r.description << tripsOf(r) << "\n";
     }

@@ -17,6 +17,7 @@ struct ReportRow {
   std::string label;        // the column's name (pid, adaptive, or an ablation variant)
   std::string description;  // what the column's gains are
   std::size_t arm = 0;      // which column of the run
+  bool has_bounds = true;   // adaptive: its variant projects the estimates (literal: none)
   Joint joint = Joint::Ankle;
   std::vector<TrackingMetrics> trials;  // in seed order
   std::vector<bool> unstable;

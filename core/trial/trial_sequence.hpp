@@ -1,7 +1,7 @@
 #pragma once
 // The one way a trial runs on the engine, whoever starts it (rrf-trial, the calibration tests, the
 // benchmarks): arm -> wait until the rig applies torque -> start -> the planned running time -> stop ->
-// settle to idle (or faulted after a trip). The operator's buttons in the workbench issue the same
+// settle to idle (or faulted after a trip). The operator's buttons in the workbench send the same
 // commands at the same cycle boundaries (Arm, then Start once the rig takes torque).
 //
 // The sequence knows nothing of the rig or the clock: the caller says how the engine advances (a
