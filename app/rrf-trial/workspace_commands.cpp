@@ -9,6 +9,7 @@
 
 #include "common/units.hpp"
 #include "trial/trial_metadata.hpp"
+#include "trial/trial_metrics_sink.hpp"
 
 namespace rrf::cli {
 
@@ -129,6 +130,10 @@ void listTrials(const TrialStore& store, TableFormat format, std::ostream& out) 
 void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ostream& out) {
   const LoadedTrial t = loadTrial(store, id);
   const TrialMetrics m = computeTrialMetrics(t.samples, t.meta);
+  // The figures beyond Table 3 (command, estimates at their bounds), with the bounds the trial ran with.
+  const StoredTrialConfig stored = parseStoredTrialConfig(t.meta.config_json);
+  TrialMetricsSink figures(m.steady_start_s, stored.adaptive_bounds, stored.clamp_Nm);
+  figures.onSamples(t.samples.data(), t.samples.size());
   const auto events = store.loadEvents(id);
   if (format == TableFormat::Json) {
     json j = summaryJson(t.summary);
@@ -148,6 +153,17 @@ void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ost
           {"max_abs_error_rad", v(jm.metrics.max_abs_error_rad)},  {"pct_of_range", v(jm.metrics.steady_pct_of_range)},
           {"contact_rmse_rad", v(jm.metrics.contact_rmse_rad)},    {"swing_rmse_rad", v(jm.metrics.swing_rmse_rad)},
           {"speed_limited_fraction", v(jm.speed_limited_fraction)}};
+      const JointRunFigures& f = figures.figures(jm.joint);
+      json& jj = joints[std::string(jointName(jm.joint))];
+      jj["command_rms_Nm"] = v(f.command_rms_Nm);
+      jj["command_at_clamp_fraction"] = f.command_at_clamp_fraction;
+      if (stored.adaptive_bounds[jointIndex(jm.joint)]) {
+        const AdaptiveEstimates& e = f.final_estimates;
+        jj["final_estimates"] = {{"psi_Nm_s2_per_rad", e.psi}, {"b_per_s", e.b}, {"H_rad_s2", e.H}, {"theta", e.theta}};
+        json at = json::object();
+        for (std::size_t b = 0; b < kEstimateCount; ++b) at[estimateName(b)] = f.at_bound_fraction[b];
+        jj["at_bound_fraction"] = at;
+      }
     }
     j["metrics"] = joints;
     j["speed_limited_fraction"] =
@@ -182,6 +198,22 @@ void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ost
         << deg(x.rmse_rad) << "), max |e| " << deg(x.max_abs_error_rad) << ", " << fixed(x.steady_pct_of_range, 4, " %")
         << " of range; contact " << deg(x.contact_rmse_rad) << ", swing " << deg(x.swing_rmse_rad)
         << "; speed limiter active " << fixed(100.0 * jm.speed_limited_fraction, 2, " %") << "\n";
+    const JointRunFigures& f = figures.figures(jm.joint);
+    out << "  " << pad("", 11) << "command rms " << fixed(f.command_rms_Nm, 3, " N m") << ", at its clamp "
+        << fixed(100.0 * f.command_at_clamp_fraction, 1, " %") << "\n";
+    if (const auto& g = stored.adaptive_bounds[jointIndex(jm.joint)]) {
+      const AdaptiveEstimates& e = f.final_estimates;
+      out << "  " << pad("", 11) << "adaptive (" << adaptationVariantName(g->variant) << "): final psi "
+          << fixed(e.psi, 4, "") << " N m s^2/rad, b " << fixed(e.b, 3, " 1/s") << ", H " << fixed(e.H, 3, " rad/s^2")
+          << ", theta " << fixed(e.theta[0], 3, "") << " / " << fixed(e.theta[1], 3, "") << " / "
+          << fixed(e.theta[2], 3, "") << "\n";
+      if (g->variant != AdaptationVariant::Literal) {
+        out << "  " << pad("", 11) << "at a projection bound:";
+        for (std::size_t b = 0; b < kEstimateCount; ++b)
+          out << " " << estimateName(b) << " " << fixed(100.0 * f.at_bound_fraction[b], 1, " %");
+        out << " of the steady window\n";
+      }
+    }
   }
 }
 

@@ -117,6 +117,14 @@ std::optional<double> number(const json& j, const char* key) {
   return v;
 }
 
+// j[key] when j is an object holding it, else null (never throws, never inserts).
+const json& child(const json& j, const char* key) {
+  static const json null_json;
+  if (!j.is_object()) return null_json;
+  const auto it = j.find(key);
+  return it == j.end() ? null_json : *it;
+}
+
 }  // namespace
 
 std::string profileHashOfBytes(std::string_view bytes) {
@@ -137,7 +145,7 @@ std::string profileHashOfFile(const std::filesystem::path& file) {
 std::string profileHashOfDefinition(std::string_view definition) { return profileHashOfBytes(definition); }
 
 PaperPidTable paperPidFromSi(const PidGains& g, const PaperUnitConvention& c) {
-  const double cd = c.command_unit_Nm * kDegPerRad;
+  const double cd = c.command_unit_Nm * (c.angles_in_degrees ? kDegPerRad : 1.0);
   PaperPidTable t;
   t.K = g.kp_Nm_per_rad / cd;
   t.K_I = g.ki_Nm_per_rad_s / cd;
@@ -146,7 +154,7 @@ PaperPidTable paperPidFromSi(const PidGains& g, const PaperUnitConvention& c) {
 }
 
 PaperAdaptiveTable paperAdaptiveFromSi(const AdaptiveGains& g, const PaperUnitConvention& c) {
-  const double D = kDegPerRad;
+  const double D = c.angles_in_degrees ? kDegPerRad : 1.0;
   const double C = c.command_unit_Nm;
   PaperAdaptiveTable t;
   t.k = g.k_per_s;
@@ -201,7 +209,8 @@ std::string trialConfigJson(const EngineConfig& config, const TrialContext& cont
   }
   j["axes"] = axes;
   j["paper_units"] = {{"command_unit_Nm", context.paper_units.command_unit_Nm},
-                      {"xi_in_degrees", context.paper_units.xi_in_degrees}};
+                      {"xi_in_degrees", context.paper_units.xi_in_degrees},
+                      {"angles_in_degrees", context.paper_units.angles_in_degrees}};
   j["supervisor"] = {{"max_stall_s", config.supervisor.max_stall_s},
                      {"standstill_rad_s", config.supervisor.standstill_rad_s},
                      {"stop_timeout_s", config.supervisor.stop_timeout_s}};
@@ -244,6 +253,35 @@ StoredTrialConfig parseStoredTrialConfig(std::string_view config_json) noexcept 
     c.rate_hz = number(j, "rate_hz");
     const auto it = j.find("seed");
     if (it != j.end() && it->is_number_unsigned()) c.seed = it->get<std::uint64_t>();
+    const auto axes = j.find("axes");
+    if (axes != j.end() && axes->is_object())
+      for (Joint jt : kAllJoints) {
+        const auto ax = axes->find(std::string(jointName(jt)));
+        if (ax == axes->end() || !ax->is_object()) continue;
+        const json& law = child(*ax, "law");
+        const bool adaptive = law.is_string() && law.get<std::string>() == lawName(PositionLaw::Adaptive);
+        const json& gains = child(child(*ax, "gains_si"), adaptive ? "adaptive" : "pid");
+        if (const auto lim = number(gains, "output_limit_Nm")) c.clamp_Nm[jointIndex(jt)] = *lim;
+        if (!adaptive) continue;
+        AdaptiveGains g;
+        const auto estimates = [&](const char* key, AdaptiveEstimates& e) {
+          const json& x = child(gains, key);
+          if (const auto v = number(x, "psi_Nm_s2_per_rad")) e.psi = *v;
+          if (const auto v = number(x, "b_per_s")) e.b = *v;
+          if (const auto v = number(x, "H_rad_s2")) e.H = *v;
+          const auto th = x.find("theta");
+          if (th != x.end() && th->is_array() && th->size() == 3)
+            for (std::size_t i = 0; i < 3; ++i)
+              if ((*th)[i].is_number()) e.theta[i] = (*th)[i].get<double>();
+        };
+        estimates("lower", g.lower);
+        estimates("upper", g.upper);
+        // A record from before the variants ran the former law: projection.
+        const json& variant = child(gains, "variant");
+        g.variant = parseAdaptationVariant(variant.is_string() ? variant.get<std::string>() : "projection")
+                        .value_or(AdaptationVariant::Projection);
+        c.adaptive_bounds[jointIndex(jt)] = g;
+      }
   } catch (...) {  // malformed: what could be read stays
   }
   return c;

@@ -85,6 +85,11 @@ struct StoredTrialConfig {
   std::optional<double> reference_period_s;
   std::optional<double> rate_hz;
   std::optional<std::uint64_t> seed;
+  // Per joint, for the figures of a stored trial (trial_metrics_sink.hpp): the adaptive law's variant
+  // and projection bounds when the joint ran the adaptive law (the other gains are left at their
+  // defaults), and the running law's output limit.
+  std::array<std::optional<AdaptiveGains>, kJointCount> adaptive_bounds{};
+  std::array<double, kJointCount> clamp_Nm{};
 };
 StoredTrialConfig parseStoredTrialConfig(std::string_view config_json) noexcept;
 

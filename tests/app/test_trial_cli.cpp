@@ -236,6 +236,27 @@ class Workspace : public ::testing::Test {
   std::string ws_;
 };
 
+TEST_F(Workspace, ShowReportsTheEstimatesAndTheirTimeAtABoundAsTheRunDid) {
+  const CliRun r = run({"run", "--controller", "adaptive", "--adaptation", "projection", "--trials", "1", "--duration",
+                        "6", "--workspace", ws_, "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto ran = nlohmann::json::parse(r.out)["rows"][0];
+  const CliRun s =
+      run({"show", "--workspace", ws_, std::to_string(ran["trial_ids"][0].get<std::int64_t>()), "--format", "json"});
+  ASSERT_EQ(s.code, 0) << s.err;
+  const auto shown = nlohmann::json::parse(s.out)["metrics"]["ankle"];
+  // The former law pins psi^ at its bound: the stored trial says so, with the run's own figures.
+  EXPECT_GT(shown["at_bound_fraction"]["psi"].get<double>(), 0.5);
+  EXPECT_EQ(shown["at_bound_fraction"]["psi"].get<double>(),
+            ran["figures"][0]["at_bound_fraction"]["psi"].get<double>());
+  EXPECT_EQ(shown["final_estimates"]["psi_Nm_s2_per_rad"].get<double>(),
+            ran["figures"][0]["final_estimates"]["psi_Nm_s2_per_rad"].get<double>());
+  EXPECT_EQ(shown["command_rms_Nm"].get<double>(), ran["figures"][0]["command_rms_Nm"].get<double>());
+  const CliRun text = run({"show", "--workspace", ws_, std::to_string(ran["trial_ids"][0].get<std::int64_t>())});
+  EXPECT_NE(text.out.find("adaptive (projection): final psi"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("at a projection bound: psi"), std::string::npos) << text.out;
+}
+
 TEST_F(Workspace, RunSavesEveryTrialAndCompareReportsTheSameRmse) {
   // The RMSE each run printed, by the id it was saved under.
   std::map<std::int64_t, double> printed_deg;
