@@ -40,10 +40,10 @@ void compare(PositionLaw law, const char* name) {
   EngineConfig c = rrf::test::sineAnkleConfig(law);
   // The adaptive case runs the former law (projection, no dead zone), whose command is a smooth function
   // of its inputs. The default law's dead zone switches adaptation on and off at a threshold of |z2|, so
-  // the CAN path's 0.02 N m torque quantum changes its adaptation history: measured over 30 s, CAN vs
-  // twin + 1 ms 0.0144 deg against a quantisation allowance of 0.0129 deg, and one more millisecond of
-  // delay alone moves its RMSE from 0.42 to 0.30 deg (docs/adaptive-law.md). This test is about the CAN
-  // path, so it uses the law whose response to a small change is small.
+  // the CAN path's 0.02 N m torque quantum changes its adaptation history by more than this test's
+  // quantisation allowance, and its RMSE is sensitive to the loop delay itself (one more millisecond of
+  // drive delay takes its sine RMSE from 0.379 to 0.309 deg: docs/digital-twin.md, "command delay").
+  // This test is about the CAN path, so it uses the law whose response to a small change is small.
   if (law == PositionLaw::Adaptive)
     for (AxisConfig& a : c.axes) a.adaptive = withFiltersForRate(legacyAdaptiveFromPaper(), c.rate_hz);
   // The CAN rig idles through its drives' bring-up before the trial; its twins draw their seeded noise
