@@ -10,5 +10,5 @@ file(GLOB_RECURSE RRF_HW_SOURCES CONFIGURE_DEPENDS
 add_library(rrf_hw STATIC ${RRF_HW_SOURCES})
 add_library(rrf::hw ALIAS rrf_hw)
 target_include_directories(rrf_hw PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rrf_hw PUBLIC rrf::core)
+target_link_libraries(rrf_hw PUBLIC rrf::core PRIVATE nlohmann_json::nlohmann_json)  # the drive configuration file (rig/)
 rrf_set_warnings(rrf_hw)
