@@ -1,11 +1,15 @@
 # Executables. The headless trial runner needs only core; the GUI (rrf-workbench) comes with widgets.
+# rrf-trial's command line is parsed by CLI11 (header-only, Debian's libcli11-dev); it is private to
+# rrf-trial's library, so nothing else includes it.
+find_package(CLI11 CONFIG REQUIRED)
 add_library(rrf_trial_cli STATIC
   rrf-trial/trial_cli.cpp
+  rrf-trial/trial_options.cpp
   rrf-trial/trial_report.cpp
   rrf-trial/engine_trial.cpp
   rrf-trial/workspace_commands.cpp)
 target_include_directories(rrf_trial_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rrf-trial)
-target_link_libraries(rrf_trial_cli PUBLIC rrf::core rrf::hw PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(rrf_trial_cli PUBLIC rrf::core rrf::hw PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(rrf_trial_cli PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
 rrf_set_warnings(rrf_trial_cli)
 

@@ -1,7 +1,6 @@
 #include "trial_cli.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -13,7 +12,7 @@
 #include <stdexcept>
 
 #include "can/candump_log.hpp"
-#include "canopen/frame_text.hpp"
+#include "cia402/rig_frame_text.hpp"
 #include "common/units.hpp"
 #include "common/version.hpp"
 #include "control/paper_presets.hpp"
@@ -25,228 +24,13 @@
 #include "trial/sim_trial.hpp"
 #include "trial/trial_export.hpp"
 #include "trial/trial_metadata.hpp"
+#include "trial_options.hpp"
 #include "trial_report.hpp"
 #include "twin/twin_params_file.hpp"
 #include "workspace_commands.hpp"
 
 namespace rrf::cli {
 namespace {
-
-constexpr const char* kUsage = R"(usage: rrf-trial <command> [options]
-
-Runs closed-loop trials of the paper's controllers against the digital twin of the robotic running
-foot, faster than real time, and reports RMSE in the paper's Table 3 layout.
-
-Every trial runs through the real-time engine's control cycle (the same as the workbench's), on a
-simulated clock unless the rig is real (--bus socketcan).
-
-commands:
-  paper                  reproduce Table 3: PID and robust adaptive, 9 trials each, paper's sine and gains
-  paper --ablation       the adaptive law taken apart: PID, the default law, literal (Eqs. 12-16 as printed),
-                         projection at the former bounds, no adaptation, delta = 0 (also with run and --format json)
-  run                    run N trials of one controller on a reference or profile
-  twin-params            print the twin parameters in use (JSON, the format --twin reads)
-
-workspace commands (FILE: the SQLite workspace the GUI uses; ID: a trial id as `list` shows it):
-  run ... --workspace FILE    also save every trial: run on the real-time engine (simulated clock) and
-                              recorded with every sample, event and the full configuration
-      [--operator NAME] [--footwear ID] [--notes TEXT] [--tag T]...   what to store with each trial
-  list --workspace FILE [--format text|json|csv]
-  show --workspace FILE ID [--format text|json]
-  compare --workspace FILE ID... [--group-by controller|footwear|tag|none] [--baseline ID]
-          [--steady-start SECONDS] [--format text|json|csv] [--units deg|rad]
-                              Table 3 per group (mean, sample SD, % of range, contact/swing RMSE) and each
-                              trial's deviation from the baseline (default: the golden trial, if any)
-  export --workspace FILE ID --csv OUT [--units si|deg]        every channel of every sample
-  export --workspace FILE ID... --report OUT.html [--group-by ...] [--baseline ID]
-                              comparison table, RMSE bar charts and gait-cycle mean +- SD (inline SVG)
-  golden --workspace FILE ID  mark the golden baseline (one per workspace); golden --workspace FILE --clear
-
-the CAN path:
-  run ... --bus twin|virtual|socketcan   the rig: the in-process twin (default), the twin as two simulated
-                              CiA 402 drives on an in-process virtual CAN bus, or drives on a SocketCAN
-                              interface (real drives, or rrf-simdrive on vcan; the engine then runs in real time)
-      [--iface NAME]          the SocketCAN interface (default can0)
-      [--can-log FILE]        record the bus traffic in candump -L format (one trial)
-      [--sdo-timeout-ms MS]   the master's SDO timeout per try (default 300; slow drives answer in 20-200 ms)
-      [--sdo-retries N]       SDO retries at bring-up (default 2)
-      [--boot-timeout-ms MS]  wait for a drive's boot-up after NMT reset communication, per try (default 500)
-      [--nmt-retries N]       reset communication sent again when no boot-up came (default 2)
-      [--bring-up-log FILE]   write every drive's bring-up, a step per line with its duration ("-": stderr)
-  can-replay FILE [--format text|summary]   decode a candump -L log frame by frame (NMT, SDO, PDO, EMCY...)
-
-options (run; paper takes --trials, --duration, --twin, --format, --seed, --steady-start and the adaptive options):
-  --controller pid|adaptive   controller (default pid; gains: the paper's Table 2 / Table 1)
-  --mode position|torque|hybrid   position (default); torque: the joint torque follows the profile's synthetic
-                              contact torque; hybrid: position in swing, torque in contact (as the workbench)
-  --contact-torque NM         torque and hybrid modes: peak of the synthetic half-sine contact torque (default 5)
-  --reentry SECONDS           hybrid: after each toe-off the angle reference is blended in again from the
-                              measured angle over this time (default 0.15; 0: none)
-  --adaptation literal|projection|desired-compensation   the adaptive law's update (default: desired-compensation,
-                              docs/adaptive-law.md; projection: the former law at its former bounds)
-  --psi-bounds MIN,MAX        adaptive: psi^'s projection bounds in multiples of psi_0 (e.g. 0.5,1.2)
-  --dead-zone DEG_S           adaptive: dead zone on z2 of the update laws (0: none)
-  --delta-scale X             adaptive: delta (psi adaptation gain) times X (0: no psi adaptation)
-  --command-unit NM           how the paper's gains are read: 1 command unit = NM at the proximal pulley
-                              (default 0.1, docs/paper-units.md)
-  --angle-unit deg|rad        ... its output-side angles (default deg)
-  --xi-unit deg|rad           ... its proximal signals xi (default rad)
-  --trials N                  number of trials, one seed each (default 9)
-  --seed S                    seed of the first trial (default 1; trial i uses S + i)
-  --duration SECONDS          trial length (default 30)
-  --steady-start SECONDS      start of the steady-state window for RMSE (default min(5, duration/2))
-  --rate HZ                   control rate, 100-5000 (default 1000); a CAN rig (--bus virtual|socketcan) needs
-                              200-5000 at a period the drives' 0x60C2 holds (200, 250, 400, 500, 1000, 2000,
-                              2500, 4000, 5000); the adaptive law tracks like the paper from about 1000 up
-                              (docs/rig-setup.md, "Control rate", has the measured table)
-  --profile FILE              gait profile CSV (default: the paper's sine, 25 deg at 1.157 Hz)
-  --map SPEC                  column mapping, e.g. time=time_s,ankle=ankle_angle_r_deg,contact=contact_r,unit=deg
-  --stride SECONDS            stride period for a %-of-cycle profile (same as stride= in --map)
-  --mtp-profile FILE          a second profile for the MTP (e.g. the shipped synthetic one beside the real ankle)
-  --mtp-map SPEC              its column mapping (its stride defaults to --stride)
-  --joint ankle|mtp|both      joints to run (default: every joint the reference has; the sine drives the ankle)
-  --ramp SECONDS              the engine's ramp-in from the measured angle (default 0 for the sine, as in the
-                              paper; 1 for profiles)
-  --boundary-layer DEG_S      adaptive: replace sign(z2) by a boundary layer of this width (default 0 = sign)
-  --twin FILE                 twin parameter file (default: the calibrated twin, resources/twin/default-twin.json)
-  --format text|json          output format (default text)
-  --help, --version
-)";
-
-struct UsageError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-double parseNumber(const std::string& opt, const std::string& v, double lo, double hi) {
-  double x = 0.0;
-  const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-  if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(x))
-    throw UsageError(opt + ": expected a number, got '" + v + "'");
-  if (x < lo || x > hi) {
-    std::ostringstream s;
-    s << opt << ": " << v << " is outside the accepted range " << lo << " to " << hi;
-    throw UsageError(s.str());
-  }
-  return x;
-}
-
-std::uint64_t parseWhole(const std::string& opt, const std::string& v, std::uint64_t lo, std::uint64_t hi) {
-  std::uint64_t x = 0;
-  const auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-  if (ec != std::errc() || p != v.data() + v.size())
-    throw UsageError(opt + ": expected a whole number, got '" + v + "'");
-  if (x < lo || x > hi)
-    throw UsageError(opt + ": " + v + " is outside the accepted range " + std::to_string(lo) + " to " +
-                     std::to_string(hi));
-  return x;
-}
-
-struct Options {
-  std::string command;
-  std::map<std::string, std::string> values;
-  std::vector<std::string> positional;  // trial ids
-  std::vector<std::string> tags;        // --tag, repeatable
-  bool has(const std::string& k) const { return values.count(k) != 0; }
-  const std::string& get(const std::string& k) const { return values.at(k); }
-};
-
-Options parseOptions(const std::vector<std::string>& args) {
-  static const std::map<std::string, std::vector<std::string>> allowed = {
-      {"paper",
-       {"--trials", "--duration", "--twin", "--format", "--seed", "--steady-start", "--ablation", "--adaptation",
-        "--psi-bounds", "--dead-zone", "--delta-scale", "--boundary-layer", "--command-unit", "--xi-unit",
-        "--angle-unit"}},
-      {"run",
-       {"--controller",
-        "--trials",
-        "--seed",
-        "--duration",
-        "--steady-start",
-        "--rate",
-        "--profile",
-        "--map",
-        "--stride",
-        "--mtp-profile",
-        "--mtp-map",
-        "--joint",
-        "--ramp",
-        "--mode",
-        "--contact-torque",
-        "--reentry",
-        "--boundary-layer",
-        "--adaptation",
-        "--psi-bounds",
-        "--dead-zone",
-        "--delta-scale",
-        "--ablation",
-        "--command-unit",
-        "--xi-unit",
-        "--angle-unit",
-        "--twin",
-        "--format",
-        "--workspace",
-        "--operator",
-        "--footwear",
-        "--notes",
-        "--tag",
-        "--bus",
-        "--iface",
-        "--can-log",
-        "--sdo-timeout-ms",
-        "--sdo-retries",
-        "--boot-timeout-ms",
-        "--nmt-retries",
-        "--bring-up-log"}},
-      {"can-replay", {"--format"}},
-      {"twin-params", {"--twin"}},
-      {"list", {"--workspace", "--format"}},
-      {"show", {"--workspace", "--format"}},
-      {"compare", {"--workspace", "--group-by", "--baseline", "--steady-start", "--format", "--units"}},
-      {"export", {"--workspace", "--csv", "--report", "--units", "--group-by", "--baseline", "--steady-start"}},
-      {"golden", {"--workspace", "--clear"}},
-  };
-  static const std::vector<std::string> takes_ids = {"show", "compare", "export", "golden", "can-replay"};
-  Options o;
-  if (args.empty()) throw UsageError("no command given");
-  o.command = args[0];
-  const auto it = allowed.find(o.command);
-  if (it == allowed.end())
-    throw UsageError("unknown command '" + o.command +
-                     "' (expected paper, run, twin-params, list, show, compare, export, golden or can-replay)");
-  const bool ids = std::find(takes_ids.begin(), takes_ids.end(), o.command) != takes_ids.end();
-  for (std::size_t i = 1; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (ids && !a.empty() && a[0] != '-') {
-      o.positional.push_back(a);
-      continue;
-    }
-    if (a == "--clear" && o.command == "golden") {
-      o.values[a] = "1";
-      continue;
-    }
-    bool known = false;
-    for (const auto& k : it->second) known = known || k == a;
-    if (!known) throw UsageError("'" + a + "' is not an option of '" + o.command + "'");
-    if (a == "--ablation") {  // a flag
-      o.values[a] = "1";
-      continue;
-    }
-    if (i + 1 >= args.size()) throw UsageError(a + ": missing its value");
-    if (a == "--tag")
-      o.tags.push_back(args[++i]);
-    else
-      o.values[a] = args[++i];
-  }
-  if (o.command != "run" && o.command != "paper" && o.command != "twin-params" && o.command != "can-replay" &&
-      !o.has("--workspace"))
-    throw UsageError("'" + o.command + "' needs --workspace FILE");
-  if (o.command == "run" && !o.has("--workspace"))
-    for (const char* k : {"--operator", "--footwear", "--notes"})
-      if (o.has(k)) throw UsageError(std::string(k) + " needs --workspace (it is stored with the saved trial)");
-  if (o.command == "run" && !o.has("--workspace") && !o.tags.empty())
-    throw UsageError("--tag needs --workspace (it is stored with the saved trial)");
-  return o;
-}
 
 // One column of a report: a controller with its gains. `paper` runs PID and the adaptive law; the
 // ablation adds the adaptive law's variants, each a change to the adaptive gains of every joint.
@@ -287,54 +71,48 @@ struct Plan {
 // The adaptive law of a run: the recommended law (robustAdaptiveFromPaper) or the variant --adaptation
 // names, with the bounds and dead zone the options give.
 // --command-unit, --xi-unit, --angle-unit: how the paper's gains are read (paper_presets.hpp).
-PaperUnitConvention unitsFrom(const Options& o) {
+
+// --command-unit, --xi-unit, --angle-unit: how the paper's gains are read (paper_presets.hpp).
+PaperUnitConvention unitsFrom(const TrialOptions& o) {
   PaperUnitConvention c;
-  if (o.has("--command-unit")) c.command_unit_Nm = parseNumber("--command-unit", o.get("--command-unit"), 1e-4, 100.0);
-  const auto unit = [&](const char* opt, bool& degrees) {
-    if (!o.has(opt)) return;
-    const std::string& v = o.get(opt);
-    if (v != "deg" && v != "rad") throw UsageError(std::string(opt) + ": expected deg or rad, got '" + v + "'");
-    degrees = v == "deg";
-  };
-  unit("--xi-unit", c.xi_in_degrees);
-  unit("--angle-unit", c.angles_in_degrees);
+  if (o.command_unit_Nm) c.command_unit_Nm = *o.command_unit_Nm;
+  if (o.xi_in_degrees) c.xi_in_degrees = *o.xi_in_degrees;
+  if (o.angles_in_degrees) c.angles_in_degrees = *o.angles_in_degrees;
   return c;
 }
 
-AdaptiveGains adaptiveGainsFrom(const Options& o) {
+// The adaptive law of a run: the recommended law (robustAdaptiveFromPaper) or the variant --adaptation
+// names, with the bounds and dead zone the options give.
+AdaptiveGains adaptiveGainsFrom(const TrialOptions& o) {
   const PaperUnitConvention units = unitsFrom(o);
   AdaptiveGains g = robustAdaptiveFromPaper(PaperAdaptiveTable{}, units);
-  if (o.has("--adaptation")) {
-    const auto v = parseAdaptationVariant(o.get("--adaptation"));
-    if (!v)
-      throw UsageError("--adaptation: expected literal, projection or desired-compensation, got '" +
-                       o.get("--adaptation") + "'");
-    if (*v == AdaptationVariant::Literal)
+  if (o.adaptation) {
+    if (*o.adaptation == AdaptationVariant::Literal)
       g = literalAdaptiveFromPaper(PaperAdaptiveTable{}, units);
-    else if (*v == AdaptationVariant::Projection)
+    else if (*o.adaptation == AdaptationVariant::Projection)
       g = legacyAdaptiveFromPaper(PaperAdaptiveTable{}, units);
-    g.variant = *v;
+    g.variant = *o.adaptation;
   }
-  if (o.has("--psi-bounds")) {
-    const std::string& v = o.get("--psi-bounds");
-    const auto comma = v.find(',');
-    if (comma == std::string::npos)
-      throw UsageError("--psi-bounds: expected MIN,MAX (multiples of psi_0), got '" + v + "'");
-    const double lo = parseNumber("--psi-bounds", v.substr(0, comma), 0.01, 1000.0);
-    const double hi = parseNumber("--psi-bounds", v.substr(comma + 1), 0.01, 1000.0);
-    if (!(lo <= 1.0 && 1.0 <= hi)) throw UsageError("--psi-bounds: MIN <= 1 <= MAX (psi_0 must lie within them)");
-    g.lower.psi = lo * g.initial.psi;
-    g.upper.psi = hi * g.initial.psi;
+  if (o.psi_bounds) {
+    g.lower.psi = o.psi_bounds->first * g.initial.psi;
+    g.upper.psi = o.psi_bounds->second * g.initial.psi;
   }
-  if (o.has("--dead-zone")) g.dead_zone_rad_s = degToRad(parseNumber("--dead-zone", o.get("--dead-zone"), 0.0, 1000.0));
-  if (o.has("--delta-scale")) g.delta *= parseNumber("--delta-scale", o.get("--delta-scale"), 0.0, 1000.0);
-  if (o.has("--boundary-layer"))
-    g.boundary_layer_rad_s = degToRad(parseNumber("--boundary-layer", o.get("--boundary-layer"), 0.0, 1000.0));
+  if (o.dead_zone_deg_s) g.dead_zone_rad_s = degToRad(*o.dead_zone_deg_s);
+  if (o.delta_scale) g.delta *= *o.delta_scale;
+  if (o.boundary_layer_deg_s) g.boundary_layer_rad_s = degToRad(*o.boundary_layer_deg_s);
   if (auto why = validate(g, 1000.0)) throw UsageError(*why);
   return g;
 }
 
-// The ablation of the adaptive law: what each part contributes, against the PID.
+// A --map or --mtp-map spec, refused as a usage error that names the option.
+ColumnMapping columnMapping(const char* opt, const std::optional<std::string>& spec) {
+  if (!spec) return {};
+  try {
+    return parseColumnMapping(*spec);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string(opt) + ": " + e.what());
+  }
+}
 std::vector<Arm> ablationArms(const AdaptiveGains& recommended, const PaperUnitConvention& units) {
   std::vector<Arm> arms;
   arms.push_back(Arm{"pid", "PID, Table 2", ControllerKind::Pid, {}});
@@ -373,127 +151,107 @@ std::vector<Arm> ablationArms(const AdaptiveGains& recommended, const PaperUnitC
   return arms;
 }
 
-Plan makePlan(const Options& o) {
+Plan makePlan(const CommandLine& cl) {
+  const TrialOptions& o = cl.trial;
   Plan p;
   p.header.software = std::string("RRF Workbench ") + kVersion;
   p.header.twin = "calibrated default";
-  if (o.has("--twin")) {
-    p.twin = loadTwinParamsFile(o.get("--twin"));
-    p.header.twin = o.get("--twin");
+  if (o.twin) {
+    p.twin = loadTwinParamsFile(*o.twin);
+    p.header.twin = *o.twin;
   }
-  if (o.has("--format")) {
-    const auto& f = o.get("--format");
-    if (f != "text" && f != "json") throw UsageError("--format: expected text or json, got '" + f + "'");
-    p.json = f == "json";
-  }
-  p.trials = o.has("--trials") ? parseWhole("--trials", o.get("--trials"), 1, 1000) : 9;
-  p.first_seed = o.has("--seed") ? parseWhole("--seed", o.get("--seed"), 0, 1ull << 62) : 1;
-  p.header.duration_s = o.has("--duration") ? parseNumber("--duration", o.get("--duration"), 0.01, 86400.0) : 30.0;
-  p.header.steady_start_s = o.has("--steady-start")
-                                ? parseNumber("--steady-start", o.get("--steady-start"), 0.0, p.header.duration_s)
-                                : std::min(5.0, p.header.duration_s / 2.0);
+  p.json = o.json;
+  p.trials = o.trials.value_or(9);
+  p.first_seed = o.seed.value_or(1);
+  p.header.duration_s = o.duration_s.value_or(30.0);
+  p.header.steady_start_s = o.steady_start_s.value_or(std::min(5.0, p.header.duration_s / 2.0));
   if (p.header.steady_start_s >= p.header.duration_s)
     throw UsageError("--steady-start must be before the end of the trial (" + std::to_string(p.header.duration_s) +
                      " s)");
-  p.header.control_rate_hz = o.has("--rate") ? parseNumber("--rate", o.get("--rate"), 100.0, 5000.0) : 1000.0;
-  if (o.has("--workspace")) {
-    p.workspace = o.get("--workspace");
-    if (o.has("--operator")) p.context.operator_name = o.get("--operator");
-    if (o.has("--footwear")) p.context.footwear_id = o.get("--footwear");
-    if (o.has("--notes")) p.context.notes = o.get("--notes");
+  p.header.control_rate_hz = o.rate_hz.value_or(1000.0);
+  if (!o.workspace) {
+    const std::pair<const char*, bool> stored[] = {{"--operator", o.operator_name.has_value()},
+                                                   {"--footwear", o.footwear.has_value()},
+                                                   {"--notes", o.notes.has_value()},
+                                                   {"--tag", !o.tags.empty()}};
+    for (const auto& [opt, given] : stored)
+      if (given) throw UsageError(std::string(opt) + " needs --workspace (it is stored with the saved trial)");
+  } else {
+    p.workspace = *o.workspace;
+    p.context.operator_name = o.operator_name.value_or("");
+    p.context.footwear_id = o.footwear.value_or("");
+    p.context.notes = o.notes.value_or("");
     p.context.tags = o.tags;
     p.header.workspace = p.workspace;
   }
   for (std::uint64_t i = 0; i < p.trials; ++i) p.header.seeds.push_back(p.first_seed + i);
-  if (o.has("--bus")) {
-    const auto k = hw::parseRigKind(o.get("--bus"));
-    if (!k) throw UsageError("--bus: expected twin, virtual or socketcan, got '" + o.get("--bus") + "'");
-    p.bus = *k;
-  }
-  if (o.has("--iface")) {
+  p.bus = o.bus.value_or(hw::RigKind::Twin);
+  if (o.iface) {
     if (p.bus != hw::RigKind::SocketCan) throw UsageError("--iface needs --bus socketcan");
-    p.iface = o.get("--iface");
+    p.iface = *o.iface;
   }
-  if (o.has("--can-log")) {
+  if (o.can_log) {
     if (p.bus == hw::RigKind::Twin) throw UsageError("--can-log needs a CAN rig: --bus virtual or --bus socketcan");
     if (p.trials != 1) throw UsageError("--can-log records one trial: give --trials 1");
-    p.can_log = o.get("--can-log");
+    p.can_log = *o.can_log;
   }
-  const auto canOnly = [&](const char* opt) {
-    if (p.bus == hw::RigKind::Twin)
+  // The master's bring-up timing only means something on a CAN rig.
+  const auto canOnly = [&](const char* opt, bool given) {
+    if (given && p.bus == hw::RigKind::Twin)
       throw UsageError(std::string(opt) + " needs a CAN rig: --bus virtual or --bus socketcan");
   };
-  // The master's bring-up timing: option, range, and where it goes.
-  const auto whole = [&](const char* opt, std::uint64_t lo, std::uint64_t hi) -> std::optional<std::uint64_t> {
-    if (!o.has(opt)) return std::nullopt;
-    canOnly(opt);
-    return parseWhole(opt, o.get(opt), lo, hi);
-  };
-  if (const auto v = whole("--sdo-timeout-ms", 1, 10000))
-    p.master_timeouts.sdo_timeout_ms = static_cast<std::uint16_t>(*v);
-  if (const auto v = whole("--sdo-retries", 0, 10)) p.master_timeouts.sdo_retries = static_cast<std::uint8_t>(*v);
-  if (const auto v = whole("--boot-timeout-ms", 1, 60000))
-    p.master_timeouts.boot_timeout_ms = static_cast<std::uint16_t>(*v);
-  if (const auto v = whole("--nmt-retries", 0, 10)) p.master_timeouts.nmt_reset_retries = static_cast<std::uint8_t>(*v);
-  if (o.has("--bring-up-log")) {
-    canOnly("--bring-up-log");
-    p.bring_up_log = o.get("--bring-up-log");
-  }
+  canOnly("--sdo-timeout-ms", o.sdo_timeout_ms.has_value());
+  canOnly("--sdo-retries", o.sdo_retries.has_value());
+  canOnly("--boot-timeout-ms", o.boot_timeout_ms.has_value());
+  canOnly("--nmt-retries", o.nmt_retries.has_value());
+  canOnly("--bring-up-log", o.bring_up_log.has_value());
+  if (o.sdo_timeout_ms) p.master_timeouts.sdo_timeout_ms = static_cast<std::uint16_t>(*o.sdo_timeout_ms);
+  if (o.sdo_retries) p.master_timeouts.sdo_retries = static_cast<std::uint8_t>(*o.sdo_retries);
+  if (o.boot_timeout_ms) p.master_timeouts.boot_timeout_ms = static_cast<std::uint16_t>(*o.boot_timeout_ms);
+  if (o.nmt_retries) p.master_timeouts.nmt_reset_retries = static_cast<std::uint8_t>(*o.nmt_retries);
+  p.bring_up_log = o.bring_up_log.value_or("");
   if (p.bus != hw::RigKind::Twin) p.header.twin += std::string(" (rig: --bus ") + hw::rigKindName(p.bus) + ")";
 
   p.adaptive = adaptiveGainsFrom(o);
-  p.pid = pidFromPaper(PaperPidTable{}, unitsFrom(o));
-  if (o.has("--command-unit") || o.has("--xi-unit") || o.has("--angle-unit")) {
-    const PaperUnitConvention u = unitsFrom(o);
-    std::ostringstream units;
-    units << "; paper units read as: command unit " << u.command_unit_Nm << " N m, angles in "
-          << (u.angles_in_degrees ? "deg" : "rad") << ", xi in " << (u.xi_in_degrees ? "deg" : "rad");
-    p.header.twin += units.str();
+  const PaperUnitConvention units = unitsFrom(o);
+  p.pid = pidFromPaper(PaperPidTable{}, units);
+  if (o.command_unit_Nm || o.xi_in_degrees || o.angles_in_degrees) {
+    std::ostringstream s;
+    s << "; paper units read as: command unit " << units.command_unit_Nm << " N m, angles in "
+      << (units.angles_in_degrees ? "deg" : "rad") << ", xi in " << (units.xi_in_degrees ? "deg" : "rad");
+    p.header.twin += s.str();
   }
-  p.ablation = o.has("--ablation");
+  p.ablation = o.ablation;
   if (p.ablation) {
-    if (o.has("--controller")) throw UsageError("--ablation runs every controller: leave out --controller");
-    p.arms = ablationArms(p.adaptive, unitsFrom(o));
-  } else if (o.command == "paper") {
+    if (o.controller) throw UsageError("--ablation runs every controller: leave out --controller");
+    p.arms = ablationArms(p.adaptive, units);
+  } else if (cl.command == "paper") {
     p.arms = {Arm{"pid", "Table 2", ControllerKind::Pid, {}}, Arm{"adaptive", "Table 1", ControllerKind::Adaptive, {}}};
   } else {
-    const std::string c = o.has("--controller") ? o.get("--controller") : "pid";
-    const auto kind = parseControllerKind(c);
-    if (!kind) throw UsageError("--controller: expected pid or adaptive, got '" + c + "'");
-    p.arms = {Arm{c, c == "pid" ? "Table 2" : "Table 1", *kind, {}}};
+    const ControllerKind kind = o.controller.value_or(ControllerKind::Pid);
+    p.arms = {Arm{std::string(controllerName(kind)), kind == ControllerKind::Pid ? "Table 2" : "Table 1", kind, {}}};
   }
-  if (o.has("--mode")) {
-    const auto m = parseControlMode(o.get("--mode"));
-    if (!m) throw UsageError("--mode: expected position, torque or hybrid, got '" + o.get("--mode") + "'");
-    p.mode = *m;
-  }
+  p.mode = o.mode.value_or(ControlMode::Position);
   p.header.mode = p.mode;
-  if (o.has("--reentry")) {
+  if (o.reentry_s) {
     if (p.mode != ControlMode::Hybrid) throw UsageError("--reentry needs --mode hybrid");
-    p.hybrid_reentry_s = parseNumber("--reentry", o.get("--reentry"), 0.0, 1.0);
+    p.hybrid_reentry_s = *o.reentry_s;
   }
-  if (o.has("--contact-torque") && p.mode == ControlMode::Position)
+  if (o.contact_torque_Nm && p.mode == ControlMode::Position)
     throw UsageError("--contact-torque needs --mode torque or --mode hybrid");
 
   std::array<bool, kJointCount> wanted{true, true};
-  if (o.has("--joint")) {
-    const auto& j = o.get("--joint");
-    if (j == "ankle")
-      wanted = {true, false};
-    else if (j == "mtp")
-      wanted = {false, true};
-    else if (j != "both")
-      throw UsageError("--joint: expected ankle, mtp or both, got '" + j + "'");
-  }
+  if (o.joint == "ankle") wanted = {true, false};
+  if (o.joint == "mtp") wanted = {false, true};
 
-  if (!o.has("--profile")) {
-    if (o.has("--map") || o.has("--stride") || o.has("--mtp-profile") || o.has("--mtp-map"))
+  if (!o.profile) {
+    if (o.map || o.stride_s || o.mtp_profile || o.mtp_map)
       throw UsageError("--map, --stride, --mtp-profile and --mtp-map need --profile");
     if (!wanted[0]) throw UsageError("the paper's sine drives the ankle; give --profile to run the MTP");
     if (p.mode != ControlMode::Position)
       throw UsageError(std::string("--mode ") + modeName(p.mode) +
                        " needs a profile with contact phases (--profile): the paper's sine has none");
-    const double ramp_s = o.has("--ramp") ? parseNumber("--ramp", o.get("--ramp"), 0.0, 60.0) : 0.0;
+    const double ramp_s = o.ramp_s.value_or(0.0);
     p.ramp_in_s = ramp_s;
     p.references[0] = std::make_shared<SineReference>(paperSine());
     p.header.is_paper_sine = ramp_s == 0.0;
@@ -508,20 +266,22 @@ Plan makePlan(const Options& o) {
     p.context.reference_period_s = 1.0 / sp.frequency_hz;
     return p;
   }
-  ColumnMapping map = o.has("--map") ? parseColumnMapping(o.get("--map")) : ColumnMapping{};
-  if (o.has("--stride")) {
-    const double stride_s = parseNumber("--stride", o.get("--stride"), 0.05, 60.0);
+  const std::string& profile_file = *o.profile;
+  ColumnMapping map = columnMapping("--map", o.map);
+  if (o.stride_s) {
     // As the workbench's Stride box: a mapping that carries its own stride is not overridden silently.
-    if (map.stride_period_s > 0.0 && map.stride_period_s != stride_s)
-      throw UsageError("--stride " + o.get("--stride") + " contradicts the stride= in --map; give one of them");
-    map.stride_period_s = stride_s;
+    if (map.stride_period_s > 0.0 && map.stride_period_s != *o.stride_s) {
+      std::ostringstream s;
+      s << "--stride " << *o.stride_s << " contradicts the stride= in --map; give one of them";
+      throw UsageError(s.str());
+    }
+    map.stride_period_s = *o.stride_s;
   }
-  const GaitProfile profile = loadGaitProfileCsv(o.get("--profile"), map);
+  const GaitProfile profile = loadGaitProfileCsv(profile_file, map);
   // The joint starts at rest at the profile's first angle (the operator homes it there before a
   // trial); the engine ramps the reference in from the measured angle over --ramp.
-  p.ramp_in_s = o.has("--ramp") ? parseNumber("--ramp", o.get("--ramp"), 0.0, 60.0) : 1.0;
-  const double contact_torque_Nm =
-      o.has("--contact-torque") ? parseNumber("--contact-torque", o.get("--contact-torque"), 0.0, 100.0) : 5.0;
+  p.ramp_in_s = o.ramp_s.value_or(1.0);
+  const double contact_torque_Nm = o.contact_torque_Nm.value_or(5.0);
   // Torque and hybrid modes: the workbench's torque reference, a SYNTHETIC half-sine plantarflexion
   // moment over each contact phase of the joint's own profile.
   const auto torqueFor = [&](Joint j, const ProfileJointReference& r, const std::string& file) {
@@ -535,42 +295,38 @@ Plan makePlan(const Options& o) {
   for (Joint j : kAllJoints) {
     if (!wanted[jointIndex(j)] || !profile.hasJoint(j)) continue;
     p.references[jointIndex(j)] = profile.joint(j);
-    torqueFor(j, *profile.joint(j), o.get("--profile"));
+    torqueFor(j, *profile.joint(j), profile_file);
   }
-  if (o.has("--mtp-map") && !o.has("--mtp-profile")) throw UsageError("--mtp-map needs --mtp-profile");
+  if (o.mtp_map && !o.mtp_profile) throw UsageError("--mtp-map needs --mtp-profile");
+  // Two profiles of different cycles have no one gait cycle: the segmentation is left to the contact flags.
+  bool same_cycle = true;
   std::string mtp_note;
-  if (o.has("--mtp-profile") && wanted[jointIndex(Joint::Mtp)]) {
-    ColumnMapping mm = o.has("--mtp-map") ? parseColumnMapping(o.get("--mtp-map")) : ColumnMapping{};
+  if (o.mtp_profile && wanted[jointIndex(Joint::Mtp)]) {
+    ColumnMapping mm = columnMapping("--mtp-map", o.mtp_map);
     if (mm.stride_period_s == 0.0) mm.stride_period_s = map.stride_period_s;
-    const GaitProfile mtp = loadGaitProfileCsv(o.get("--mtp-profile"), mm);
-    if (!mtp.hasJoint(Joint::Mtp))
-      throw UsageError("--mtp-profile " + o.get("--mtp-profile") + ": no MTP column mapped");
+    const GaitProfile mtp = loadGaitProfileCsv(*o.mtp_profile, mm);
+    if (!mtp.hasJoint(Joint::Mtp)) throw UsageError("--mtp-profile " + *o.mtp_profile + ": no MTP column mapped");
     p.references[jointIndex(Joint::Mtp)] = mtp.joint(Joint::Mtp);
-    torqueFor(Joint::Mtp, *mtp.joint(Joint::Mtp), o.get("--mtp-profile"));
+    torqueFor(Joint::Mtp, *mtp.joint(Joint::Mtp), *o.mtp_profile);
+    same_cycle = std::abs(mtp.periodS() - profile.periodS()) <= 1e-9;
     std::ostringstream d;
-    d << "; MTP: " << o.get("--mtp-profile") << " (cycle " << mtp.periodS() << " s)";
-    if (std::abs(mtp.periodS() - profile.periodS()) > 1e-9) d << " - its cycle differs from the ankle's";
+    d << "; MTP: " << *o.mtp_profile << " (cycle " << mtp.periodS() << " s)";
+    if (!same_cycle) d << " - its cycle differs from the ankle's";
     mtp_note = d.str();
   }
   if (!p.references[0] && !p.references[1])
-    throw UsageError("--joint " + (o.has("--joint") ? o.get("--joint") : std::string("both")) +
-                     ": the profile has no such joint column");
-  p.context.profile_name = o.get("--profile");
-  p.context.profile_hash = profileHashOfFile(o.get("--profile"));
+    throw UsageError("--joint " + o.joint.value_or("both") + ": the profile has no such joint column");
+  p.context.profile_name = profile_file;
+  p.context.profile_hash = profileHashOfFile(profile_file);
   p.context.reference_period_s = profile.periodS();
-  if (o.has("--mtp-profile") && wanted[jointIndex(Joint::Mtp)]) {
-    p.context.profile_name += " + MTP " + o.get("--mtp-profile");
-    p.context.profile_hash += " + " + profileHashOfFile(o.get("--mtp-profile"));
-    // Two profiles of different cycles have no one gait cycle: leave the segmentation to the contact flags.
-    ColumnMapping mm = o.has("--mtp-map") ? parseColumnMapping(o.get("--mtp-map")) : ColumnMapping{};
-    if (mm.stride_period_s == 0.0) mm.stride_period_s = map.stride_period_s;
-    if (std::abs(loadGaitProfileCsv(o.get("--mtp-profile"), mm).periodS() - profile.periodS()) > 1e-9)
-      p.context.reference_period_s.reset();
+  if (o.mtp_profile && wanted[jointIndex(Joint::Mtp)]) {
+    p.context.profile_name += " + MTP " + *o.mtp_profile;
+    p.context.profile_hash += " + " + profileHashOfFile(*o.mtp_profile);
+    if (!same_cycle) p.context.reference_period_s.reset();
   }
   std::ostringstream d;
-  d << o.get("--profile") << " (" << profile.pointCount() << " points, cycle " << profile.periodS() << " s"
-    << (profile.hasContact() ? ", with contact phases" : "") << (o.has("--map") ? ", map " + o.get("--map") : "")
-    << ")";
+  d << profile_file << " (" << profile.pointCount() << " points, cycle " << profile.periodS() << " s"
+    << (profile.hasContact() ? ", with contact phases" : "") << (o.map ? ", map " + *o.map : "") << ")";
   p.header.reference = d.str() + mtp_note;
   return p;
 }
@@ -704,47 +460,23 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
   return 0;
 }
 
-TableFormat parseFormat(const Options& o, bool csv_ok) {
-  if (!o.has("--format")) return TableFormat::Text;
-  const std::string& f = o.get("--format");
-  if (f == "text") return TableFormat::Text;
-  if (f == "json") return TableFormat::Json;
-  if (f == "csv" && csv_ok) return TableFormat::Csv;
-  throw UsageError("--format: expected text, json" + std::string(csv_ok ? " or csv" : "") + ", got '" + f + "'");
-}
-
-TrialId parseId(const std::string& v) {
-  std::int64_t x = 0;
-  const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-  if (ec != std::errc() || ptr != v.data() + v.size() || x <= 0)
-    throw UsageError("'" + v + "' is not a trial id (a positive whole number, as `rrf-trial list` shows)");
-  return TrialId{x};
-}
-
-ComparisonOptions comparisonOptions(const Options& o) {
+ComparisonOptions comparisonOptions(const WorkspaceOptions& o) {
   ComparisonOptions c;
-  if (o.has("--group-by")) {
-    const auto g = parseGroupBy(o.get("--group-by"));
-    if (!g)
-      throw UsageError("--group-by: expected controller, footwear, tag or none, got '" + o.get("--group-by") + "'");
-    c.group_by = *g;
-  }
-  if (o.has("--baseline")) c.baseline = parseId(o.get("--baseline"));
-  if (o.has("--steady-start")) c.steady_start_s = parseNumber("--steady-start", o.get("--steady-start"), 0.0, 86400.0);
+  if (o.group_by) c.group_by = *o.group_by;
+  c.baseline = o.baseline;
+  c.steady_start_s = o.steady_start_s;
   return c;
 }
 
 // Decodes a candump -L log (ours, or any candump -L of this rig's bus) frame by frame for offline
 // diagnosis: one line per frame (time, interface, raw frame, meaning), then counts per kind, and the
 // malformed lines with file:line:column. Exit 1 when the file cannot be read or has malformed lines.
-int canReplay(const std::string& file, const std::string& format, std::ostream& out, std::ostream& err) {
-  if (format != "text" && format != "summary")
-    throw UsageError("--format: expected text or summary, got '" + format + "'");
+int canReplay(const std::string& file, bool summary, std::ostream& out, std::ostream& err) {
   std::map<std::string, std::size_t> counts;
   const auto r = hw::replayCandumpFile(file, [&](const hw::CandumpEntry& e) {
-    const hw::canopen::FrameText t = hw::canopen::describeFrame(e.frame);
+    const hw::canopen::FrameText t = hw::cia402::describeRigFrame(e.frame);
     ++counts[hw::canopen::frameClassName(t.cls)];
-    if (format == "text") {
+    if (!summary) {
       std::string line = hw::formatCandumpLine(e.frame, e.ifaceName(), e.t_ns);
       while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
       out << line << "  " << t.text << "\n";
@@ -762,120 +494,100 @@ int canReplay(const std::string& file, const std::string& format, std::ostream& 
   return r.bad_lines == 0 ? 0 : 1;
 }
 
-int workspaceCommand(const Options& o, std::ostream& out) {
-  std::vector<TrialId> ids;
-  for (const auto& v : o.positional) ids.push_back(parseId(v));
+int workspaceCommand(const std::string& command, const WorkspaceOptions& o, std::ostream& out) {
+  const std::vector<TrialId>& ids = o.ids;
   const auto need_ids = [&](std::size_t min, std::size_t max, const char* what) {
-    if (ids.size() < min || ids.size() > max) throw UsageError("'" + o.command + "' needs " + what);
+    if (ids.size() < min || ids.size() > max) throw UsageError("'" + command + "' needs " + what);
   };
-  if (o.command == "list") {
-    need_ids(0, 0, "no trial id");
-    TrialStore store = openExistingWorkspace(o.get("--workspace"));
-    listTrials(store, parseFormat(o, true), out);
+  if (command == "list") {
+    TrialStore store = openExistingWorkspace(o.workspace);
+    listTrials(store, o.format, out);
     return 0;
   }
-  if (o.command == "show") {
+  if (command == "show") {
     need_ids(1, 1, "one trial id");
-    const TableFormat f = parseFormat(o, false);
-    TrialStore store = openExistingWorkspace(o.get("--workspace"));
-    showTrial(store, ids[0], f, out);
+    TrialStore store = openExistingWorkspace(o.workspace);
+    showTrial(store, ids[0], o.format, out);
     return 0;
   }
-  if (o.command == "golden") {
-    if (o.has("--clear")) {
+  if (command == "golden") {
+    if (o.clear) {
       need_ids(0, 0, "no trial id with --clear");
-      TrialStore store = openExistingWorkspace(o.get("--workspace"));
+      TrialStore store = openExistingWorkspace(o.workspace);
       clearGoldenTrial(store);
-      out << "no golden trial in " << o.get("--workspace") << "\n";
+      out << "no golden trial in " << o.workspace << "\n";
       return 0;
     }
     need_ids(1, 1, "one trial id (or --clear)");
-    TrialStore store = openExistingWorkspace(o.get("--workspace"));
+    TrialStore store = openExistingWorkspace(o.workspace);
     setGoldenTrial(store, ids[0]);
-    out << "trial #" << ids[0].value << " is the golden baseline of " << o.get("--workspace") << "\n";
+    out << "trial #" << ids[0].value << " is the golden baseline of " << o.workspace << "\n";
     return 0;
   }
-  if (o.command == "compare") {
+  if (command == "compare") {
     need_ids(1, 100000, "at least one trial id");
-    const TableFormat f = parseFormat(o, true);
     const ComparisonOptions c = comparisonOptions(o);
-    ExportUnit unit = ExportUnit::Degrees;
-    if (o.has("--units")) {
-      const auto& u = o.get("--units");
-      if (u == "rad" || u == "si")
-        unit = ExportUnit::Si;
-      else if (u != "deg")
-        throw UsageError("--units: expected deg or rad, got '" + u + "'");
-    }
-    TrialStore store = openExistingWorkspace(o.get("--workspace"));
+    const ExportUnit unit = o.units.value_or("deg") == "deg" ? ExportUnit::Degrees : ExportUnit::Si;
+    TrialStore store = openExistingWorkspace(o.workspace);
     const TrialComparison cmp = compareTrials(store, ids, c);
-    if (f == TableFormat::Json)
+    if (o.format == TableFormat::Json)
       writeComparisonJson(out, cmp);
-    else if (f == TableFormat::Csv)
+    else if (o.format == TableFormat::Csv)
       writeComparisonCsv(out, cmp, unit);
     else
       writeComparisonText(cmp, out);
     return 0;
   }
   // export
-  if (o.has("--csv") == o.has("--report")) throw UsageError("'export' needs either --csv OUT or --report OUT.html");
-  if (o.has("--csv")) {
+  if (o.csv.has_value() == o.report.has_value())
+    throw UsageError("'export' needs either --csv OUT or --report OUT.html");
+  if (o.csv) {
     need_ids(1, 1, "one trial id with --csv");
-    ExportUnit unit = ExportUnit::Si;
-    if (o.has("--units")) {
-      const auto& u = o.get("--units");
-      if (u == "deg")
-        unit = ExportUnit::Degrees;
-      else if (u != "si" && u != "rad")
-        throw UsageError("--units: expected si or deg, got '" + u + "'");
-    }
-    TrialStore store = openExistingWorkspace(o.get("--workspace"));
-    exportTrialCsv(store, ids[0], o.get("--csv"), unit);
-    out << "wrote " << o.get("--csv") << " (trial #" << ids[0].value << ", " << store.loadSamples(ids[0]).size()
+    const ExportUnit unit = o.units == "deg" ? ExportUnit::Degrees : ExportUnit::Si;
+    TrialStore store = openExistingWorkspace(o.workspace);
+    exportTrialCsv(store, ids[0], *o.csv, unit);
+    out << "wrote " << *o.csv << " (trial #" << ids[0].value << ", " << store.loadSamples(ids[0]).size()
         << " samples)\n";
     return 0;
   }
   need_ids(1, 100000, "at least one trial id with --report");
   const ComparisonOptions c = comparisonOptions(o);
-  TrialStore store = openExistingWorkspace(o.get("--workspace"));
+  TrialStore store = openExistingWorkspace(o.workspace);
   const TrialComparison cmp = compareTrials(store, ids, c);
   HtmlReportOptions h;
-  h.workspace = o.get("--workspace");
+  h.workspace = o.workspace;
   h.gait_cycles = reportCycles(store, cmp);
-  writeHtmlReportFile(o.get("--report"), cmp, h);
-  out << "wrote " << o.get("--report") << " (" << ids.size() << " trial(s))\n";
+  writeHtmlReportFile(*o.report, cmp, h);
+  out << "wrote " << *o.report << " (" << ids.size() << " trial(s))\n";
   return 0;
+}
+
+int runCommand(const CommandLine& cl, std::ostream& out, std::ostream& err) {
+  if (cl.command == "list" || cl.command == "show" || cl.command == "compare" || cl.command == "export" ||
+      cl.command == "golden")
+    return workspaceCommand(cl.command, cl.workspace, out);
+  if (cl.command == "can-replay") {
+    if (cl.files.size() != 1) throw UsageError("'can-replay' needs one candump -L log file");
+    return canReplay(cl.files[0], cl.replay_summary, out, err);
+  }
+  if (cl.command == "twin-params") {
+    const RigTwinParams t = cl.twin ? loadTwinParamsFile(*cl.twin) : RigTwinParams{};
+    out << twinParamsToJson(t);
+    return 0;
+  }
+  return execute(makePlan(cl), out, err);
 }
 
 }  // namespace
 
 int runTrialCli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
-  if (!args.empty() && (args[0] == "--help" || args[0] == "-h" || args[0] == "help")) {
-    out << kUsage;
-    return 0;
-  }
-  if (!args.empty() && args[0] == "--version") {
-    out << "rrf-trial (RRF Workbench) " << kVersion << "\n";
-    return 0;
-  }
+  const ParseResult parsed = parseCommandLine(args, out, err);
+  if (parsed.exit_code) return *parsed.exit_code;
+  const CommandLine& cl = parsed.command_line;
   try {
-    const Options o = parseOptions(args);
-    if (o.command == "list" || o.command == "show" || o.command == "compare" || o.command == "export" ||
-        o.command == "golden")
-      return workspaceCommand(o, out);
-    if (o.command == "can-replay") {
-      if (o.positional.size() != 1) throw UsageError("'can-replay' needs one candump -L log file");
-      return canReplay(o.positional[0], o.has("--format") ? o.get("--format") : "text", out, err);
-    }
-    if (o.command == "twin-params") {
-      const RigTwinParams t = o.has("--twin") ? loadTwinParamsFile(o.get("--twin")) : RigTwinParams{};
-      out << twinParamsToJson(t);
-      return 0;
-    }
-    return execute(makePlan(o), out, err);
+    return runCommand(cl, out, err);
   } catch (const UsageError& e) {
-    err << "rrf-trial: " << e.what() << "\n(rrf-trial --help lists the commands and options)\n";
-    return 2;
+    return reportUsageError(err, cl.command, e.what());
   } catch (const ProfileError& e) {
     err << "rrf-trial: profile: " << e.what() << "\n";
     return 1;
@@ -886,8 +598,8 @@ int runTrialCli(const std::vector<std::string>& args, std::ostream& out, std::os
     err << "rrf-trial: workspace: " << e.what() << "\n";
     return 1;
   } catch (const std::invalid_argument& e) {
-    err << "rrf-trial: " << e.what() << "\n";
-    return 2;
+    // A configuration the engine refuses: a usage error like the others.
+    return reportUsageError(err, cl.command, e.what());
   } catch (const std::exception& e) {
     err << "rrf-trial: " << e.what() << "\n";
     return 1;

@@ -212,6 +212,149 @@ TEST(TrialCli, HelpAndVersion) {
   EXPECT_NE(run({"--version"}).out.find("0."), std::string::npos);
 }
 
+TEST(TrialCli, HelpListsTheSubcommands) {
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--help"}, {"-h"}, {"help"}}) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.code, 0) << args[0];
+    EXPECT_EQ(r.err, "") << args[0];
+    for (const char* c : {"paper", "run", "twin-params", "list", "show", "compare", "export", "golden", "can-replay"})
+      EXPECT_NE(r.out.find("\n  " + std::string(c) + " "), std::string::npos) << c << "\n" << r.out;
+  }
+}
+
+// Each subcommand's help is generated from its option definitions: it exits 0 and names every option.
+TEST(TrialCli, EachSubcommandsHelpNamesItsOptions) {
+  const std::map<std::string, std::vector<std::string>> options = {
+      {"paper",
+       {"--ablation", "--trials N", "--seed S", "--duration SECONDS", "--steady-start SECONDS", "--twin FILE",
+        "--format text|json", "--adaptation literal|projection|desired-compensation", "--psi-bounds MIN,MAX",
+        "--dead-zone DEG_S", "--delta-scale X", "--boundary-layer DEG_S", "--command-unit NM", "--angle-unit deg|rad",
+        "--xi-unit deg|rad"}},
+      {"run",
+       {"--controller pid|adaptive",
+        "--trials N",
+        "--rate HZ",
+        "--profile FILE",
+        "--map SPEC",
+        "--stride SECONDS",
+        "--mtp-profile FILE",
+        "--mtp-map SPEC",
+        "--joint ankle|mtp|both",
+        "--ramp SECONDS",
+        "--mode position|torque|hybrid",
+        "--contact-torque NM",
+        "--reentry SECONDS",
+        "--workspace FILE",
+        "--operator NAME",
+        "--footwear ID",
+        "--notes TEXT",
+        "--tag T",
+        "--bus twin|virtual|socketcan",
+        "--iface NAME",
+        "--can-log FILE",
+        "--sdo-timeout-ms MS",
+        "--sdo-retries N",
+        "--boot-timeout-ms MS",
+        "--nmt-retries N",
+        "--bring-up-log FILE",
+        "--psi-bounds MIN,MAX"}},
+      {"twin-params", {"--twin FILE"}},
+      {"list", {"--workspace FILE", "--format text|json|csv"}},
+      {"show", {"--workspace FILE", "ID", "--format text|json"}},
+      {"compare",
+       {"--workspace FILE", "ID", "--group-by controller|footwear|tag|none", "--baseline ID", "--steady-start SECONDS",
+        "--format text|json|csv", "--units deg|rad"}},
+      {"export", {"--workspace FILE", "ID", "--csv OUT", "--report OUT.html", "--units si|deg", "--group-by"}},
+      {"golden", {"--workspace FILE", "ID", "--clear"}},
+      {"can-replay", {"FILE", "--format text|summary"}},
+  };
+  for (const auto& [command, names] : options) {
+    const CliRun r = run({command, "--help"});
+    EXPECT_EQ(r.code, 0) << command << ": " << r.err;
+    EXPECT_NE(r.out.find("Usage: rrf-trial " + command), std::string::npos) << r.out;
+    for (const auto& n : names) EXPECT_NE(r.out.find(n), std::string::npos) << command << ": " << n << "\n" << r.out;
+    // The options of one subcommand only.
+    if (command != "run") {
+      EXPECT_EQ(r.out.find("--controller"), std::string::npos) << command;
+    }
+    EXPECT_EQ(run({"help", command}).out, r.out) << command;
+  }
+  // Help wins over whatever else is on the line, and runs nothing.
+  const CliRun r = run({"run", "--trials", "3", "--help"});
+  EXPECT_EQ(r.code, 0);
+  EXPECT_EQ(r.out.find("Control Trials"), std::string::npos) << r.out;
+}
+
+// One form for every usage error: the subcommand, the option and what is wrong, where the help is,
+// exit code 2.
+TEST(TrialCli, UsageErrorsNameTheSubcommandAndTheOptionAndExit2) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string first_line;
+    std::string help;
+  };
+  const std::vector<Case> cases = {
+      {{"run", "--speed", "3"}, "rrf-trial run: '--speed' is not an option of 'run'", "rrf-trial run --help"},
+      {{"compare", "--workspace", "w.rrf", "1", "--colour=red"},
+       "rrf-trial compare: '--colour' is not an option of 'compare'",
+       "rrf-trial compare --help"},
+      {{"run", "--duration"}, "rrf-trial run: --duration: missing its value", "rrf-trial run --help"},
+      {{"paper", "--format"}, "rrf-trial paper: --format: missing its value", "rrf-trial paper --help"},
+      // An option's value is the next argument, whatever it looks like (as before CLI11).
+      {{"paper", "--seed", "--trials", "2"},
+       "rrf-trial paper: --seed: expected a whole number, got '--trials'",
+       "rrf-trial paper --help"},
+      {{"paper", "--trials", "1001"},
+       "rrf-trial paper: --trials: 1001 is outside the accepted range 1 to 1000",
+       "rrf-trial paper --help"},
+      {{"run", "--bus", "virtual", "--sdo-retries", "11"},
+       "rrf-trial run: --sdo-retries: 11 is outside the accepted range 0 to 10",
+       "rrf-trial run --help"},
+      {{"run", "--rate", "1e4"},
+       "rrf-trial run: --rate: 1e4 is outside the accepted range 100 to 5000",
+       "rrf-trial run --help"},
+      {{"run", "--rate", "fast"}, "rrf-trial run: --rate: expected a number, got 'fast'", "rrf-trial run --help"},
+      {{"list", "--workspace", "w.rrf", "--format", "xml"},
+       "rrf-trial list: --format: expected text, json or csv, got 'xml'",
+       "rrf-trial list --help"},
+      {{"can-replay", "x.log", "--format", "json"},
+       "rrf-trial can-replay: --format: expected text or summary, got 'json'",
+       "rrf-trial can-replay --help"},
+      {{"compare", "--workspace", "w.rrf", "1", "--baseline", "zz"},
+       "rrf-trial compare: --baseline: 'zz' is not a trial id",
+       "rrf-trial compare --help"},
+      {{"run", "--profile", RRF_TEST_DATA_DIR "/cli/foreign_time_s.csv", "--map", "ankle"},
+       "rrf-trial run: --map: mapping entry 'ankle' has no '='",
+       "rrf-trial run --help"},
+      {{"show", "--workspace", "w.rrf", "1", "2", "extra"},
+       "rrf-trial show: ID: 'extra' is not a trial id",
+       "rrf-trial show --help"},
+      {{"list", "--workspace", "w.rrf", "3"}, "rrf-trial list: unexpected argument '3'", "rrf-trial list --help"},
+      {{"fly"},
+       "rrf-trial: unknown command 'fly' (expected paper, run, twin-params, list, show, compare, export, golden or "
+       "can-replay)",
+       "rrf-trial --help"},
+      {{"--fly"}, "rrf-trial: '--fly' is not an option of rrf-trial", "rrf-trial --help"},
+      {{}, "rrf-trial: no command given (expected paper, run,", "rrf-trial --help"},
+  };
+  for (const auto& c : cases) {
+    const CliRun r = run(c.args);
+    EXPECT_EQ(r.code, 2) << c.first_line << "\n" << r.err;
+    EXPECT_EQ(r.out, "") << c.first_line;
+    EXPECT_EQ(r.err.rfind(c.first_line, 0), 0u) << "expected '" << c.first_line << "' first in: " << r.err;
+    EXPECT_NE(r.err.find("\n(" + c.help + " lists"), std::string::npos) << r.err;
+  }
+}
+
+// Values keep their meaning under CLI11: an option given twice takes the last, --tag collects, and
+// --opt=value reads as --opt value.
+TEST(TrialCli, RepeatedOptionsTakeTheLastValueAndTagsCollect) {
+  const CliRun r = run({"paper", "--trials", "5", "--trials", "1", "--duration=4", "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["rows"][0]["rmse_deg"].size(), 1u);
+}
+
 }  // namespace
 }  // namespace rrf::cli
 
@@ -439,7 +582,7 @@ TEST_F(Workspace, ErrorsSayWhatAndWhereAndExitNonZero) {
     std::string message;
   };
   const std::vector<Case> usage = {
-      {{"list"}, "'list' needs --workspace FILE"},
+      {{"list"}, "rrf-trial list: --workspace is required"},
       {{"show", "--workspace", ws_}, "'show' needs one trial id"},
       {{"show", "--workspace", ws_, "x1"}, "'x1' is not a trial id"},
       {{"compare", "--workspace", ws_}, "'compare' needs at least one trial id"},
