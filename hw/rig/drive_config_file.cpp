@@ -164,11 +164,11 @@ canopen::ExtraSdoWrite parseExtraWrite(const json& w, const std::string& where, 
 DriveFileEntry parseDrive(const json& j, const std::string& source, std::size_t k, const std::filesystem::path& base) {
   std::string where = source + ": drives[" + std::to_string(k) + "]";
   if (!j.is_object()) fail(where, "expected an object with \"node\" and \"joint\"");
-  onlyKeys(j, where, {"node", "joint", "eds", "pdos", "extra_sdo_writes", "comment"});
   DriveFileEntry d;
   if (!j.contains("node")) fail(where, "no \"node\" (the drive's node id, 1..127)");
   d.node = static_cast<canopen::NodeId>(wholeIn(j["node"], where + ".node", 1, canopen::kMaxNodeId));
   where = source + ": node " + std::to_string(d.node) + " (drives[" + std::to_string(k) + "])";
+  onlyKeys(j, where, {"node", "joint", "eds", "pdos", "extra_sdo_writes", "comment"});
   if (!j.contains("joint")) fail(where, "no \"joint\" (ankle or mtp)");
   const std::string joint = j["joint"].is_string() ? j["joint"].get<std::string>() : j["joint"].dump();
   if (joint == "ankle")
