@@ -453,21 +453,21 @@ ParseResult parseCommandLine(const std::vector<std::string>& given, std::ostream
       "unless the rig is real (run --bus socketcan).",
       "rrf-trial");
   app.get_formatter()->column_width(36);
-  // As before CLI11: an option given twice takes its last value.
+  // An option given twice takes its last value, so a script can override what an earlier line set.
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   // Unknown arguments are reported by us, so the message names the subcommand they were given to.
   app.allow_extras();
   app.require_subcommand(0, 1);
   app.set_version_flag("--version", std::string("rrf-trial (RRF Workbench) ") + kVersion);
   defineCommands(app, cl);
-  app.footer("`rrf-trial COMMAND --help` lists the options of a command.");  // after: not inherited
+  // Set after the subcommands are added, which would otherwise copy it into their own help.
+  app.footer("`rrf-trial COMMAND --help` lists the options of a command.");
 
   // "help [COMMAND]" as well as --help.
   std::vector<std::string> args = given;
-  if (!args.empty() && args[0] == "help") {
-    args.erase(args.begin());
-    args.emplace_back("--help");
-  }
+  // The rest of the line is dropped: help for a command is wanted, not a check of its options.
+  if (!args.empty() && args[0] == "help")
+    args = args.size() > 1 ? std::vector{args[1], std::string("--help")} : std::vector<std::string>{"--help"};
   const auto parsedCommand = [&app] {
     const auto subs = app.get_subcommands();
     return subs.empty() ? std::string() : subs.front()->get_name();

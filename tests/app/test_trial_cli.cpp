@@ -278,6 +278,7 @@ TEST(TrialCli, EachSubcommandsHelpNamesItsOptions) {
       EXPECT_EQ(r.out.find("--controller"), std::string::npos) << command;
     }
     EXPECT_EQ(run({"help", command}).out, r.out) << command;
+    EXPECT_EQ(run({"help", command, "--trials"}).code, 0) << command;
   }
   // Help wins over whatever else is on the line, and runs nothing.
   const CliRun r = run({"run", "--trials", "3", "--help"});
@@ -300,7 +301,7 @@ TEST(TrialCli, UsageErrorsNameTheSubcommandAndTheOptionAndExit2) {
        "rrf-trial compare --help"},
       {{"run", "--duration"}, "rrf-trial run: --duration: missing its value", "rrf-trial run --help"},
       {{"paper", "--format"}, "rrf-trial paper: --format: missing its value", "rrf-trial paper --help"},
-      // An option's value is the next argument, whatever it looks like (as before CLI11).
+      // An option's value is the next argument, even another option's name: the message says what it got.
       {{"paper", "--seed", "--trials", "2"},
        "rrf-trial paper: --seed: expected a whole number, got '--trials'",
        "rrf-trial paper --help"},
@@ -346,8 +347,8 @@ TEST(TrialCli, UsageErrorsNameTheSubcommandAndTheOptionAndExit2) {
   }
 }
 
-// Values keep their meaning under CLI11: an option given twice takes the last, --tag collects, and
-// --opt=value reads as --opt value.
+// An option given twice takes the last value, and --opt=value reads as --opt value (--tag collects:
+// Workspace.RunSavesEveryTrialAndCompareReportsTheSameRmse).
 TEST(TrialCli, RepeatedOptionsTakeTheLastValueAndTagsCollect) {
   const CliRun r = run({"paper", "--trials", "5", "--trials", "1", "--duration=4", "--format", "json"});
   ASSERT_EQ(r.code, 0) << r.err;
