@@ -26,7 +26,7 @@ const char* bringUpStepResultName(BringUpStepResult r) noexcept {
   return "?";
 }
 
-std::string formatBringUpLog(const DriveNode& d, const std::string& indent) {
+std::string formatBringUpLog(const NodeState& d, const std::string& indent) {
   std::string out;
   const std::size_t n = d.log_count < kBringUpLogSize ? d.log_count : kBringUpLogSize;
   const std::size_t first = d.log_count - n;
@@ -47,15 +47,22 @@ std::string formatBringUpLog(const DriveNode& d, const std::string& indent) {
       case BringUpStepKind::DisablePdo:
         std::snprintf(what, sizeof what, "disable unused PDO 0x%04X:%02X", s.object.index, s.object.sub);
         break;
-      case BringUpStepKind::NmtStart:
-        std::snprintf(what, sizeof what, "NMT start -> first TPDO1");
+      case BringUpStepKind::NmtStart: {
+        // value: the COB-ID of the PDO whose first frame ends the start.
+        const auto info = classifyCobId(s.value);
+        const unsigned pdo = info ? pdoNumber(info->function) : 0;
+        if (pdo != 0)
+          std::snprintf(what, sizeof what, "NMT start -> first %s%u", isTpdo(info->function) ? "TPDO" : "RPDO", pdo);
+        else
+          std::snprintf(what, sizeof what, "NMT start -> first PDO");
         break;
+      }
     }
     char line[256];
     const double at_ms = static_cast<double>(s.start_ns - t0) * 1e-6;
     const double took_ms = static_cast<double>(s.end_ns - s.start_ns) * 1e-6;
-    int len = std::snprintf(line, sizeof line, "%snode %u %8.1f ms  %-36s %-8s %7.1f ms", indent.c_str(), d.config.node,
-                            at_ms, what, bringUpStepResultName(s.result), took_ms);
+    int len = std::snprintf(line, sizeof line, "%snode %u %8.1f ms  %-36s %-8s %7.1f ms", indent.c_str(), d.node, at_ms,
+                            what, bringUpStepResultName(s.result), took_ms);
     if (len > 0 && s.tries > 1 && static_cast<std::size_t>(len) < sizeof line)
       len += std::snprintf(line + len, sizeof line - static_cast<std::size_t>(len), "  (%u tries)", s.tries);
     if (len > 0 && s.kind == BringUpStepKind::SdoRead && s.result == BringUpStepResult::Ok &&

@@ -1,7 +1,6 @@
 #include "canopen/canopen_master.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <span>
@@ -9,7 +8,6 @@
 #include <string>
 
 #include "can/can_error_frame.hpp"
-#include "canopen/interpolation_period.hpp"
 
 namespace rrf::hw::canopen {
 
@@ -17,30 +15,14 @@ namespace {
 
 constexpr std::int64_t msToNs(unsigned ms) noexcept { return static_cast<std::int64_t>(ms) * 1'000'000; }
 
-constexpr std::array<ObjectAddress, 7> kReads{od::kDeviceType,       od::kIdentityVendor, od::kIdentityProduct,
-                                              od::kIdentityRevision, od::kIdentitySerial, od::kSupportedDriveModes,
-                                              od::kRatedTorque};
-
-bool optionalRead(ObjectAddress a) noexcept {
-  return a == od::kIdentityProduct || a == od::kIdentityRevision || a == od::kIdentitySerial;
-}
-
-// "PP, PV, CSP" for a 0x6502 mask.
-void describeModes(std::uint32_t mask, char* out, std::size_t cap) noexcept {
-  static constexpr struct {
-    std::uint32_t bit;
-    const char* name;
-  } kNames[] = {{1u << 0, "PP"}, {1u << 1, "VL"},  {1u << 2, "PV"},  {1u << 3, "PT"}, {1u << 5, "HM"},
-                {1u << 6, "IP"}, {1u << 7, "CSP"}, {1u << 8, "CSV"}, {1u << 9, "CST"}};
-  std::size_t n = 0;
-  out[0] = '\0';
-  for (const auto& m : kNames) {
-    if (!(mask & m.bit)) continue;
-    const int w = std::snprintf(out + n, cap - n, "%s%s", n ? ", " : "", m.name);
-    if (w < 0 || static_cast<std::size_t>(w) >= cap - n) return;
-    n += static_cast<std::size_t>(w);
-  }
-  if (n == 0) std::snprintf(out, cap, "none");
+// "TPDO3" for the COB-ID the start waits for (the node's own first PDO).
+void pdoName(std::uint32_t cob_id, char* out, std::size_t cap) noexcept {
+  const auto info = classifyCobId(cob_id);
+  const unsigned k = info ? pdoNumber(info->function) : 0;
+  if (k == 0)
+    std::snprintf(out, cap, "PDO 0x%03X", cob_id);
+  else
+    std::snprintf(out, cap, "%s%u", isTpdo(info->function) ? "TPDO" : "RPDO", k);
 }
 
 }  // namespace
@@ -65,70 +47,28 @@ const char* bringUpPhaseName(BringUpPhase p) noexcept {
   return "unknown";
 }
 
-CanopenMaster::CanopenMaster(CanBus& bus, const CanopenMasterConfig& config) : bus_(bus), config_(config) {
-  if (!interpolationPeriodFor(config_.cycle_period_s))
-    throw std::invalid_argument(
-        "CANopen master: the drives' interpolation period (0x60C2 = value x 10^exponent s, value 1..255) cannot "
-        "hold a cycle of " +
-        std::to_string(config_.cycle_period_s * 1e3) +
-        " ms exactly; choose a rate whose period it can (100, 125, 200, 250, 400, 500, 1000, 2000, 2500, 4000 or "
-        "5000 Hz)");
-  if (config_.drive_count > kMaxDrives) config_.drive_count = kMaxDrives;
-  for (std::size_t i = 0; i < config_.drive_count; ++i) {
-    drives_[i].config = config_.drives[i];
-    drives_[i].sdo = SdoClient(config_.drives[i].node, msToNs(config_.sdo_timeout_ms));
-    buildWriteList(i);
+CanopenMaster::CanopenMaster(CanBus& bus, const CanopenMasterConfig& config, std::span<NodeDriver* const> drivers)
+    : bus_(bus), config_(config) {
+  if (drivers.size() > kMaxNodes)
+    throw std::invalid_argument("CANopen master: at most " + std::to_string(kMaxNodes) + " nodes, got " +
+                                std::to_string(drivers.size()));
+  for (std::size_t i = 0; i < drivers.size(); ++i) {
+    NodeDriver* d = drivers[i];
+    if (d == nullptr) throw std::invalid_argument("CANopen master: node " + std::to_string(i) + " has no driver");
+    const NodeId n = d->nodeId();
+    if (!validNodeId(n) || n == config_.master_node)
+      throw std::invalid_argument("CANopen master: node id " + std::to_string(n) +
+                                  " is not valid (1..127, not the master's)");
+    for (std::size_t k = 0; k < i; ++k)
+      if (nodes_[k].node == n)
+        throw std::invalid_argument("CANopen master: node id " + std::to_string(n) + " appears twice");
+    d->master_ = this;
+    d->index_ = i;
+    nodes_[i].node = n;
+    nodes_[i].driver = d;
+    nodes_[i].sdo = SdoClient(n, msToNs(config_.sdo_timeout_ms));
   }
-}
-
-void CanopenMaster::buildWriteList(std::size_t i) noexcept {
-  const DriveNodeConfig& d = drives_[i].config;
-  auto& w = writes_[i];
-  std::size_t n = 0;
-  auto add = [&](ObjectAddress a, std::uint32_t raw, std::uint8_t size) {
-    if (n < kMaxWrites) w[n++] = Write{a, SdoValue{raw, size}};
-  };
-  add(od::kProducerHeartbeat, config_.drive_heartbeat_ms, 2);
-  add(od::kConsumerHeartbeat1,
-      (static_cast<std::uint32_t>(config_.master_node) << 16) | config_.drive_consumer_timeout_ms, 4);
-  add(od::kErrorBehaviourComm, config_.error_behaviour, 1);
-  add(od::kAbortConnectionOption, static_cast<std::uint16_t>(d.abort_connection_option), 2);
-  for (const PdoMapping& m : kRigPdos) {
-    const bool rpdo = m.function == FunctionCode::Rpdo1 || m.function == FunctionCode::Rpdo2 ||
-                      m.function == FunctionCode::Rpdo3 || m.function == FunctionCode::Rpdo4;
-    const auto comm = static_cast<std::uint16_t>((rpdo ? od::kRpdoCommBase : od::kTpdoCommBase) + m.number);
-    const auto map = static_cast<std::uint16_t>((rpdo ? od::kRpdoMapBase : od::kTpdoMapBase) + m.number);
-    const std::uint32_t id = cobId(m.function, d.node);
-    add({comm, 1}, od::kPdoCobIdInvalid | id, 4);
-    add({map, 0}, 0, 1);
-    for (std::uint8_t k = 0; k < m.count; ++k) add({map, static_cast<std::uint8_t>(k + 1)}, m.entries[k], 4);
-    add({map, 0}, m.count, 1);
-    add({comm, 2}, m.transmission_type, 1);
-    if (rpdo) add({comm, 5}, d.rpdo_timeout_ms, 2);
-    add({comm, 1}, id, 4);
-  }
-  // Every other PDO of the drive is disabled (COB-ID bit 31): a vendor drive's factory PDOs would
-  // otherwise answer every SYNC and load the bus beyond the layout's budget.
-  constexpr std::array<FunctionCode, 4> kRpdoFns{FunctionCode::Rpdo1, FunctionCode::Rpdo2, FunctionCode::Rpdo3,
-                                                 FunctionCode::Rpdo4};
-  constexpr std::array<FunctionCode, 4> kTpdoFns{FunctionCode::Tpdo1, FunctionCode::Tpdo2, FunctionCode::Tpdo3,
-                                                 FunctionCode::Tpdo4};
-  for (int rpdo = 1; rpdo >= 0; --rpdo) {
-    for (std::uint8_t k = 0; k < 4; ++k) {
-      const FunctionCode fn = rpdo ? kRpdoFns[k] : kTpdoFns[k];
-      bool used = false;
-      for (const PdoMapping& m : kRigPdos) used = used || m.function == fn;
-      if (used) continue;
-      const auto comm = static_cast<std::uint16_t>((rpdo ? od::kRpdoCommBase : od::kTpdoCommBase) + k);
-      if (n < kMaxWrites) w[n++] = Write{{comm, 1}, SdoValue{od::kPdoCobIdInvalid | cobId(fn, d.node), 4}, true};
-    }
-  }
-  const InterpolationPeriod ip = interpolationPeriodFor(config_.cycle_period_s).value_or(InterpolationPeriod{});
-  add(od::kInterpolationPeriodValue, ip.value, 1);
-  add(od::kInterpolationPeriodExponent, static_cast<std::uint8_t>(ip.exponent), 1);
-  add(od::kMaxTorque, 1000, 2);  // patched from the rated torque
-  add(od::kModesOfOperation, static_cast<std::uint8_t>(OperationMode::CyclicSyncTorque), 1);  // patched
-  write_count_[i] = n;
+  node_count_ = drivers.size();
 }
 
 const EmcyRecord& CanopenMaster::emcy(std::size_t k) const noexcept {
@@ -137,21 +77,21 @@ const EmcyRecord& CanopenMaster::emcy(std::size_t k) const noexcept {
   return emcy_[(first + k) % kEmcyRing];
 }
 
-int CanopenMaster::driveIndex(NodeId n) const noexcept {
-  for (std::size_t i = 0; i < config_.drive_count; ++i)
-    if (drives_[i].config.node == n) return static_cast<int>(i);
+int CanopenMaster::nodeIndex(NodeId n) const noexcept {
+  for (std::size_t i = 0; i < node_count_; ++i)
+    if (nodes_[i].node == n) return static_cast<int>(i);
   return -1;
 }
 
 void CanopenMaster::latchFault(std::size_t i, std::uint32_t detail, const char* reason) noexcept {
-  DriveNode& d = drives_[i];
+  NodeState& d = nodes_[i];
   if (d.fault != 0) return;
   d.fault = detail;
   std::snprintf(d.reason.data(), d.reason.size(), "%s", reason);
 }
 
 void CanopenMaster::fail(std::size_t i, std::uint32_t detail, const char* fmt, ...) noexcept {
-  DriveNode& d = drives_[i];
+  NodeState& d = nodes_[i];
   if (d.fault == 0) {
     d.fault = detail;
     va_list ap;
@@ -159,13 +99,15 @@ void CanopenMaster::fail(std::size_t i, std::uint32_t detail, const char* fmt, .
     std::vsnprintf(d.reason.data(), d.reason.size(), fmt, ap);
     va_end(ap);
   }
+  const bool bringing_up = d.phase != BringUpPhase::Operational && d.phase != BringUpPhase::Failed;
   d.phase = BringUpPhase::Failed;
   d.sdo.cancel();
+  if (bringing_up) d.driver->onBringUpDone(false);
 }
 
 void CanopenMaster::logBegin(std::size_t i, BringUpStepKind k, ObjectAddress a, std::uint32_t value,
                              std::int64_t now_ns) noexcept {
-  DriveNode& d = drives_[i];
+  NodeState& d = nodes_[i];
   BringUpStep& s = d.log[d.log_count % kBringUpLogSize];
   s = BringUpStep{k, BringUpStepResult::Running, a, value, 0, 1, now_ns, now_ns};
   ++d.log_count;
@@ -174,7 +116,7 @@ void CanopenMaster::logBegin(std::size_t i, BringUpStepKind k, ObjectAddress a, 
 
 void CanopenMaster::logEnd(std::size_t i, BringUpStepResult r, std::int64_t now_ns, std::uint32_t value,
                            std::uint32_t abort_code) noexcept {
-  DriveNode& d = drives_[i];
+  NodeState& d = nodes_[i];
   if (d.log_count == 0) return;
   BringUpStep& s = d.log[(d.log_count - 1) % kBringUpLogSize];
   if (s.result != BringUpStepResult::Running) return;
@@ -187,9 +129,8 @@ void CanopenMaster::logEnd(std::size_t i, BringUpStepResult r, std::int64_t now_
 }
 
 void CanopenMaster::enterPhase(std::size_t i, BringUpPhase p, std::int64_t now_ns) noexcept {
-  drives_[i].phase = p;
-  drives_[i].phase_since_ns = now_ns;
-  drives_[i].step = 0;
+  nodes_[i].phase = p;
+  nodes_[i].phase_since_ns = now_ns;
 }
 
 void CanopenMaster::queueNmt(NmtCommand c, NodeId n) noexcept {
@@ -198,29 +139,36 @@ void CanopenMaster::queueNmt(NmtCommand c, NodeId n) noexcept {
 
 void CanopenMaster::restartBringUp(std::int64_t now_ns) noexcept {
   bus_fault_ = 0;
-  for (std::size_t i = 0; i < config_.drive_count; ++i) {
-    DriveNode& d = drives_[i];
+  for (std::size_t i = 0; i < node_count_; ++i) {
+    NodeState& d = nodes_[i];
     d.sdo.cancel();
     d.fault = 0;
     d.reason[0] = '\0';
     d.nmt_known = false;
     d.hb_monitoring = false;
-    d.tpdo1_new = d.tpdo2_new = false;
-    d.rpdo_queued = false;
-    d.mode = OperationMode::None;
-    d.identity = DriveIdentity{};
+    d.pdo_count = 0;
     d.log_count = 0;
     d.reset_tries = 0;
     d.undisabled_tpdos = 0;
+    d.step = 0;
     enterPhase(i, BringUpPhase::WaitBootUp, now_ns);
-    queueNmt(NmtCommand::ResetCommunication, d.config.node);
+    queueNmt(NmtCommand::ResetCommunication, d.node);
     logBegin(i, BringUpStepKind::ResetCommunication, {}, 0, now_ns);
   }
   next_heartbeat_ns_ = now_ns;
 }
 
+void CanopenMaster::startScript(std::size_t i, std::int64_t now_ns) noexcept {
+  NodeState& d = nodes_[i];
+  d.sdo.cancel();
+  d.script.clear();
+  d.driver->buildScript(d.script);
+  d.step = 0;
+  enterPhase(i, BringUpPhase::ReadObjects, now_ns);
+}
+
 void CanopenMaster::onBootUp(std::size_t i, std::int64_t now_ns) noexcept {
-  DriveNode& d = drives_[i];
+  NodeState& d = nodes_[i];
   ++counters_.boot_ups;
   d.nmt_known = true;
   d.nmt = NmtState::PreOperational;  // a node enters pre-operational right after its boot-up message
@@ -232,80 +180,96 @@ void CanopenMaster::onBootUp(std::size_t i, std::int64_t now_ns) noexcept {
     case BringUpPhase::Starting:
       // (Again) from the start: the node has just reset its communication.
       if (d.phase == BringUpPhase::WaitBootUp) logEnd(i, BringUpStepResult::Ok, now_ns);
-      d.sdo.cancel();
-      enterPhase(i, BringUpPhase::ReadObjects, now_ns);
+      startScript(i, now_ns);
+      d.driver->onBootUp(false, now_ns);
       break;
     case BringUpPhase::Operational:
-      fail(i, packIoFault(IoFaultKind::DriveRebooted, d.config.node),
-           "drive node %u sent a boot-up message while operational: it rebooted and lost its configuration",
-           d.config.node);
+      fail(i, packIoFault(IoFaultKind::DriveRebooted, d.node),
+           "%s node %u sent a boot-up message while operational: it rebooted and lost its configuration",
+           d.driver->nodeKind(), d.node);
+      d.driver->onBootUp(true, now_ns);
       break;
     case BringUpPhase::NotStarted:
     case BringUpPhase::Failed:
+      d.driver->onBootUp(false, now_ns);
       break;
   }
 }
 
-bool CanopenMaster::handleRead(std::size_t i) noexcept {
-  DriveNode& d = drives_[i];
-  const ObjectAddress a = d.sdo.address();
-  const std::uint32_t v = d.sdo.value().raw;
-  const NodeId node = d.config.node;
-  if (a == od::kDeviceType) {
-    d.identity.device_type = v;
-    if ((v & 0xFFFFu) != kProfileCia402) {
-      fail(i, packIoFault(IoFaultKind::BringUpFailed, node),
-           "drive node %u is no CiA 402 drive: device type 0x%08X names profile %u", node, v, v & 0xFFFFu);
-      return false;
-    }
-  } else if (a == od::kIdentityVendor) {
-    d.identity.vendor = v;
-  } else if (a == od::kIdentityProduct) {
-    d.identity.product = v;
-  } else if (a == od::kIdentityRevision) {
-    d.identity.revision = v;
-  } else if (a == od::kIdentitySerial) {
-    d.identity.serial = v;
-  } else if (a == od::kSupportedDriveModes) {
-    d.identity.supported_modes = v;
-    const bool cst = (v & kSupportsCyclicSyncTorque) != 0;
-    const bool pt = (v & kSupportsProfileTorque) != 0;
-    if (cst && (d.config.prefer_cyclic_sync_torque || !pt))
-      d.mode = OperationMode::CyclicSyncTorque;
-    else if (pt)
-      d.mode = OperationMode::ProfileTorque;
-    else {
-      char modes[64];
-      describeModes(v, modes, sizeof modes);
-      fail(i, packIoFault(IoFaultKind::BringUpFailed, node),
-           "drive node %u cannot run torque mode: 0x6502 = 0x%08X offers %s (needs CST, bit 9, or PT, bit 3)", node, v,
-           modes);
-      return false;
-    }
-    writes_[i][write_count_[i] - 1].value = SdoValue{static_cast<std::uint8_t>(d.mode), 1};
-  } else if (a == od::kRatedTorque) {
-    d.identity.rated_torque_mNm = v;
-    if (v == 0) {
-      fail(i, packIoFault(IoFaultKind::BringUpFailed, node), "drive node %u reports a rated torque (0x6076) of 0",
-           node);
-      return false;
-    }
-    const double per_mille_Nm = static_cast<double>(v) * 1e-6 * d.config.gear_ratio;
-    const double pm = std::ceil(d.config.max_proximal_torque_Nm / per_mille_Nm);
-    writes_[i][write_count_[i] - 2].value = SdoValue{static_cast<std::uint32_t>(std::fmin(65535.0, pm)), 2};
+// The answer (or failure) of the script step the SDO client carried. Real-time safe.
+bool CanopenMaster::stepResult(std::size_t i, std::int64_t now_ns) noexcept {
+  NodeState& d = nodes_[i];
+  const NodeId node = d.node;
+  const char* kind = d.driver->nodeKind();
+  if (d.step >= d.script.size()) {  // nothing of the script outstanding (a script rebuilt under a transfer)
+    d.sdo.take();
+    return true;
   }
-  return true;
+  const ScriptStep& s = d.script[d.step];
+  const bool reading = s.kind == ScriptStepKind::Read;
+  if (d.sdo.status() == SdoStatus::Done) {
+    d.sdo.take();
+    const std::uint32_t value = d.sdo.value().raw;
+    logEnd(i, BringUpStepResult::Ok, now_ns, value);
+    if (reading) {
+      ScriptRefusal why;
+      if (!d.driver->onScriptRead(d.script, d.step, value, why)) {
+        fail(i, why.fault_detail, "%s", why.reason.data());
+        d.log[(d.log_count - 1) % kBringUpLogSize].result = BringUpStepResult::Refused;
+        return false;
+      }
+    }
+    ++d.step;
+    return true;
+  }
+  const ObjectAddress a = d.sdo.address();
+  const SdoFailure why = d.sdo.failure();
+  const std::uint32_t code = d.sdo.abortCode();
+  d.sdo.take();
+  const bool absent = code == sdo_abort::kNoObject || code == sdo_abort::kNoSubIndex;
+  logEnd(i,
+         why == SdoFailure::Timeout    ? BringUpStepResult::Timeout
+         : why == SdoFailure::Protocol ? BringUpStepResult::Protocol
+         : absent                      ? BringUpStepResult::Absent
+                                       : BringUpStepResult::Aborted,
+         now_ns, 0, code);
+  if (reading && why == SdoFailure::Aborted && s.optional) {
+    ++d.step;
+    return true;
+  }
+  if (s.kind == ScriptStepKind::DisablePdo && why == SdoFailure::Aborted) {
+    // A PDO the node does not have cannot send; one it refuses to disable may, and is counted.
+    if (!absent && a.index >= od::kTpdoCommBase && a.index < od::kTpdoCommBase + 4) ++d.undisabled_tpdos;
+    ++d.step;
+    return true;
+  }
+  if (why == SdoFailure::Timeout) {
+    ++counters_.sdo_timeouts;
+    fail(i, packIoFault(IoFaultKind::SdoTimeout, node),
+         "%s node %u did not answer the SDO %s of 0x%04X:%02X (%u tries, %u ms each)", kind, node,
+         reading ? "read" : "write", a.index, a.sub, config_.sdo_retries + 1u,
+         static_cast<unsigned>(config_.sdo_timeout_ms));
+  } else if (s.extra) {
+    fail(i, packIoFault(IoFaultKind::BringUpFailed, node),
+         "%s node %u refused the extra SDO write of the rig configuration, 0x%04X:%02X = 0x%X: %s%08X (%s)", kind, node,
+         a.index, a.sub, s.value.raw, why == SdoFailure::Aborted ? "abort 0x" : "protocol error, code 0x", code,
+         why == SdoFailure::Aborted ? sdoAbortText(code) : "answer not understood");
+  } else {
+    fail(i, packIoFault(IoFaultKind::BringUpFailed, node), "%s node %u refused the SDO %s of 0x%04X:%02X: %s", kind,
+         node, reading ? "read" : "write", a.index, a.sub,
+         why == SdoFailure::Aborted ? sdoAbortText(code) : "answer not understood (protocol error)");
+  }
+  return false;
 }
 
 void CanopenMaster::stepBringUp(std::size_t i, std::int64_t now_ns) noexcept {
-  DriveNode& d = drives_[i];
-  const NodeId node = d.config.node;
-  const unsigned timeout_ms = config_.sdo_timeout_ms;
+  NodeState& d = nodes_[i];
+  const NodeId node = d.node;
   switch (d.phase) {
     case BringUpPhase::WaitBootUp:
       if (now_ns - d.phase_since_ns > msToNs(config_.boot_timeout_ms)) {
         if (d.reset_tries < config_.nmt_reset_retries) {
-          // Some drives miss the first NMT command after power-on, or boot slowly: ask again.
+          // Some nodes miss the first NMT command after power-on, or boot slowly: ask again.
           ++d.reset_tries;
           d.phase_since_ns = now_ns;
           queueNmt(NmtCommand::ResetCommunication, node);
@@ -314,82 +278,45 @@ void CanopenMaster::stepBringUp(std::size_t i, std::int64_t now_ns) noexcept {
         }
         logEnd(i, BringUpStepResult::Timeout, now_ns);
         fail(i, packIoFault(IoFaultKind::NoDrive, node),
-             "no boot-up from drive node %u after %u reset-communication commands, %u ms each (not powered, "
+             "no boot-up from %s node %u after %u reset-communication commands, %u ms each (not powered, "
              "wrong node id or bitrate?)",
-             node, d.reset_tries + 1u, static_cast<unsigned>(config_.boot_timeout_ms));
+             d.driver->nodeKind(), node, d.reset_tries + 1u, static_cast<unsigned>(config_.boot_timeout_ms));
       }
       return;
     case BringUpPhase::ReadObjects:
     case BringUpPhase::Configure: {
-      const bool reading = d.phase == BringUpPhase::ReadObjects;
       // A result from the previous request first, then the next request in the same cycle.
-      if (d.sdo.status() == SdoStatus::Done) {
-        d.sdo.take();
-        logEnd(i, BringUpStepResult::Ok, now_ns, d.sdo.value().raw);
-        if (reading && !handleRead(i)) {
-          d.log[(d.log_count - 1) % kBringUpLogSize].result = BringUpStepResult::Refused;
-          return;
-        }
-        ++d.step;
-      } else if (d.sdo.status() == SdoStatus::Failed) {
-        const ObjectAddress a = d.sdo.address();
-        const SdoFailure why = d.sdo.failure();
-        const std::uint32_t code = d.sdo.abortCode();
-        d.sdo.take();
-        const bool disabling = !reading && d.step < write_count_[i] && writes_[i][d.step].disables_pdo;
-        const bool absent = code == sdo_abort::kNoObject || code == sdo_abort::kNoSubIndex;
-        logEnd(i,
-               why == SdoFailure::Timeout    ? BringUpStepResult::Timeout
-               : why == SdoFailure::Protocol ? BringUpStepResult::Protocol
-               : absent                      ? BringUpStepResult::Absent
-                                             : BringUpStepResult::Aborted,
-               now_ns, 0, code);
-        if (reading && why == SdoFailure::Aborted && optionalRead(a)) {
-          ++d.step;  // identity sub-entries 2..4 are optional
-        } else if (disabling && why == SdoFailure::Aborted) {
-          // A PDO the drive does not have cannot send; one it refuses to disable may, and is counted.
-          if (!absent && a.index >= od::kTpdoCommBase && a.index < od::kTpdoCommBase + 4) ++d.undisabled_tpdos;
-          ++d.step;
-        } else if (why == SdoFailure::Timeout) {
-          ++counters_.sdo_timeouts;
-          fail(i, packIoFault(IoFaultKind::SdoTimeout, node),
-               "drive node %u did not answer the SDO %s of 0x%04X:%02X (%u tries, %u ms each)", node,
-               reading ? "read" : "write", a.index, a.sub, config_.sdo_retries + 1u, timeout_ms);
-          return;
-        } else {
-          fail(i, packIoFault(IoFaultKind::BringUpFailed, node), "drive node %u refused the SDO %s of 0x%04X:%02X: %s",
-               node, reading ? "read" : "write", a.index, a.sub,
-               why == SdoFailure::Aborted ? sdoAbortText(code) : "answer not understood (protocol error)");
-          return;
-        }
+      if (d.sdo.status() == SdoStatus::Done || d.sdo.status() == SdoStatus::Failed) {
+        if (!stepResult(i, now_ns)) return;
       }
       if (d.sdo.status() != SdoStatus::Idle) return;
-      if (reading) {
-        if (d.step >= kReads.size()) {
-          enterPhase(i, BringUpPhase::Configure, now_ns);
-        } else {
-          d.sdo.startUpload(kReads[d.step], config_.sdo_retries);
-          logBegin(i, BringUpStepKind::SdoRead, kReads[d.step], 0, now_ns);
-          return;
-        }
-      }
-      if (d.step >= write_count_[i]) {
+      if (d.step >= d.script.size()) {
+        const std::span<const std::uint32_t> pdos = d.driver->tpdoCobIds();
         queueNmt(NmtCommand::Start, node);
         enterPhase(i, BringUpPhase::Starting, now_ns);
-        logBegin(i, BringUpStepKind::NmtStart, {}, 0, now_ns);
+        logBegin(i, BringUpStepKind::NmtStart, {}, pdos.empty() ? 0u : pdos[0], now_ns);
         return;
       }
-      const Write& w = writes_[i][d.step];
-      d.sdo.startDownload(w.address, w.value, config_.sdo_retries);
-      logBegin(i, w.disables_pdo ? BringUpStepKind::DisablePdo : BringUpStepKind::SdoWrite, w.address, w.value.raw,
-               now_ns);
+      const ScriptStep& s = d.script[d.step];
+      if (s.kind == ScriptStepKind::Read) {
+        d.sdo.startUpload(s.address, config_.sdo_retries);
+        logBegin(i, BringUpStepKind::SdoRead, s.address, 0, now_ns);
+        return;
+      }
+      if (d.phase == BringUpPhase::ReadObjects) enterPhase(i, BringUpPhase::Configure, now_ns);
+      d.sdo.startDownload(s.address, s.value, config_.sdo_retries);
+      logBegin(i, s.kind == ScriptStepKind::DisablePdo ? BringUpStepKind::DisablePdo : BringUpStepKind::SdoWrite,
+               s.address, s.value.raw, now_ns);
       return;
     }
     case BringUpPhase::Starting:
       if (now_ns - d.phase_since_ns > msToNs(config_.start_timeout_ms)) {
+        const std::span<const std::uint32_t> pdos = d.driver->tpdoCobIds();
+        char pdo[16];
+        pdoName(pdos.empty() ? 0u : pdos[0], pdo, sizeof pdo);
         logEnd(i, BringUpStepResult::Timeout, now_ns);
         fail(i, packIoFault(IoFaultKind::StaleFeedback, node),
-             "drive node %u sent no process data (TPDO1) within %u ms of the NMT start", node,
+             "%s node %u sent no process data (%s) within %u ms of the NMT start", d.driver->nodeKind(), node, pdo,
              static_cast<unsigned>(config_.start_timeout_ms));
       }
       return;
@@ -398,6 +325,33 @@ void CanopenMaster::stepBringUp(std::size_t i, std::int64_t now_ns) noexcept {
     case BringUpPhase::Failed:
       return;
   }
+}
+
+// A PDO (any of the eight PDO function codes): to the driver of its node if the driver takes it.
+void CanopenMaster::dispatchPdo(const CanFrame& f, int ni, std::int64_t now_ns) noexcept {
+  if (ni < 0) {
+    ++counters_.unexpected_pdo;
+    return;
+  }
+  const auto i = static_cast<std::size_t>(ni);
+  NodeState& d = nodes_[i];
+  const std::span<const std::uint32_t> ids = d.driver->tpdoCobIds();
+  bool taken = false;
+  for (const std::uint32_t id : ids) taken = taken || id == f.id;
+  if (!taken || (d.phase != BringUpPhase::Operational && d.phase != BringUpPhase::Starting)) {
+    ++counters_.unexpected_pdo;  // RPDOs of our nodes (another master?), PDOs the drivers do not use
+    return;
+  }
+  if (!d.driver->onTpdo(f, now_ns)) {
+    ++counters_.malformed_pdo;
+    return;
+  }
+  if (d.phase == BringUpPhase::Starting && f.id == ids[0]) {
+    d.phase = BringUpPhase::Operational;
+    logEnd(i, BringUpStepResult::Ok, now_ns);
+    d.driver->onBringUpDone(true);
+  }
+  ++d.tpdo_frames;
 }
 
 void CanopenMaster::dispatch(const CanFrame& f, std::int64_t now_ns) noexcept {
@@ -415,7 +369,7 @@ void CanopenMaster::dispatch(const CanFrame& f, std::int64_t now_ns) noexcept {
     ++counters_.unknown_cob_id;
     return;
   }
-  const int di = info->node ? driveIndex(info->node) : -1;
+  const int ni = info->node ? nodeIndex(info->node) : -1;
   switch (info->function) {
     case FunctionCode::Nmt:
       ++counters_.foreign_master;
@@ -433,59 +387,19 @@ void CanopenMaster::dispatch(const CanFrame& f, std::int64_t now_ns) noexcept {
       ++counters_.emergencies;
       emcy_[emcy_count_ % kEmcyRing] = EmcyRecord{e->node, e->code, e->error_register, now_ns};
       ++emcy_count_;
-      if (di < 0) return;
-      DriveNode& d = drives_[static_cast<std::size_t>(di)];
+      if (ni < 0) return;
+      NodeState& d = nodes_[static_cast<std::size_t>(ni)];
       d.last_emcy_code = e->code;
       d.last_emcy_register = e->error_register;
       ++d.emcy_count;
-      if (e->code != 0 && (d.phase == BringUpPhase::Operational || d.phase == BringUpPhase::Starting)) {
-        char why[160];
-        std::snprintf(why, sizeof why, "drive node %u sent emergency 0x%04X (%s), error register 0x%02X", e->node,
-                      e->code, emergencyCodeText(e->code), e->error_register);
-        latchFault(static_cast<std::size_t>(di), packIoFault(IoFaultKind::Emergency, e->code), why);
-      }
-      return;
-    }
-    case FunctionCode::Tpdo1:
-    case FunctionCode::Tpdo2: {
-      if (di < 0) {
-        ++counters_.unexpected_pdo;
-        return;
-      }
-      DriveNode& d = drives_[static_cast<std::size_t>(di)];
-      if (d.phase != BringUpPhase::Operational && d.phase != BringUpPhase::Starting) {
-        ++counters_.unexpected_pdo;
-        return;
-      }
-      if (info->function == FunctionCode::Tpdo1) {
-        const auto p = decodeTpdo1(f, d.config.node);
-        if (!p) {
-          ++counters_.malformed_pdo;
-          return;
-        }
-        d.tpdo1 = *p;
-        d.tpdo1_new = true;
-        if (d.phase == BringUpPhase::Starting) {
-          d.phase = BringUpPhase::Operational;
-          logEnd(static_cast<std::size_t>(di), BringUpStepResult::Ok, now_ns);
-        }
-      } else {
-        const auto p = decodeTpdo2(f, d.config.node);
-        if (!p) {
-          ++counters_.malformed_pdo;
-          return;
-        }
-        d.tpdo2 = *p;
-        d.tpdo2_new = true;
-      }
-      ++d.tpdo_frames;
+      d.driver->onEmcy(*e, now_ns);
       return;
     }
     case FunctionCode::SdoTx: {
       const auto r = decodeSdoResponse(f, info->node);
       if (!r || r->kind == SdoResponse::Kind::Unsupported) ++counters_.malformed_sdo;
       if (!r) return;
-      if (di < 0 || !drives_[static_cast<std::size_t>(di)].sdo.onResponse(f)) ++counters_.unexpected_sdo;
+      if (ni < 0 || !nodes_[static_cast<std::size_t>(ni)].sdo.onResponse(f)) ++counters_.unexpected_sdo;
       return;
     }
     case FunctionCode::SdoRx:
@@ -501,23 +415,24 @@ void CanopenMaster::dispatch(const CanFrame& f, std::int64_t now_ns) noexcept {
         ++counters_.malformed_other;
         return;
       }
-      if (di < 0) return;  // another node on the bus: not ours to watch
-      const auto i = static_cast<std::size_t>(di);
+      if (ni < 0) return;  // another node on the bus: not ours to watch
+      const auto i = static_cast<std::size_t>(ni);
       if (hb->state == NmtState::BootUp) {
         onBootUp(i, now_ns);
         return;
       }
-      DriveNode& d = drives_[i];
+      NodeState& d = nodes_[i];
       d.nmt_known = true;
       d.nmt = hb->state;
       if (d.phase == BringUpPhase::Operational || d.phase == BringUpPhase::Starting) {
         d.hb_monitoring = true;
         d.last_hb_ns = now_ns;
       }
+      d.driver->onHeartbeat(hb->state, now_ns);
       return;
     }
-    default:  // RPDOs of our drives (another master?) and the unused TPDO3/4
-      ++counters_.unexpected_pdo;
+    default:  // the eight PDOs
+      dispatchPdo(f, ni, now_ns);
       return;
   }
 }
@@ -525,7 +440,6 @@ void CanopenMaster::dispatch(const CanFrame& f, std::int64_t now_ns) noexcept {
 void CanopenMaster::receive(std::int64_t now_ns) noexcept {
   tx_last_cycle_ = tx_this_cycle_;
   tx_this_cycle_ = 0;
-  for (std::size_t i = 0; i < config_.drive_count; ++i) drives_[i].tpdo1_new = drives_[i].tpdo2_new = false;
   std::size_t total = 0;
   for (;;) {
     const std::size_t n = bus_.receive(std::span<CanFrame>(rx_));
@@ -548,8 +462,8 @@ void CanopenMaster::receive(std::int64_t now_ns) noexcept {
   if (bus_fault_ == 0 && bus_state_ == BusState::BusOff) bus_fault_ = packIoFault(IoFaultKind::BusOff);
   if (bus_fault_ == 0 && bus_state_ == BusState::Down) bus_fault_ = packIoFault(IoFaultKind::BusDown);
 
-  for (std::size_t i = 0; i < config_.drive_count; ++i) {
-    DriveNode& d = drives_[i];
+  for (std::size_t i = 0; i < node_count_; ++i) {
+    NodeState& d = nodes_[i];
     const std::uint32_t timeouts_before = d.sdo.timeouts();
     d.sdo.poll(now_ns);
     if (d.phase == BringUpPhase::Operational && d.sdo.timeouts() != timeouts_before) ++counters_.sdo_timeouts;
@@ -557,18 +471,20 @@ void CanopenMaster::receive(std::int64_t now_ns) noexcept {
         now_ns - d.last_hb_ns > msToNs(config_.heartbeat_timeout_ms)) {
       d.hb_monitoring = false;
       char why[160];
-      std::snprintf(why, sizeof why, "no heartbeat from drive node %u for more than %u ms", d.config.node,
+      std::snprintf(why, sizeof why, "no heartbeat from %s node %u for more than %u ms", d.driver->nodeKind(), d.node,
                     static_cast<unsigned>(config_.heartbeat_timeout_ms));
-      latchFault(i, packIoFault(IoFaultKind::HeartbeatLost, d.config.node), why);
+      latchFault(i, packIoFault(IoFaultKind::HeartbeatLost, d.node), why);
+      d.driver->onHeartbeatLost(now_ns);
     }
     stepBringUp(i, now_ns);
   }
+  for (std::size_t i = 0; i < node_count_; ++i) nodes_[i].driver->onCycle(now_ns);
 }
 
-void CanopenMaster::sendRpdo(std::size_t i, const DriveCommandPdo& pdo) noexcept {
-  if (i >= config_.drive_count) return;
-  drives_[i].rpdo = pdo;
-  drives_[i].rpdo_queued = true;
+void CanopenMaster::queuePdo(std::size_t i, const CanFrame& f) noexcept {
+  if (i >= node_count_) return;
+  NodeState& d = nodes_[i];
+  if (d.pdo_count < NodeState::kPdoQueue) d.pdo_queue[d.pdo_count++] = f;
 }
 
 bool CanopenMaster::send(const CanFrame& f) noexcept {
@@ -590,10 +506,11 @@ bool CanopenMaster::send(const CanFrame& f) noexcept {
 }
 
 void CanopenMaster::transmit(std::int64_t now_ns) noexcept {
-  for (std::size_t i = 0; i < config_.drive_count; ++i) {
-    DriveNode& d = drives_[i];
-    if (d.rpdo_queued && d.phase == BringUpPhase::Operational) send(encodeRpdo1(d.config.node, d.rpdo));
-    d.rpdo_queued = false;
+  for (std::size_t i = 0; i < node_count_; ++i) {
+    NodeState& d = nodes_[i];
+    if (d.phase == BringUpPhase::Operational)
+      for (std::size_t k = 0; k < d.pdo_count; ++k) send(d.pdo_queue[k]);
+    d.pdo_count = 0;
   }
   send(encodeSync());
   if (now_ns >= next_heartbeat_ns_) {
@@ -604,8 +521,8 @@ void CanopenMaster::transmit(std::int64_t now_ns) noexcept {
   while (sent_nmt < nmt_count_ && send(nmt_queue_[sent_nmt])) ++sent_nmt;
   for (std::size_t k = sent_nmt; k < nmt_count_; ++k) nmt_queue_[k - sent_nmt] = nmt_queue_[k];  // keep the rest
   nmt_count_ -= sent_nmt;
-  for (std::size_t i = 0; i < config_.drive_count; ++i) {
-    SdoClient& c = drives_[i].sdo;
+  for (std::size_t i = 0; i < node_count_; ++i) {
+    SdoClient& c = nodes_[i].sdo;
     for (int k = 0; k < 2; ++k) {  // at most the client's abort and its next request
       const auto f = c.request();
       if (!f || !send(*f)) break;

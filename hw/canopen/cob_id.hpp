@@ -28,6 +28,41 @@ enum class FunctionCode : std::uint16_t {
 };
 
 constexpr std::uint32_t cobId(FunctionCode f, NodeId n) noexcept { return static_cast<std::uint32_t>(f) + n; }
+
+// The PDOs by number (1..4; anything else clamps into range): TPDO k and RPDO k.
+constexpr FunctionCode tpdoFunction(unsigned k) noexcept {
+  constexpr FunctionCode kFns[4] = {FunctionCode::Tpdo1, FunctionCode::Tpdo2, FunctionCode::Tpdo3, FunctionCode::Tpdo4};
+  return kFns[(k < 1 ? 1 : k > 4 ? 4 : k) - 1];
+}
+constexpr FunctionCode rpdoFunction(unsigned k) noexcept {
+  constexpr FunctionCode kFns[4] = {FunctionCode::Rpdo1, FunctionCode::Rpdo2, FunctionCode::Rpdo3, FunctionCode::Rpdo4};
+  return kFns[(k < 1 ? 1 : k > 4 ? 4 : k) - 1];
+}
+constexpr bool isTpdo(FunctionCode f) noexcept {
+  return f == FunctionCode::Tpdo1 || f == FunctionCode::Tpdo2 || f == FunctionCode::Tpdo3 || f == FunctionCode::Tpdo4;
+}
+constexpr bool isRpdo(FunctionCode f) noexcept {
+  return f == FunctionCode::Rpdo1 || f == FunctionCode::Rpdo2 || f == FunctionCode::Rpdo3 || f == FunctionCode::Rpdo4;
+}
+// 1..4 for a PDO's function code, 0 for anything else.
+constexpr unsigned pdoNumber(FunctionCode f) noexcept {
+  switch (f) {
+    case FunctionCode::Tpdo1:
+    case FunctionCode::Rpdo1:
+      return 1;
+    case FunctionCode::Tpdo2:
+    case FunctionCode::Rpdo2:
+      return 2;
+    case FunctionCode::Tpdo3:
+    case FunctionCode::Rpdo3:
+      return 3;
+    case FunctionCode::Tpdo4:
+    case FunctionCode::Rpdo4:
+      return 4;
+    default:
+      return 0;
+  }
+}
 constexpr std::uint32_t kNmtCobId = 0x000;
 constexpr std::uint32_t kSyncCobId = 0x080;
 

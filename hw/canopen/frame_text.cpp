@@ -7,7 +7,6 @@
 #include "canopen/nmt.hpp"
 #include "canopen/rig_pdo_layout.hpp"
 #include "canopen/sdo_codec.hpp"
-#include "cia402/cia402_state.hpp"
 #include "engine/io_fault.hpp"
 
 namespace rrf::hw::canopen {
@@ -66,7 +65,7 @@ FrameText malformed(const char* what, const CanFrame& f) {
   return {FrameClass::Malformed, RRF_FORMAT("malformed %s (id 0x%03X, %u data bytes)", what, f.id, f.len)};
 }
 
-FrameText describePdo(const CanFrame& f, FunctionCode fc, NodeId n) {
+FrameText describePdo(const CanFrame& f, FunctionCode fc, NodeId n, StatuswordText statusword_text) {
   switch (fc) {
     case FunctionCode::Rpdo1:
       if (auto p = decodeRpdo1(f, n))
@@ -76,11 +75,12 @@ FrameText describePdo(const CanFrame& f, FunctionCode fc, NodeId n) {
                            n, p->controlword, p->target_torque_permille, p->max_motor_speed_rpm)};
       return malformed("RPDO1", f);
     case FunctionCode::Tpdo1:
-      if (auto p = decodeTpdo1(f, n))
+      if (auto p = decodeTpdo1(f, n)) {
+        const std::string state = statusword_text ? RRF_FORMAT(" (%s)", statusword_text(p->statusword)) : "";
         return {FrameClass::Pdo,
-                RRF_FORMAT("TPDO1 from node %u: statusword 0x%04X (%s), position %d counts, torque %d per mille", n,
-                           p->statusword, cia402::stateName(cia402::decodeState(p->statusword)), p->position_counts,
-                           p->torque_actual_permille)};
+                RRF_FORMAT("TPDO1 from node %u: statusword 0x%04X%s, position %d counts, torque %d per mille", n,
+                           p->statusword, state.c_str(), p->position_counts, p->torque_actual_permille)};
+      }
       return malformed("TPDO1", f);
     case FunctionCode::Tpdo2:
       if (auto p = decodeTpdo2(f, n))
@@ -130,7 +130,7 @@ FrameText describeSdo(const CanFrame& f, bool request, NodeId n) {
 
 }  // namespace
 
-FrameText describeFrame(const CanFrame& f) {
+FrameText describeFrame(const CanFrame& f, StatuswordText statusword_text) {
   if (f.isError()) return {FrameClass::Error, "error frame: " + describeErrorFrame(f)};
   if (f.isExtended() || f.isRtr())
     return {FrameClass::Unknown,
@@ -170,7 +170,7 @@ FrameText describeFrame(const CanFrame& f) {
     case FunctionCode::Nmt:
       break;
     default:
-      return describePdo(f, info->function, n);
+      return describePdo(f, info->function, n, statusword_text);
   }
   return {FrameClass::Unknown, RRF_FORMAT("id 0x%03X", f.id)};
 }

@@ -11,8 +11,12 @@ bool plainDataFrame(const CanFrame& f) noexcept { return !f.isError() && !f.isRt
 }  // namespace
 
 CanFrame encodeRpdo1(NodeId node, const DriveCommandPdo& p) noexcept {
+  return encodeCommandPdo(cobId(FunctionCode::Rpdo1, node), p);
+}
+
+CanFrame encodeCommandPdo(std::uint32_t cob_id, const DriveCommandPdo& p) noexcept {
   CanFrame f;
-  f.id = cobId(FunctionCode::Rpdo1, node);
+  f.id = cob_id;
   f.len = kRpdo1.bytes();
   writeLe(&f.data[0], p.controlword, 2);
   writeLe(&f.data[2], static_cast<std::uint16_t>(p.target_torque_permille), 2);
@@ -48,7 +52,11 @@ std::optional<DriveCommandPdo> decodeRpdo1(const CanFrame& f, NodeId node) noexc
 }
 
 std::optional<DriveFeedbackPdo1> decodeTpdo1(const CanFrame& f, NodeId node) noexcept {
-  if (!plainDataFrame(f) || f.id != cobId(FunctionCode::Tpdo1, node) || f.len != kTpdo1.bytes()) return std::nullopt;
+  return decodeFeedbackPdo1(f, cobId(FunctionCode::Tpdo1, node));
+}
+
+std::optional<DriveFeedbackPdo1> decodeFeedbackPdo1(const CanFrame& f, std::uint32_t cob_id) noexcept {
+  if (!plainDataFrame(f) || f.id != cob_id || f.len != kTpdo1.bytes()) return std::nullopt;
   DriveFeedbackPdo1 p;
   p.statusword = static_cast<std::uint16_t>(readLe(&f.data[0], 2));
   p.position_counts = signExtend(readLe(&f.data[2], 4), 4);
@@ -57,7 +65,11 @@ std::optional<DriveFeedbackPdo1> decodeTpdo1(const CanFrame& f, NodeId node) noe
 }
 
 std::optional<DriveFeedbackPdo2> decodeTpdo2(const CanFrame& f, NodeId node) noexcept {
-  if (!plainDataFrame(f) || f.id != cobId(FunctionCode::Tpdo2, node) || f.len != kTpdo2.bytes()) return std::nullopt;
+  return decodeFeedbackPdo2(f, cobId(FunctionCode::Tpdo2, node));
+}
+
+std::optional<DriveFeedbackPdo2> decodeFeedbackPdo2(const CanFrame& f, std::uint32_t cob_id) noexcept {
+  if (!plainDataFrame(f) || f.id != cob_id || f.len != kTpdo2.bytes()) return std::nullopt;
   return DriveFeedbackPdo2{signExtend(readLe(&f.data[0], 4), 4)};
 }
 

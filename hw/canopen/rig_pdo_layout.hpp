@@ -8,7 +8,9 @@
 //   TPDO2 (0x280+n, 4 B, type 1): joint position (0x60E4:1) I32
 // Two drives + SYNC = 7 frames per cycle: 649 us nominal / 785 us worst case of a 1 ms cycle at
 // 1 Mbit/s. Velocity is not sent: the master differentiates the position (saves 4 bytes per drive).
-// Both the master (which configures the mapping over SDO) and the simulated drive use this file.
+// Both the CiA 402 drive's driver (which configures the mapping over SDO) and the simulated drive use
+// this file. The PDO numbers are the defaults: a drive configuration may carry the same mappings in
+// other PDOs (rigPdoNumbered, and the ...Pdo codecs that take a COB-ID).
 #include <array>
 #include <cstdint>
 
@@ -51,6 +53,15 @@ constexpr PdoMapping kTpdo1{
 constexpr PdoMapping kTpdo2{FunctionCode::Tpdo2, 1, 1, 1, {mappingEntry(od::kJointPositionActual, 32), 0, 0, 0}};
 constexpr std::array<PdoMapping, 3> kRigPdos{kRpdo1, kTpdo1, kTpdo2};
 
+// m carried by PDO k (1..4) of the same direction instead: the function code and number follow.
+constexpr PdoMapping rigPdoNumbered(PdoMapping m, unsigned k) noexcept {
+  const bool rpdo = m.function == FunctionCode::Rpdo1 || m.function == FunctionCode::Rpdo2 ||
+                    m.function == FunctionCode::Rpdo3 || m.function == FunctionCode::Rpdo4;
+  m.function = rpdo ? rpdoFunction(k) : tpdoFunction(k);
+  m.number = static_cast<std::uint8_t>(pdoNumber(m.function) - 1);
+  return m;
+}
+
 struct DriveCommandPdo {
   std::uint16_t controlword = 0;
   std::int16_t target_torque_permille = 0;
@@ -65,6 +76,12 @@ struct DriveFeedbackPdo2 {
   std::int32_t joint_position_counts = 0;
 };
 
+// The layout's three PDOs on any COB-ID (the drive configuration's PDO numbers); real-time safe.
+CanFrame encodeCommandPdo(std::uint32_t cob_id, const DriveCommandPdo& p) noexcept;
+std::optional<DriveFeedbackPdo1> decodeFeedbackPdo1(const CanFrame& f, std::uint32_t cob_id) noexcept;
+std::optional<DriveFeedbackPdo2> decodeFeedbackPdo2(const CanFrame& f, std::uint32_t cob_id) noexcept;
+
+// The default numbers: RPDO1, TPDO1, TPDO2 of node.
 CanFrame encodeRpdo1(NodeId node, const DriveCommandPdo& p) noexcept;
 CanFrame encodeTpdo1(NodeId node, const DriveFeedbackPdo1& p) noexcept;
 CanFrame encodeTpdo2(NodeId node, const DriveFeedbackPdo2& p) noexcept;

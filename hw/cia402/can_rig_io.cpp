@@ -2,7 +2,10 @@
 
 #include <cmath>
 #include <cstdio>
+#include <span>
 #include <stdexcept>
+
+#include "canopen/interpolation_period.hpp"
 
 namespace rrf::hw::cia402 {
 
@@ -31,24 +34,56 @@ void applyCommDeadlines(CanRigIoConfig& c, const canopen::CommDeadlines& d) noex
   c.master.drive_heartbeat_ms = d.drive_heartbeat_ms;
   c.master.heartbeat_timeout_ms = d.heartbeat_timeout_ms;
   c.master.drive_consumer_timeout_ms = d.drive_consumer_timeout_ms;
-  for (canopen::DriveNodeConfig& n : c.master.drives) n.rpdo_timeout_ms = d.rpdo_deadline_ms;
+  for (DriveNodeConfig& n : c.master.drives) n.rpdo_timeout_ms = d.rpdo_deadline_ms;
   for (Cia402DriveConfig& drv : c.drives) drv.stale_feedback_s = static_cast<double>(d.stale_feedback_ms) * 1e-3;
   c.deadlines = d;
 }
 
-CanRigIo::CanRigIo(CanBus& bus, const CanRigIoConfig& config)
-    : config_(config),
-      master_(bus, config.master),
-      period_ns_(static_cast<std::int64_t>(std::llround(config.master.cycle_period_s * 1e9))) {
+// Checks the configuration before the master sees it, then one driver per joint.
+std::array<Cia402Drive, kJointCount> CanRigIo::makeDrives(const CanRigIoConfig& config) {
   if (config.master.drive_count != kJointCount)
     throw std::invalid_argument("CAN rig: needs one drive per joint (2), got " +
                                 std::to_string(config.master.drive_count));
   if (!(config.master.cycle_period_s > 0.0)) throw std::invalid_argument("CAN rig: cycle period must be > 0");
+  if (!canopen::interpolationPeriodFor(config.master.cycle_period_s))
+    throw std::invalid_argument(
+        "CANopen master: the drives' interpolation period (0x60C2 = value x 10^exponent s, value 1..255) cannot "
+        "hold a cycle of " +
+        std::to_string(config.master.cycle_period_s * 1e3) +
+        " ms exactly; choose a rate whose period it can (100, 125, 200, 250, 400, 500, 1000, 2000, 2500, 4000 or "
+        "5000 Hz)");
+  std::array<Cia402Drive, kJointCount> d;
   for (std::size_t i = 0; i < kJointCount; ++i) {
-    drives_[i] = Cia402Drive(config.drives[i], config.master.cycle_period_s);
-    if (config.master.drives[i].node == config.master.master_node)
+    const DriveNodeConfig& n = config.master.drives[i];
+    if (n.node == config.master.master_node)
       throw std::invalid_argument("CAN rig: drive node id equals the master's node id");
+    const auto pdo_ok = [](unsigned k) { return k >= 1 && k <= 4; };
+    if (!pdo_ok(n.command_rpdo) || !pdo_ok(n.feedback_tpdo) || !pdo_ok(n.joint_tpdo) || n.feedback_tpdo == n.joint_tpdo)
+      throw std::invalid_argument("CAN rig: drive node " + std::to_string(n.node) +
+                                  ": the PDO numbers must be 1..4 and its two TPDOs different (RPDO " +
+                                  std::to_string(n.command_rpdo) + ", TPDOs " + std::to_string(n.feedback_tpdo) +
+                                  " and " + std::to_string(n.joint_tpdo) + ")");
+    for (std::size_t k = 0; k < n.extra_writes.count && k < n.extra_writes.writes.size(); ++k) {
+      const unsigned size = n.extra_writes.writes[k].size_bytes;
+      if (size != 1 && size != 2 && size != 4)
+        throw std::invalid_argument("CAN rig: drive node " + std::to_string(n.node) + ": extra SDO write " +
+                                    std::to_string(k + 1) + " has a size of " + std::to_string(size) +
+                                    " bytes (expedited writes take 1, 2 or 4)");
+    }
+    if (n.extra_writes.count > n.extra_writes.writes.size())
+      throw std::invalid_argument("CAN rig: drive node " + std::to_string(n.node) + ": more extra SDO writes than " +
+                                  std::to_string(n.extra_writes.writes.size()));
+    d[i] = Cia402Drive(n, config.drives[i], config.master.cycle_period_s);
   }
+  return d;
+}
+
+CanRigIo::CanRigIo(CanBus& bus, const CanRigIoConfig& config)
+    : config_(config),
+      drives_(makeDrives(config)),
+      driver_ptrs_{&drives_[0], &drives_[1]},
+      master_(bus, config.master, std::span<canopen::NodeDriver* const>(driver_ptrs_)),
+      period_ns_(static_cast<std::int64_t>(std::llround(config.master.cycle_period_s * 1e9))) {
   std::snprintf(description_.data(), description_.size(), "CiA 402 drives on %s", bus.describe());
   computeLoad(0);
   keep_alive_.reserve(8);
@@ -57,7 +92,7 @@ CanRigIo::CanRigIo(CanBus& bus, const CanRigIoConfig& config)
 
 // Real-time safe (fixed arrays, arithmetic only).
 void CanRigIo::computeLoad(std::size_t extra_pdos) noexcept {
-  std::array<std::uint8_t, 3 * canopen::kMaxDrives + 8 * canopen::kMaxDrives + 1> lengths{};
+  std::array<std::uint8_t, 3 * kMaxDrives + 8 * kMaxDrives + 1> lengths{};
   std::size_t n = 0;
   for (std::size_t i = 0; i < config_.master.drive_count; ++i)
     for (const canopen::PdoMapping& m : canopen::kRigPdos) lengths[n++] = m.bytes();
@@ -86,20 +121,19 @@ void CanRigIo::read(RigReading& out) noexcept {
     master_.restartBringUp(now);
     for (Cia402Drive& d : drives_) d.reset(again);
   }
-  master_.receive(now);
-  for (std::size_t i = 0; i < kJointCount; ++i) drives_[i].update(master_, i);
+  master_.receive(now);  // ends with each drive's per-cycle update (Cia402Drive::onCycle)
   std::size_t extra = 0;
-  for (std::size_t i = 0; i < master_.driveCount(); ++i) extra += master_.drive(i).undisabled_tpdos;
+  for (std::size_t i = 0; i < master_.nodeCount(); ++i) extra += master_.node(i).undisabled_tpdos;
   if (extra != extra_pdos_) computeLoad(extra);
 
   for (std::size_t i = 0; i < kJointCount; ++i) {
     AxisReading& r = out.axes[i];
     drives_[i].fill(r);
-    const canopen::DriveNode& node = master_.drive(i);
+    const canopen::NodeState& node = master_.node(i);
     std::uint32_t fault = master_.busFault();
     if (fault == 0) fault = node.fault;
     if (fault == 0 && node.phase != canopen::BringUpPhase::Operational)
-      fault = packIoFault(IoFaultKind::DriveNotReady, node.config.node);
+      fault = packIoFault(IoFaultKind::DriveNotReady, node.node);
     r.ok = fault == 0;
     r.fault_detail = fault;
   }
@@ -111,8 +145,8 @@ void CanRigIo::write(const RigCommand& cmd) noexcept {
   for (std::size_t i = 0; i < kJointCount; ++i) {
     power = power || cmd.axes[i].power_enabled;
     last_power_[i] = cmd.axes[i].power_enabled;
-    const bool allowed = master_.busFault() == 0 && master_.drive(i).fault == 0;
-    master_.sendRpdo(i, drives_[i].command(cmd.axes[i], master_, i, allowed));
+    const bool allowed = master_.busFault() == 0 && master_.node(i).fault == 0;
+    drives_[i].command(cmd.axes[i], allowed);  // queued with the master, sent by transmit()
   }
   power_requested_ = power;
   for (std::size_t k = 0; k < ground_sink_count_; ++k)
@@ -127,26 +161,26 @@ void CanRigIo::publish() noexcept {
   RigStatus& s = scratch_;
   s.cycle = cycle_;
   s.now_ns = nowNs();
-  s.drive_count = static_cast<std::uint8_t>(master_.driveCount());
+  s.drive_count = static_cast<std::uint8_t>(master_.nodeCount());
   bool ready = master_.busFault() == 0;
-  for (std::size_t i = 0; i < master_.driveCount(); ++i) {
-    const canopen::DriveNode& n = master_.drive(i);
+  for (std::size_t i = 0; i < master_.nodeCount(); ++i) {
+    const canopen::NodeState& n = master_.node(i);
     const Cia402Drive& d = drives_[i];
     DriveStatus& ds = s.drives[i];
-    ds.node = n.config.node;
+    ds.node = n.node;
     ds.phase = n.phase;
     ds.nmt_known = n.nmt_known;
     ds.nmt = n.nmt;
     ds.state = d.state();
     ds.statusword = d.statusword();
-    ds.mode_requested = static_cast<std::int8_t>(n.mode);
+    ds.mode_requested = static_cast<std::int8_t>(d.mode());
     ds.mode_display = d.modeDisplay();
     ds.mode_verified = d.modeVerified();
     ds.torque_permitted = d.torquePermitted();
     ds.torque_cmd_permille = d.lastCommand().target_torque_permille;
     ds.speed_limit_rpm = d.lastCommand().max_motor_speed_rpm;
     ds.controlword = d.lastCommand().controlword;
-    ds.identity = n.identity;
+    ds.identity = d.identity();
     ds.last_emcy_code = n.last_emcy_code;
     ds.last_emcy_register = n.last_emcy_register;
     ds.emcy_count = n.emcy_count;
@@ -158,7 +192,7 @@ void CanRigIo::publish() noexcept {
   }
   s.ready = ready;
   bool applied = power_requested_;
-  for (std::size_t i = 0; i < master_.driveCount(); ++i)
+  for (std::size_t i = 0; i < master_.nodeCount(); ++i)
     applied = applied && (!last_power_[i] || drives_[i].torquePermitted());
   torque_applied_.store(applied, std::memory_order_release);
   s.bring_up_requested = bring_up_request_.load(std::memory_order_relaxed);

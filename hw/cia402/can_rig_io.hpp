@@ -1,15 +1,18 @@
 #pragma once
-// The rig's two axes through CiA 402 drives on a CAN bus: the engine's RigIo over a CanopenMaster and
-// one Cia402Drive per joint (ankle = drive 0, MTP = drive 1).
+// The rig's two axes through CiA 402 drives on a CAN bus: the engine's RigIo over the generic
+// CanopenMaster with one Cia402Drive as the driver of each drive's node (ankle = drive 0, MTP = drive 1).
+// The master runs NMT, SYNC, heartbeats, EMCY and each node's configuration script; the drivers say
+// what the script is and what the process data mean (canopen/node_driver.hpp, cia402_drive.hpp).
 //
 // Cycle k (master clock now = k x period: nominal time, like the engine's, so runs under the engine's
 // simulated clock are deterministic and independent of the machine's speed):
 //   read():  drain the bus (the TPDOs that answered SYNC k-1, SDO answers, heartbeats, EMCYs, error
-//            frames), run the bring-up and the timeouts, update the drives, fill the reading;
+//            frames), run the bring-up and the timeouts, update the drives (the master calls each
+//            driver's per-cycle update at the end of its receive()), fill the reading;
 //            an axis reads ok = false with fault_detail = packIoFault(kind, code) on a latched fault
 //            (heartbeat loss, EMCY, bus-off, SDO timeout, reboot, no drive, stale feedback, Fault state),
 //            or DriveNotReady while its bring-up runs; publish the status snapshot.
-//   write(): RPDO1 per drive, SYNC, the master's heartbeat when due, pending NMT/SDO frames, then service
+//   write(): the command RPDO per drive, SYNC, the master's heartbeat when due, pending NMT/SDO frames, then service
 //            every in-process peer (simulated drives, the virtual hub's clock) at now.
 // Faults are latched until a re-bring-up (requestBringUp()), which is honoured only while the engine
 // asks no axis for power (idle or faulted).
@@ -32,8 +35,14 @@
 
 namespace rrf::hw::cia402 {
 
+// The master's settings and the drive nodes it runs (drive 0 = ankle, drive 1 = MTP).
+struct CanRigMasterConfig : canopen::CanopenMasterConfig {
+  std::size_t drive_count = 2;
+  std::array<DriveNodeConfig, kMaxDrives> drives{DriveNodeConfig{2}, DriveNodeConfig{3}};
+};
+
 struct CanRigIoConfig {
-  canopen::CanopenMasterConfig master;  // drive 0 = ankle, drive 1 = MTP; cycle_period_s = the engine's
+  CanRigMasterConfig master;  // cycle_period_s = the engine's
   std::array<Cia402DriveConfig, kJointCount> drives{};
   std::array<double, kJointCount> transmission_ratio{3.0, 1.5};  // proximal turns per joint turn
   double bitrate_bps = 1'000'000.0;                              // for the bus-load figure
@@ -87,7 +96,7 @@ class CanRigIo final : public RigIo {
   // the next cycle in which no axis is asked for power.
   void requestBringUp() noexcept { bring_up_request_.store(true, std::memory_order_release); }
 
-  // Loop thread only (tests, diagnostics).
+  // Loop thread only (tests, diagnostics). master().node(i) is drive i's node (bring-up log, SDO client).
   const canopen::CanopenMaster& master() const noexcept { return master_; }
   const Cia402Drive& drive(Joint j) const noexcept { return drives_[jointIndex(j)]; }
   std::int64_t nowNs() const noexcept { return static_cast<std::int64_t>(cycle_) * period_ns_; }
@@ -96,10 +105,12 @@ class CanRigIo final : public RigIo {
  private:
   void publish() noexcept;
   void computeLoad(std::size_t extra_pdos) noexcept;
+  static std::array<Cia402Drive, kJointCount> makeDrives(const CanRigIoConfig& config);
 
   CanRigIoConfig config_;
+  std::array<Cia402Drive, kJointCount> drives_;  // before the master, which holds pointers to them
+  std::array<canopen::NodeDriver*, kJointCount> driver_ptrs_;
   canopen::CanopenMaster master_;
-  std::array<Cia402Drive, kJointCount> drives_{};
   std::array<InProcessPeer*, kMaxPeers> peers_{};
   std::size_t peer_count_ = 0;
   std::array<std::pair<GroundContactFn, void*>, kMaxPeers> ground_sinks_{};

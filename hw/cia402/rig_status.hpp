@@ -11,6 +11,7 @@
 #include "canopen/canopen_master.hpp"
 #include "canopen/comm_deadlines.hpp"
 #include "cia402/cia402_state.hpp"
+#include "cia402/drive_node_config.hpp"
 
 namespace rrf::hw::cia402 {
 
@@ -25,10 +26,10 @@ struct DriveStatus {
   std::int8_t mode_display = 0;    // 0x6061 as last read
   bool mode_verified = false;
   bool torque_permitted = false;
-  std::int16_t torque_cmd_permille = 0;  // last RPDO1
+  std::int16_t torque_cmd_permille = 0;  // last command RPDO
   std::uint32_t speed_limit_rpm = 0;
   std::uint16_t controlword = 0;
-  canopen::DriveIdentity identity{};
+  DriveIdentity identity{};
   std::uint16_t last_emcy_code = 0;
   std::uint8_t last_emcy_register = 0;
   std::uint64_t emcy_count = 0;
@@ -43,7 +44,7 @@ struct RigStatus {
   std::int64_t now_ns = 0;  // the master clock (cycle x period)
   bool ready = false;       // every drive operational, no fault: the engine may arm
   bool bring_up_requested = false;
-  std::array<DriveStatus, canopen::kMaxDrives> drives{};
+  std::array<DriveStatus, kMaxDrives> drives{};
   std::uint8_t drive_count = 0;
   BusState bus_state = BusState::Active;
   std::uint32_t bus_fault_detail = 0;

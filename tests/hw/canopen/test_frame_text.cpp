@@ -27,9 +27,12 @@ TEST(FrameText, DescribesEachObjectOfTheNetwork) {
   const FrameText emcy = describeFrame(encodeEmergency(e));
   EXPECT_EQ(emcy.cls, FrameClass::Emcy);
   EXPECT_NE(emcy.text.find("0x2310 continuous over-current"), std::string::npos) << emcy.text;
+  // Without a profile's hook the statusword is a number (the CiA 402 words: cia402/rig_frame_text.hpp).
   const FrameText tpdo = describeFrame(encodeTpdo1(2, DriveFeedbackPdo1{0x0237, -1234, 55}));
-  EXPECT_EQ(tpdo.text,
-            "TPDO1 from node 2: statusword 0x0237 (operation enabled), position -1234 counts, torque 55 per mille");
+  EXPECT_EQ(tpdo.text, "TPDO1 from node 2: statusword 0x0237, position -1234 counts, torque 55 per mille");
+  const auto hook = [](std::uint16_t sw) noexcept { return sw == 0x0237 ? "state of 0x0237" : "?"; };
+  EXPECT_EQ(describeFrame(encodeTpdo1(2, DriveFeedbackPdo1{0x0237, -1234, 55}), +hook).text,
+            "TPDO1 from node 2: statusword 0x0237 (state of 0x0237), position -1234 counts, torque 55 per mille");
   EXPECT_EQ(describeFrame(encodeRpdo1(3, DriveCommandPdo{0x000F, -20, 2500})).text,
             "RPDO1 to node 3: controlword 0x000F, target torque -20 per mille, max motor speed 2500 rpm");
 }

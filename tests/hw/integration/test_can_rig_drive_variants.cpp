@@ -77,7 +77,7 @@ TEST(CanRigDriveVariants, SlowSdoAnswersWithJitterBringUpAndRun) {
                                   << e.rig.rig->status().drives[1].reason.data();
   std::printf("slow SDO drive: bring-up took %.2f s\n", static_cast<double>(cycles) * 1e-3);
   // Answers of up to 200 ms against a 300 ms timeout: every transfer done in one try.
-  const std::string log = canopen::formatBringUpLog(e.rig.rig->master().drive(0));
+  const std::string log = canopen::formatBringUpLog(e.rig.rig->master().node(0));
   EXPECT_EQ(log.find("timeout"), std::string::npos) << log;
   const TrialFigures f = closedLoopTrial(e);
   EXPECT_TRUE(f.ran_to_the_end);
@@ -104,7 +104,7 @@ TEST(CanRigDriveVariants, LateDuplicatesOfRetriedSdoRequestsDoNotBreakTheBringUp
     if (rig.status().drives[0].phase == canopen::BringUpPhase::Failed) break;
   }
   EXPECT_TRUE(rig.ready()) << rig.status().drives[0].reason.data();
-  EXPECT_GT(rig.master().drive(0).sdo.staleAnswers(), 0u) << "the test must provoke late duplicates";
+  EXPECT_GT(rig.master().node(0).sdo.staleAnswers(), 0u) << "the test must provoke late duplicates";
   EXPECT_EQ(rig.status().master.unexpected_sdo, 0u);
 }
 
@@ -151,7 +151,7 @@ TEST(CanRigDriveVariants, ProfileTorqueOnlyDrivesRunInPt) {
   o.supported_modes = canopen::kSupportsProfileTorque;
   CanEngine e = makeCanEngine(bothAxes(), 1, RigTwinParams{}, o);
   ASSERT_TRUE(e.rig.rig->ready());
-  EXPECT_EQ(e.rig.rig->master().drive(0).mode, canopen::OperationMode::ProfileTorque);
+  EXPECT_EQ(e.rig.rig->drive(Joint::Ankle).mode(), canopen::OperationMode::ProfileTorque);
   const TrialFigures f = closedLoopTrial(e);
   EXPECT_TRUE(f.ran_to_the_end);
   EXPECT_LT(f.ankle_rmse_deg, 2.0);
@@ -173,7 +173,7 @@ TEST(CanRigDriveVariants, AMissedNmtResetIsSentAgain) {
   const std::uint64_t cycles = bringUp(e, 5.0);
   ASSERT_TRUE(e.rig.rig->ready()) << e.rig.rig->status().drives[0].reason.data();
   EXPECT_GT(cycles, e.rig.rig->config().master.boot_timeout_ms) << "came up only after the retry";
-  const std::string log = canopen::formatBringUpLog(e.rig.rig->master().drive(0));
+  const std::string log = canopen::formatBringUpLog(e.rig.rig->master().node(0));
   EXPECT_NE(log.find("NMT reset communication"), std::string::npos) << log;
   EXPECT_NE(log.find("(2 tries)"), std::string::npos) << log;
   EXPECT_TRUE(closedLoopTrial(e).ran_to_the_end);

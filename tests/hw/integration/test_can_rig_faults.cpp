@@ -85,7 +85,7 @@ TEST(CanRigFaults, HeartbeatLoss) {
   e.rig.drives[0]->setHeartbeatSilent(true);
   // The consumer times out heartbeat_timeout_ms after the last heartbeat the master received: 3 drive
   // heartbeats (20 ms) + the jitter allowance at 1 kHz (comm_deadlines.hpp).
-  const std::int64_t last_hb_ns = e.rig.rig->master().drive(0).last_hb_ns;
+  const std::int64_t last_hb_ns = e.rig.rig->master().node(0).last_hb_ns;
   const std::uint16_t timeout_ms = e.rig.rig->config().master.heartbeat_timeout_ms;
   EXPECT_EQ(timeout_ms, canopen::commDeadlinesFor(1e-3).heartbeat_timeout_ms);
   EXPECT_GE(timeout_ms, 60u);
