@@ -17,7 +17,6 @@
 
 #include "can/socket_can_bus.hpp"
 #include "canopen/nmt.hpp"
-#include "cia402/cia402_state.hpp"
 #include "engine/io_fault.hpp"
 #include "simdrive/sim_cia402_drive.hpp"
 #include "simdrive_options.hpp"
@@ -64,8 +63,9 @@ void printEvent(unsigned node, const rrf::hw::simdrive::DriveEvent& e, std::int6
                    rrf::hw::canopen::nmtStateName(static_cast<rrf::hw::canopen::NmtState>(e.a)));
       break;
     case K::Cia402State:
-      std::fprintf(stderr, "CiA 402 %s -> %s\n", rrf::hw::cia402::stateName(static_cast<rrf::hw::cia402::State>(e.b)),
-                   rrf::hw::cia402::stateName(static_cast<rrf::hw::cia402::State>(e.a)));
+      std::fprintf(stderr, "CiA 402 %s -> %s\n",
+                   rrf::hw::simdrive::driveStateName(static_cast<rrf::hw::simdrive::DriveState>(e.b)),
+                   rrf::hw::simdrive::driveStateName(static_cast<rrf::hw::simdrive::DriveState>(e.a)));
       break;
     case K::Emergency:
       std::fprintf(stderr, "EMCY 0x%04X (%s), error register 0x%02X\n", e.a,

@@ -7,6 +7,7 @@
 #include "canopen/interpolation_period.hpp"
 #include "engine/cycle_clock.hpp"
 #include "engine/twin_rig_io.hpp"
+#include "rig/virtual_can_attach.hpp"
 #include "simdrive/virtual_can_rig.hpp"
 
 namespace rrf::hw {
@@ -84,7 +85,7 @@ cia402::CanRigIoConfig canRigConfigFor(const RigTwinParams& twin, double rate_hz
   simdrive::VirtualCanRigConfig vc;
   vc.twin = twin;
   vc.period_s = 1.0 / rate_hz;
-  return simdrive::canRigIoConfigFor(vc);
+  return canRigIoConfigFor(vc);
 }
 
 void applyMasterTimeouts(canopen::CanopenMasterConfig& c, const MasterTimeouts& t) noexcept {
@@ -142,8 +143,8 @@ BuiltRig makeRig(const RigSpec& spec) {
       std::shared_ptr<TrafficTap> tap;
       addTap(vr->masterBus(), std::make_shared<HubTimeClock>(vr->hub()), 0, "vcan0", tap);
       startLogIfAsked(spec, *tap);
-      auto io = makeMaster(*tap, simdrive::canRigIoConfigFor(cfg), spec.timeouts, "digital twin over CAN");
-      simdrive::VirtualCanRig::attach(vr, *io);
+      auto io = makeMaster(*tap, canRigIoConfigFor(cfg), spec.timeouts, "digital twin over CAN");
+      attachVirtualCanRig(vr, *io);
       io->keepAlive(tap);
       out.can = io.get();
       out.tap = tap.get();

@@ -1,6 +1,9 @@
 #include "simdrive/object_dictionary.hpp"
 
 #include <algorithm>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
 
 namespace rrf::hw::simdrive {
 
@@ -17,29 +20,11 @@ namespace {
 
 std::uint32_t maskToSize(std::uint32_t v, unsigned n) noexcept { return n >= 4 ? v : (v & ((1u << (8 * n)) - 1u)); }
 
-// 0x60C2 {value, exponent} for a period in microseconds: value x 10^exponent s, value a U8.
-std::pair<std::uint8_t, std::int8_t> interpolationPeriod(std::uint32_t period_us) noexcept {
-  std::uint32_t v = period_us;
-  int e = -6;
-  while (v != 0 && v % 10 == 0 && e < 0) {
-    v /= 10;
-    ++e;
-  }
-  while (v > 255) {  // not exactly representable: truncated
-    v /= 10;
-    ++e;
-  }
-  return {static_cast<std::uint8_t>(v), static_cast<std::int8_t>(e)};
-}
-
-using Range = std::pair<std::int64_t, std::int64_t>;
-
 }  // namespace
-
-ObjectDictionary::ObjectDictionary(NodeId node, const DriveIdentity& identity) : node_(node) { build(identity); }
 
 void ObjectDictionary::add(ObjectAddress a, OdType t, OdAccess acc, bool mappable, std::uint32_t def,
                            std::optional<Range> range) {
+  if (sealed_) throw std::logic_error("object dictionary: add() after seal()");
   OdEntry& e = entries_.at(count_++);
   e.address = a;
   e.type = t;
@@ -54,113 +39,20 @@ void ObjectDictionary::add(ObjectAddress a, OdType t, OdAccess acc, bool mappabl
   }
 }
 
-void ObjectDictionary::build(const DriveIdentity& id) {
-  using T = OdType;
-  using A = OdAccess;
-  constexpr bool kMap = true;
-  constexpr bool kNoMap = false;
-  const std::uint32_t n = node_;
-  // --- CiA 301 communication area ---
-  add({0x1000, 0}, T::U32, A::Ro, kNoMap, id.device_type);
-  add({0x1001, 0}, T::U8, A::Ro, kMap, 0);
-  add({0x1003, 0}, T::U8, A::Rw, kNoMap, 0, Range{0, 0});  // only 0 may be written: clears the history
-  for (std::uint8_t s = 1; s <= 8; ++s) add({0x1003, s}, T::U32, A::Ro, kNoMap, 0);
-  add({0x1005, 0}, T::U32, A::Rw, kNoMap, 0x80);
-  add({0x1006, 0}, T::U32, A::Rw, kNoMap, 0);  // 0: the period comes from 0x60C2
-  add({0x1007, 0}, T::U32, A::Rw, kNoMap, 0);
-  add({0x1014, 0}, T::U32, A::Rw, kNoMap, 0x80 + n);
-  add({0x1015, 0}, T::U16, A::Rw, kNoMap, 0);
-  add({0x1016, 0}, T::U8, A::Ro, kNoMap, 2);
-  add({0x1016, 1}, T::U32, A::Rw, kNoMap, 0);
-  add({0x1016, 2}, T::U32, A::Rw, kNoMap, 0);
-  add({0x1017, 0}, T::U16, A::Rw, kNoMap, 0);
-  add({0x1018, 0}, T::U8, A::Ro, kNoMap, 4);
-  add({0x1018, 1}, T::U32, A::Ro, kNoMap, id.vendor_id);
-  add({0x1018, 2}, T::U32, A::Ro, kNoMap, id.product_code);
-  add({0x1018, 3}, T::U32, A::Ro, kNoMap, id.revision);
-  add({0x1018, 4}, T::U32, A::Ro, kNoMap, id.serial);
-  add({0x1019, 0}, T::U8, A::Rw, kNoMap, 0, Range{0, 240});
-  add({0x1029, 0}, T::U8, A::Ro, kNoMap, 1);
-  add({0x1029, 1}, T::U8, A::Rw, kNoMap, 0, Range{0, 2});
-  // PDO communication and mapping parameters. Defaults: RPDO1 = controlword (event-driven), TPDO1 =
-  // statusword (every SYNC); the others disabled and empty. The master remaps all it uses.
-  constexpr std::array<std::uint32_t, 4> kRpdoBase{0x200, 0x300, 0x400, 0x500};
-  constexpr std::array<std::uint32_t, 4> kTpdoBase{0x180, 0x280, 0x380, 0x480};
-  // Factory mappings of the variant with every PDO enabled (CiA 402 objects: 0x6041 statusword,
-  // 0x6064 position, 0x606C velocity, 0x6077 torque; 0x6040 controlword, 0x6071 target torque).
-  constexpr std::array<std::array<std::uint32_t, 2>, 4> kFactoryTpdo{
-      {{0x60410010u, 0}, {0x60410010u, 0x60640020u}, {0x60410010u, 0x606C0020u}, {0x60410010u, 0x60770010u}}};
-  constexpr std::array<std::array<std::uint32_t, 2>, 4> kFactoryRpdo{
-      {{0x60400010u, 0}, {0x60400010u, 0x60710010u}, {0x60400010u, 0x60710010u}, {0x60400010u, 0x60710010u}}};
-  const bool factory = id.factory_pdos_enabled;
-  for (std::uint16_t k = 0; k < kPdoCount; ++k) {
-    const std::uint32_t invalid = (k == 0 || factory) ? 0 : canopen::od::kPdoCobIdInvalid;
-    const auto rc = static_cast<std::uint16_t>(canopen::od::kRpdoCommBase + k);
-    add({rc, 0}, T::U8, A::Ro, kNoMap, 5);
-    add({rc, 1}, T::U32, A::Rw, kNoMap, kRpdoBase[k] + n + invalid);
-    add({rc, 2}, T::U8, A::Rw, kNoMap, 255);
-    add({rc, 3}, T::U16, A::Rw, kNoMap, 0);
-    add({rc, 5}, T::U16, A::Rw, kNoMap, 0);
-    const auto rm = static_cast<std::uint16_t>(canopen::od::kRpdoMapBase + k);
-    const std::uint8_t rcount = factory ? (k == 0 ? 1 : 2) : (k == 0 ? 1 : 0);
-    add({rm, 0}, T::U8, A::Rw, kNoMap, rcount, Range{0, kMaxMapped});
-    for (std::uint8_t s = 1; s <= kMaxMapped; ++s)
-      add({rm, s}, T::U32, A::Rw, kNoMap, s <= rcount ? kFactoryRpdo[k][s - 1u] : 0);
-  }
-  for (std::uint16_t k = 0; k < kPdoCount; ++k) {
-    const std::uint32_t invalid = (k == 0 || factory) ? 0 : canopen::od::kPdoCobIdInvalid;
-    const auto tc = static_cast<std::uint16_t>(canopen::od::kTpdoCommBase + k);
-    add({tc, 0}, T::U8, A::Ro, kNoMap, 5);
-    add({tc, 1}, T::U32, A::Rw, kNoMap, kTpdoBase[k] + n + invalid);
-    add({tc, 2}, T::U8, A::Rw, kNoMap, 1);
-    add({tc, 3}, T::U16, A::Rw, kNoMap, 0);
-    add({tc, 5}, T::U16, A::Rw, kNoMap, 0);
-    const auto tm = static_cast<std::uint16_t>(canopen::od::kTpdoMapBase + k);
-    const std::uint8_t tcount = factory ? (k == 0 ? 1 : 2) : (k == 0 ? 1 : 0);
-    add({tm, 0}, T::U8, A::Rw, kNoMap, tcount, Range{0, kMaxMapped});
-    for (std::uint8_t s = 1; s <= kMaxMapped; ++s)
-      add({tm, s}, T::U32, A::Rw, kNoMap, s <= tcount ? kFactoryTpdo[k][s - 1u] : 0);
-  }
-  // --- CiA 402 ---
-  add({0x6007, 0}, T::I16, A::Rw, kNoMap, 1, Range{0, 3});  // 1: fault on connection loss
-  add({0x603F, 0}, T::U16, A::Ro, kMap, 0);
-  add({0x6040, 0}, T::U16, A::Rw, kMap, 0);
-  add({0x6041, 0}, T::U16, A::Ro, kMap, 0);
-  add({0x605A, 0}, T::I16, A::Rw, kNoMap, 2, Range{0, 7});  // quick stop: ramp, then switch on disabled
-  add({0x605B, 0}, T::I16, A::Rw, kNoMap, 0, Range{0, 1});
-  add({0x605C, 0}, T::I16, A::Rw, kNoMap, 0, Range{0, 1});
-  add({0x605E, 0}, T::I16, A::Rw, kNoMap, 0, Range{0, 2});  // fault reaction: 0 = power off at once
-  add({0x6060, 0}, T::I8, A::Rw, kMap, 0);
-  add({0x6061, 0}, T::I8, A::Ro, kMap, 0);
-  add({0x6063, 0}, T::I32, A::Ro, kMap, 0);
-  add({0x6064, 0}, T::I32, A::Ro, kMap, 0);
-  add({0x606C, 0}, T::I32, A::Ro, kMap, 0);
-  add({0x6071, 0}, T::I16, A::Rw, kMap, 0);
-  add({0x6072, 0}, T::U16, A::Rw, kMap, id.max_torque_permille);
-  add({0x6073, 0}, T::U16, A::Rw, kMap, id.max_torque_permille);
-  add({0x6074, 0}, T::I16, A::Ro, kMap, 0);
-  add({0x6076, 0}, T::U32, A::Ro, kNoMap, id.rated_torque_mNm);
-  add({0x6077, 0}, T::I16, A::Ro, kMap, 0);
-  add({0x6078, 0}, T::I16, A::Ro, kMap, 0);
-  add({0x607F, 0}, T::U32, A::Rw, kMap, id.max_motor_speed_rpm);
-  add({0x6080, 0}, T::U32, A::Rw, kMap, id.max_motor_speed_rpm);
-  add({0x6087, 0}, T::U32, A::Rw, kMap, id.torque_slope_permille_s);
-  add({0x6088, 0}, T::I16, A::Rw, kNoMap, 0, Range{0, 0});  // linear only
-  add({0x60B2, 0}, T::I16, A::Rw, kMap, 0);
-  const auto [ip_value, ip_exp] = interpolationPeriod(id.cycle_period_us);
-  add({0x60C2, 0}, T::U8, A::Ro, kNoMap, 2);
-  add({0x60C2, 1}, T::U8, A::Rw, kNoMap, ip_value);
-  add({0x60C2, 2}, T::I8, A::Rw, kNoMap, static_cast<std::uint32_t>(static_cast<std::int32_t>(ip_exp)), Range{-6, 0});
-  add({0x60E0, 0}, T::U16, A::Rw, kMap, id.max_torque_permille);
-  add({0x60E1, 0}, T::U16, A::Rw, kMap, id.max_torque_permille);
-  add({0x60E4, 0}, T::U8, A::Ro, kNoMap, 1);
-  add({0x60E4, 1}, T::I32, A::Ro, kMap, 0);
-  add({0x6502, 0}, T::U32, A::Ro, kNoMap, id.supported_modes);
-
-  std::sort(
-      entries_.begin(), entries_.begin() + static_cast<std::ptrdiff_t>(count_), [](const OdEntry& a, const OdEntry& b) {
-        return a.address.index != b.address.index ? a.address.index < b.address.index : a.address.sub < b.address.sub;
-      });
+void ObjectDictionary::seal() {
+  if (sealed_) return;
+  auto less = [](const OdEntry& a, const OdEntry& b) {
+    return a.address.index != b.address.index ? a.address.index < b.address.index : a.address.sub < b.address.sub;
+  };
+  std::sort(entries_.begin(), entries_.begin() + static_cast<std::ptrdiff_t>(count_), less);
+  for (std::size_t i = 1; i < count_; ++i)
+    if (entries_[i - 1].address == entries_[i].address) {
+      char name[24];
+      std::snprintf(name, sizeof name, "0x%04X:%u", static_cast<unsigned>(entries_[i].address.index),
+                    static_cast<unsigned>(entries_[i].address.sub));
+      throw std::logic_error(std::string("object dictionary: object ") + name + " added twice");
+    }
+  sealed_ = true;
 }
 
 const OdEntry* ObjectDictionary::find(ObjectAddress a) const noexcept {

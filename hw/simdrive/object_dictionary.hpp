@@ -1,19 +1,21 @@
 #pragma once
-// The simulated drive's object dictionary: every CiA 301 communication object of
-// docs/canopen-cia402.md section 1.2 and the CiA 402 torque-mode objects of section 2.4 the
-// master uses (canopen/object_ids.hpp), each with its type, access, PDO mappability, default and
-// optional range. The entries live in fixed storage filled at construction; lookups, reads and
-// writes never allocate, so the drive can serve SDOs and PDOs from the engine's cycle.
+// The simulated node's object dictionary: a fixed table of entries, each with its type, access, PDO
+// mappability, default and optional range. It knows no profile: the CANopen slave (canopen_slave.hpp)
+// adds the CiA 301 communication area (docs/canopen-cia402.md section 1.2) and its profile adds its own
+// objects (cia402_profile.hpp: section 2.4), then the table is sealed. The entries live in fixed storage
+// filled at construction; lookups, reads and writes never allocate, so the node can serve SDOs and PDOs
+// from the engine's cycle.
 //
 // write() implements the SDO server's checks (abort codes of section 1.3), including the PDO rules:
 // a mapping (0x16xx/0x1Axx) is writable only while its PDO is disabled (COB-ID bit 31) and, for the
 // entries, while its sub0 is 0; entries must name mappable objects of the right direction and full
-// size, and sub0 may not map more than 64 bits. setInternal() is the drive's own write path (sensor
+// size, and sub0 may not map more than 64 bits. setInternal() is the node's own write path (sensor
 // values, statusword, RPDO data) and skips the access checks.
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <utility>
 
 #include "canopen/cob_id.hpp"
 #include "canopen/object_ids.hpp"
@@ -59,35 +61,24 @@ struct OdEntry {
   std::int64_t asInt() const noexcept;
 };
 
-// What the drive is: the values a real drive would have from its firmware and motor data.
-struct DriveIdentity {
-  std::uint32_t device_type = 0x00020192u;   // profile 402 (low word), servo drive (additional info 0x0002)
-  std::uint32_t vendor_id = 0x00000F52u;     // not a registered CiA vendor id: this is a simulator
-  std::uint32_t product_code = 0x52524644u;  // "RRFD"
-  std::uint32_t revision = 0x00010000u;
-  std::uint32_t serial = 1;
-  // 0x6502: cyclic synchronous torque and profile torque by default; tests clear bits to make a
-  // drive that cannot do torque mode.
-  std::uint32_t supported_modes = canopen::kSupportsCyclicSyncTorque | canopen::kSupportsProfileTorque;
-  std::uint32_t rated_torque_mNm = 2500;            // 0x6076, motor side
-  std::uint16_t max_torque_permille = 3000;         // 0x6072, 0x60E0, 0x60E1 defaults
-  std::uint32_t max_motor_speed_rpm = 6000;         // 0x6080 default
-  std::uint32_t torque_slope_permille_s = 1000000;  // 0x6087 default (a steep ramp: 1000 per mille per ms)
-  std::uint32_t cycle_period_us = 1000;             // 0x60C2 default {period, -6}..; see buildDefaults
-  // As many vendor drives ship: every PDO valid from the factory (TPDO1-4 on every SYNC with
-  // statusword, position, velocity, torque; RPDO1-4 with the controlword and targets). A master must
-  // disable the ones it does not use, or they load the bus on every SYNC.
-  bool factory_pdos_enabled = false;
-};
-
 class ObjectDictionary {
  public:
   static constexpr std::size_t kCapacity = 192;
   static constexpr std::size_t kPdoCount = 4;   // RPDO1..4 and TPDO1..4
   static constexpr std::size_t kMaxMapped = 8;  // mapping entries per PDO
   static constexpr unsigned kMaxPdoBits = 64;
+  using Range = std::pair<std::int64_t, std::int64_t>;
 
-  ObjectDictionary(NodeId node, const DriveIdentity& identity);
+  explicit ObjectDictionary(NodeId node) noexcept : node_(node) {}
+
+  // Building, before seal(): one entry per call. Throws std::out_of_range past kCapacity and
+  // std::logic_error after seal().
+  void add(ObjectAddress a, OdType t, OdAccess acc, bool mappable, std::uint32_t def,
+           std::optional<Range> range = std::nullopt);
+  // Sorts the table for the lookups; throws std::logic_error when two entries share an address (the
+  // slave and its profile both claiming an object).
+  void seal();
+  bool sealed() const noexcept { return sealed_; }
 
   // Entry lookup; nullptr when absent. Real-time safe (binary search over the sorted table).
   const OdEntry* find(ObjectAddress a) const noexcept;
@@ -99,7 +90,7 @@ class ObjectDictionary {
   // 0x06070010); without it the object's own size is taken from the 4 data bytes.
   std::uint32_t write(ObjectAddress a, canopen::SdoValue v, bool size_indicated = true) noexcept;
 
-  // The drive's own access (no access/range checks). Missing entries read as 0 and ignore writes.
+  // The node's own access (no access/range checks). Missing entries read as 0 and ignore writes.
   std::uint32_t raw(ObjectAddress a) const noexcept;
   std::int64_t value(ObjectAddress a) const noexcept;
   void setInternal(ObjectAddress a, std::uint32_t raw_value) noexcept;
@@ -114,14 +105,11 @@ class ObjectDictionary {
   std::size_t size() const noexcept { return count_; }
   const OdEntry& entry(std::size_t i) const noexcept { return entries_[i]; }
 
-  // Incremented by every successful write() to a PDO parameter (0x1400-0x1BFF), so the drive
+  // Incremented by every successful write() to a PDO parameter (0x1400-0x1BFF), so the slave
   // rebuilds its packed PDO tables only when they changed.
   std::uint32_t pdoConfigGeneration() const noexcept { return pdo_generation_; }
 
  private:
-  void add(ObjectAddress a, OdType t, OdAccess acc, bool mappable, std::uint32_t def,
-           std::optional<std::pair<std::int64_t, std::int64_t>> range = std::nullopt);
-  void build(const DriveIdentity& id);
   OdEntry* findMutable(ObjectAddress a) noexcept;
   std::uint32_t checkPdoWrite(const OdEntry& e, std::uint32_t v) const noexcept;
   std::uint32_t checkMappingEntry(bool rpdo, std::uint32_t entry) const noexcept;
@@ -129,6 +117,7 @@ class ObjectDictionary {
   NodeId node_;
   std::array<OdEntry, kCapacity> entries_{};
   std::size_t count_ = 0;
+  bool sealed_ = false;
   std::uint32_t pdo_generation_ = 0;
 };
 

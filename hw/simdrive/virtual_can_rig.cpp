@@ -1,5 +1,6 @@
 #include "simdrive/virtual_can_rig.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -48,30 +49,6 @@ void VirtualCanRig::setGroundContact(bool in_contact) noexcept {
 
 void VirtualCanRig::groundContactSink(void* context, bool in_contact) noexcept {
   static_cast<VirtualCanRig*>(context)->setGroundContact(in_contact);
-}
-
-void VirtualCanRig::attach(const std::shared_ptr<VirtualCanRig>& self, cia402::CanRigIo& io) {
-  for (InProcessPeer* p : self->peers())
-    if (p != nullptr) io.addPeer(*p);
-  io.addGroundContactSink(&VirtualCanRig::groundContactSink, self.get());
-  io.keepAlive(self);
-}
-
-cia402::CanRigIoConfig canRigIoConfigFor(const VirtualCanRigConfig& config) {
-  cia402::CanRigIoConfig c = cia402::defaultCanRigConfig(1.0 / config.period_s);
-  for (Joint j : kAllJoints) {
-    const std::size_t i = jointIndex(j);
-    const AxisTwinParams& a = config.twin.axis(j);
-    c.master.drives[i].node = config.nodes[i];
-    c.master.drives[i].gear_ratio = a.drive.gear_ratio;
-    c.master.drives[i].max_proximal_torque_Nm = a.drive.peak_torque_Nm;
-    c.drives[i].scaling.rated_torque_mNm = static_cast<double>(config.rated_torque_mNm);
-    c.drives[i].scaling.gear_ratio = a.drive.gear_ratio;
-    c.drives[i].scaling.position_counts_per_rev = a.encoder.proximal_counts_per_rev;
-    c.drives[i].scaling.joint_counts_per_rev = a.encoder.joint_counts_per_rev;
-    c.transmission_ratio[i] = rrf::transmissionRatio(a);
-  }
-  return c;
 }
 
 }  // namespace rrf::hw::simdrive

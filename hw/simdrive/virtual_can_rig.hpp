@@ -7,10 +7,12 @@
 // the in-process twin see the same plant and the same noise; the ground/shoe contact is forwarded to
 // both drives.
 //
-// The one place that builds a rig from it is hw::makeRig (rig/rig_factory.hpp, RigKind::VirtualCan):
+// The one place that builds a rig from it is hw::makeRig (rig/rig_factory.hpp, RigKind::VirtualCan);
+// the wiring to the master's CanRigIo lives beside it (rig/virtual_can_attach.hpp), so the simulated
+// drives stay independent of the master's code:
 //   auto vr = std::make_shared<VirtualCanRig>(cfg);
-//   cia402::CanRigIo io(master bus, canRigIoConfigFor(cfg));
-//   VirtualCanRig::attach(vr, io);  // addPeer(ankle), addPeer(MTP), addPeer(hub clock), ground sink, keepAlive
+//   cia402::CanRigIo io(master bus, hw::canRigIoConfigFor(cfg));
+//   hw::attachVirtualCanRig(vr, io);  // addPeer(ankle), addPeer(MTP), addPeer(hub clock), ground sink, keepAlive
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -18,7 +20,6 @@
 
 #include "can/in_process_peer.hpp"
 #include "can/virtual_can_bus.hpp"
-#include "cia402/can_rig_io.hpp"
 #include "simdrive/sim_cia402_drive.hpp"
 #include "twin/ground_contact.hpp"
 #include "twin/twin_params.hpp"
@@ -66,12 +67,8 @@ class VirtualCanRig {
 
   // Any thread. The leg mechanism holds the foot on the ground: both drives apply the ground/shoe load.
   void setGroundContact(bool in_contact) noexcept;
-  // Matches cia402::CanRigIo::GroundContactFn (context = this VirtualCanRig). Real-time safe.
+  // A ground-contact sink for the master's rig I/O (context = this VirtualCanRig). Real-time safe.
   static void groundContactSink(void* context, bool in_contact) noexcept;
-
-  // Registers the peers and the ground-contact sink with a CanRigIo built on masterBus(), and hands the
-  // rig to it (keepAlive), so `self` may be the only other owner.
-  static void attach(const std::shared_ptr<VirtualCanRig>& self, cia402::CanRigIo& io);
 
  private:
   class HubClock final : public InProcessPeer {
@@ -88,9 +85,5 @@ class VirtualCanRig {
   std::array<std::unique_ptr<SimCia402Drive>, kJointCount> drives_;
   std::unique_ptr<HubClock> clock_;
 };
-
-// The CanRigIo configuration matching a virtual rig: the master at the config's rate, drives on its
-// nodes, gear ratios, peak torques, encoder resolutions and transmission ratios from the twin params.
-cia402::CanRigIoConfig canRigIoConfigFor(const VirtualCanRigConfig& config);
 
 }  // namespace rrf::hw::simdrive

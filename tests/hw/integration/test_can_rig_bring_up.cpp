@@ -129,7 +129,7 @@ TEST(CanRigBringUp, TorqueOnlyAfterOperationEnabledAndModeDisplayMatches) {
         if (torque && first_torque < 0) {
           first_torque = k;
           EXPECT_TRUE(saw_mode_read) << "torque before 0x6061 was read";
-          EXPECT_EQ(v.drives[0]->state(), cia402::State::OperationEnabled);
+          EXPECT_EQ(v.drives[0]->state(), simdrive::DriveState::OperationEnabled);
         }
       }
       if (f.id == 0x602 && f.data[0] == 0x40 && f.data[1] == 0x61 && f.data[2] == 0x60) saw_mode_read = true;

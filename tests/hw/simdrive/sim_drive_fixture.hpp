@@ -131,9 +131,9 @@ class SimDriveFixture {
     EXPECT_EQ(write(canopen::od::kModesOfOperation, static_cast<std::uint8_t>(mode), 1), 0u);
     int n = 0;
     canopen::DriveCommandPdo cmd{0x0006, 0, vmax_rpm};
-    for (; n < 10 && drive->state() != cia402::State::OperationEnabled; ++n) {
-      if (drive->state() == cia402::State::ReadyToSwitchOn) cmd.controlword = 0x0007;
-      if (drive->state() == cia402::State::SwitchedOn) cmd.controlword = 0x000F;
+    for (; n < 10 && drive->state() != DriveState::OperationEnabled; ++n) {
+      if (drive->state() == DriveState::ReadyToSwitchOn) cmd.controlword = 0x0007;
+      if (drive->state() == DriveState::SwitchedOn) cmd.controlword = 0x000F;
       cycle(cmd);
     }
     cycle(canopen::DriveCommandPdo{0x000F, 0, vmax_rpm});  // one more so 0x6061 follows

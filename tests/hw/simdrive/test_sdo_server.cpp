@@ -161,7 +161,14 @@ TEST(ObjectDictionary, DefaultsAndConfigurableIdentity) {
   id.supported_modes = canopen::kSupportsCyclicSyncTorque;
   id.rated_torque_mNm = 1800;
   id.cycle_period_us = 2000;
-  ObjectDictionary od(3, id);
+  // The drive's dictionary: the slave's communication area and the CiA 402 profile's objects.
+  VirtualCanHub hub(VirtualCanHubConfig{1, 16});
+  AxisTwin twin(test::quietAnkle(), 1);
+  SimDriveConfig cfg;
+  cfg.node_id = 3;
+  cfg.identity = id;
+  SimCia402Drive drive(hub.endpoint(0), cfg, twin);
+  ObjectDictionary& od = drive.slave().od();
   EXPECT_EQ(od.raw(canopen::od::kSupportedDriveModes), canopen::kSupportsCyclicSyncTorque);
   EXPECT_EQ(od.raw(canopen::od::kRatedTorque), 1800u);
   EXPECT_EQ(od.raw({0x1014, 0}), 0x83u);

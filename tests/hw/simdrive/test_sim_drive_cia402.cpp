@@ -5,13 +5,15 @@
 #include <cmath>
 
 #include "canopen/emcy.hpp"
+#include "cia402/cia402_state.hpp"
+#include "cia402/drive_scaling.hpp"
 #include "sim_drive_fixture.hpp"
 
 namespace rrf::hw::simdrive {
 namespace {
 
 using canopen::DriveCommandPdo;
-using cia402::State;
+using State = DriveState;
 using test::SimDriveFixture;
 constexpr NodeId kNode = SimDriveFixture::kNode;
 
@@ -48,9 +50,9 @@ class Fsa {
         f.service();
         break;
       default:
-        FAIL() << "no path to " << cia402::stateName(s);
+        FAIL() << "no path to " << driveStateName(s);
     }
-    ASSERT_EQ(f.drive->state(), s) << cia402::stateName(s);
+    ASSERT_EQ(f.drive->state(), s) << driveStateName(s);
   }
   SimDriveFixture f;
 };
@@ -89,7 +91,7 @@ TEST(SimDriveFsa, EveryTransitionOfTheControlwordTable) {
     Fsa m;
     m.reach(r.from);
     m.cw(r.controlword);
-    EXPECT_EQ(m.f.drive->state(), r.to) << "transition " << r.transition << " from " << cia402::stateName(r.from)
+    EXPECT_EQ(m.f.drive->state(), r.to) << "transition " << r.transition << " from " << driveStateName(r.from)
                                         << " with 0x" << std::hex << r.controlword;
   }
 }
@@ -100,7 +102,8 @@ TEST(SimDriveFsa, StatuswordOfEveryStateDecodesToIt) {
     Fsa m;
     m.reach(s);
     const std::uint16_t sw = m.f.drive->statusword();
-    EXPECT_EQ(cia402::decodeState(sw), s) << cia402::stateName(s) << " 0x" << std::hex << sw;
+    // The master decodes the oracle's statusword to the same state (its own tables, compared by name).
+    EXPECT_STREQ(cia402::stateName(cia402::decodeState(sw)), driveStateName(s)) << " 0x" << std::hex << sw;
     EXPECT_EQ(m.f.read(canopen::od::kStatusword), sw);
     EXPECT_NE(sw & cia402::statusword::kRemote, 0);
   }

@@ -5,6 +5,7 @@
 #include <thread>
 
 #include "canopen/emcy.hpp"
+#include "cia402/cia402_state.hpp"
 #include "sim_drive_fixture.hpp"
 
 namespace rrf::hw::simdrive {
@@ -12,7 +13,7 @@ namespace {
 
 using canopen::DriveCommandPdo;
 using canopen::NmtState;
-using cia402::State;
+using State = DriveState;
 using test::bytes;
 using test::SimDriveFixture;
 using B = std::vector<std::uint8_t>;
@@ -132,7 +133,7 @@ TEST_F(Running, RpdoTimeoutRaisesEmcy8250AndTheReaction) {
   // SYNC keeps coming and the TPDOs still report the fault.
   const auto t1 = SimDriveFixture::withId(cycles(1, false, false), 0x180 + kNode);
   ASSERT_EQ(t1.size(), 1u);
-  EXPECT_EQ(cia402::decodeState(canopen::decodeTpdo1(t1[0], kNode)->statusword), State::Fault);
+  EXPECT_EQ(cia402::decodeState(canopen::decodeTpdo1(t1[0], kNode)->statusword), cia402::State::Fault);
 }
 
 TEST_F(Running, OverCurrentFaultsAtOnceAndResetClearsWithEmcy0000) {

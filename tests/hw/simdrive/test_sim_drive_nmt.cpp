@@ -24,7 +24,7 @@ TEST(SimDriveNmt, SendsBootUpOnceThenIsPreOperational) {
   EXPECT_EQ(bytes(out[0]), (B{0x00}));
   EXPECT_EQ(f.drive->nmtState(), NmtState::PreOperational);
   EXPECT_TRUE(f.service().empty());  // no heartbeat: 0x1017 is 0 by default
-  EXPECT_EQ(f.drive->state(), cia402::State::SwitchOnDisabled);
+  EXPECT_EQ(f.drive->state(), DriveState::SwitchOnDisabled);
 }
 
 TEST(SimDriveNmt, HeartbeatProducerKeepsItsPeriodAndCarriesTheState) {

@@ -5,6 +5,8 @@
 #include <numbers>
 
 #include "canopen/emcy.hpp"
+#include "cia402/cia402_state.hpp"
+#include "cia402/drive_scaling.hpp"
 #include "sim_drive_fixture.hpp"
 
 namespace rrf::hw::simdrive {
@@ -32,14 +34,14 @@ TEST_F(SimDrivePdo, SynchronousRpdoIsLatchedAndAppliedOnlyAtTheNextSync) {
   f.service();
   EXPECT_EQ(f.drive->objects().raw(canopen::od::kControlword), 0u);  // latched, not applied
   EXPECT_EQ(f.drive->objects().value(canopen::od::kTargetTorque), 0);
-  EXPECT_EQ(f.drive->state(), cia402::State::SwitchOnDisabled);
+  EXPECT_EQ(f.drive->state(), DriveState::SwitchOnDisabled);
   // Two RPDOs before one SYNC: the last one wins.
   f.send(canopen::encodeRpdo1(kNode, DriveCommandPdo{0x0006, 321, 2500}));
   f.cycle(std::nullopt);
   EXPECT_EQ(f.drive->objects().raw(canopen::od::kControlword), 6u);
   EXPECT_EQ(f.drive->objects().value(canopen::od::kTargetTorque), 321);
   EXPECT_EQ(f.drive->objects().raw(canopen::od::kMaxMotorSpeed), 2500u);
-  EXPECT_EQ(f.drive->state(), cia402::State::ReadyToSwitchOn);
+  EXPECT_EQ(f.drive->state(), DriveState::ReadyToSwitchOn);
   EXPECT_EQ(f.drive->counters().rpdos_applied, 1u);
 }
 
@@ -65,9 +67,15 @@ TEST_F(SimDrivePdo, TpdosAfterSyncCarryTheTwinsSensorsInCounts) {
   EXPECT_EQ(p2->joint_position_counts, counts(m.joint_angle_rad, 30000.0));
   EXPECT_EQ(p1->torque_actual_permille, s.permilleFromTorqueNm(m.actuator_torque_Nm));
   EXPECT_EQ(cia402::decodeState(p1->statusword), cia402::State::OperationEnabled);
-  // The master's decoding gets the angles back to within one count.
-  EXPECT_NEAR(s.proximalAngleRad(p1->position_counts), m.proximal_angle_rad, 2 * std::numbers::pi / 10000.0);
-  EXPECT_NEAR(s.jointAngleRad(p2->joint_position_counts), m.joint_angle_rad, 2 * std::numbers::pi / 30000.0);
+  // The master's decoding (its own scaling, set up with the drive's parameters) gets the angles back
+  // to within one count.
+  cia402::DriveScaling master;
+  master.rated_torque_mNm = s.rated_torque_mNm;
+  master.gear_ratio = s.gear_ratio;
+  master.position_counts_per_rev = s.position_counts_per_rev;
+  master.joint_counts_per_rev = s.joint_counts_per_rev;
+  EXPECT_NEAR(master.proximalAngleRad(p1->position_counts), m.proximal_angle_rad, 2 * std::numbers::pi / 10000.0);
+  EXPECT_NEAR(master.jointAngleRad(p2->joint_position_counts), m.joint_angle_rad, 2 * std::numbers::pi / 30000.0);
   EXPECT_GT(p2->joint_position_counts, 100);  // positive torque, positive joint motion
   EXPECT_EQ(f.drive->objects().value(canopen::od::kVelocityActual),
             std::lround(cia402::DriveScaling::rpmFromRadS(m.motor_velocity_rad_s)));
@@ -120,7 +128,7 @@ TEST_F(SimDrivePdo, EventDrivenRpdoIsAppliedAtOnce) {
   f.send(canopen::encodeRpdo1(kNode, DriveCommandPdo{0x0006, 0, 0}));
   f.service();
   EXPECT_EQ(f.drive->objects().raw(canopen::od::kControlword), 6u);
-  EXPECT_EQ(f.drive->state(), cia402::State::ReadyToSwitchOn);  // no SYNC needed
+  EXPECT_EQ(f.drive->state(), DriveState::ReadyToSwitchOn);  // no SYNC needed
 }
 
 TEST_F(SimDrivePdo, GenericEnginePacksWhatTheMasterMapped) {

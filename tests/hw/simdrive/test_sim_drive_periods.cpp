@@ -49,7 +49,7 @@ TEST(SimDrivePeriods, TenMillisecondPeriodMovesLikeOneMillisecond) {
     max_diff = std::max(max_diff, std::abs(slow.jointRad() - fast.jointRad()));
     max_angle = std::max(max_angle, std::abs(fast.jointRad()));
   }
-  EXPECT_EQ(slow.f.drive->state(), cia402::State::OperationEnabled);
+  EXPECT_EQ(slow.f.drive->state(), DriveState::OperationEnabled);
   EXPECT_GT(max_angle, 0.05) << "the torque must move the joint";
   // The 10 ms drive applies each command up to 9 ms later than the 1 ms one: the paths differ by
   // that lag, not by a diverging integration.

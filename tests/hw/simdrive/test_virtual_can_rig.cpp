@@ -62,7 +62,7 @@ void bringUp(cia402::CanRigIo& io, VirtualCanRig& vr) {
     io.write(command(true, 0.0));
   }
   for (Joint j : kAllJoints) {
-    ASSERT_EQ(vr.drive(j).state(), cia402::State::OperationEnabled) << jointName(j);
+    ASSERT_EQ(vr.drive(j).state(), DriveState::OperationEnabled) << jointName(j);
     ASSERT_EQ(vr.drive(j).objects().value(canopen::od::kModesOfOperationDisplay), 10);
   }
 }
