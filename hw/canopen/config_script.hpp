@@ -1,8 +1,9 @@
 #pragma once
 // A node's configuration script: the SDO reads and writes the master runs, in order, between the node's
-// boot-up and its NMT start (after Lely CANopen's per-slave configuration, where the master executes
-// and the driver decides). The node's driver builds it (NodeDriver::buildScript) and may amend the steps
-// still to come when a read answers (NodeDriver::onScriptRead: e.g. the torque mode chosen from 0x6502).
+// boot-up and its NMT start: the master executes, the driver decides (docs/canopen-cia402.md section 9),
+// so the master needs no knowledge of the device. The node's driver builds it
+// (NodeDriver::buildScript) and may amend the steps still to come when a read answers
+// (NodeDriver::onScriptRead: e.g. the torque mode chosen from 0x6502).
 // Fixed capacity so the bring-up stays a state machine over fixed arrays: every method is real-time safe.
 #include <array>
 #include <cstddef>

@@ -2,8 +2,8 @@
 // The driver of one node on the master's network: what the master cannot know about a device. The
 // master (canopen_master.hpp) does the CiA 301 work for every node alike (NMT, SYNC, heartbeats, EMCY
 // reception, the SDO client, the bring-up state machine) and hands the node's own traffic to its
-// driver, after the master/driver split of Lely CANopen and the hardware/controller split of
-// ros2_control; the CiA 402 drive is one such driver (cia402/cia402_drive.hpp).
+// driver (docs/canopen-cia402.md section 9); the CiA 402 drive is one such driver
+// (cia402/cia402_drive.hpp).
 //
 // What a driver decides:
 //   - its configuration script (buildScript), amended as reads answer (onScriptRead, which may refuse
