@@ -70,6 +70,17 @@ bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
 
+// An engine whose rig has a lifecycle arms only once the rig is active: bring it up through the engine
+// (the rig is up already, so this reconfigures and activates it). An engine without one arms a rig
+// that is ready.
+template <typename E>
+void activate(E& engine) {
+  if constexpr (requires { engine.bringUpRig(); }) {
+    const auto why = engine.bringUpRig();
+    ASSERT_FALSE(why.has_value()) << why.value_or("");
+  }
+}
+
 struct TrialRun {
   bool ran_to_the_end = false;
   double rmse_deg = 0.0;
@@ -83,6 +94,7 @@ TrialRun closedLoopTrial(ConfiguredRig& r) {
   EngineConfig ec = rrf::test::sineAnkleConfig(PositionLaw::Pid);
   cia402::CanRigIo* rig = r.rig;
   Engine engine(ec, std::move(r.io), std::make_unique<SimulatedClock>());
+  activate(engine);
   rrf::test::armAndStart(engine);
   TrialRun out;
   double se = 0.0;
