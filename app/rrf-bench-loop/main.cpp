@@ -10,6 +10,7 @@
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -133,6 +134,7 @@ EngineRun engineLoop(double rate_hz, std::size_t cycles) {
   }
   auto io = std::make_unique<rrf::TwinRigIo>(rrf::RigTwinParams{}, 1, 1.0 / rate_hz);
   rrf::Engine e(c, std::move(io), std::make_unique<rrf::RealTimeClock>());
+  if (auto why = e.bringUpRig()) throw std::runtime_error(*why);
   (void)e.arm();
   e.startThread();
   while (e.status().state != rrf::EngineState::Armed) std::this_thread::sleep_for(std::chrono::microseconds(200));

@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <thread>
 
-#include "canopen/bring_up_log.hpp"
 #include "engine/engine.hpp"
 #include "engine/sample_hub.hpp"
 #include "trial/trial_sequence.hpp"
@@ -37,9 +36,10 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
   rig_spec.rate_hz = c.rate_hz;
   rig_spec.can_log_path = spec.can_log;
   rig_spec.timeouts = spec.master_timeouts;
+  rig_spec.bring_up_timeout_s = spec.bring_up_timeout_s;
+  rig_spec.drive_config_path = spec.drive_config;
   hw::BuiltRig rig = hw::makeRig(rig_spec);
   c.supervisor.max_stall_s = rig.max_stall_s;
-  hw::cia402::CanRigIo* const can = rig.can;
   hw::TrafficTap* const tap = rig.tap;
   // Drives in other processes (or real ones) answer in real time: the engine must run in real time
   // then. The twin and the virtual bus run in simulated time, as fast as the machine allows.
@@ -58,7 +58,6 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
   hub.addSink(&metrics);
   hub.addSink(&counts);
   if (recorder) hub.addSink(&*recorder);
-  if (realtime) engine.startThread();
   // Advances the engine by n cycles: runs them (simulated time) or waits for them (real time).
   const auto advance = [&](std::uint64_t n) {
     if (!realtime) {
@@ -87,51 +86,21 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
     hub.pump();
     if (recorder) recorder->waitForRoom();  // simulated time: never outrun the writer
   };
-  // A CAN rig first brings its drives up (NMT, SDO configuration, PDO mapping) while the engine idles.
-  if (can != nullptr) {
-    const auto limit = static_cast<std::uint64_t>(std::ceil(spec.bring_up_timeout_s * c.rate_hz));
-    std::uint64_t waited = 0;
-    const auto anyFailed = [&] {
-      const hw::cia402::RigStatus st = can->status();
-      for (std::size_t i = 0; i < st.drive_count; ++i)
-        if (st.drives[i].phase == hw::canopen::BringUpPhase::Failed) return true;
-      return false;
-    };
-    while (!can->ready() && waited < limit && !anyFailed()) {  // a refused drive is said at once
-      advance(10);
-      waited += 10;
-      pump();
-    }
-    out.bring_up_s = static_cast<double>(waited) / c.rate_hz;
-    // The status snapshot (a seqlock: acquire) orders the log's writes before these reads; the log is
-    // written only while a drive is being brought up, and every drive is now either up or failed.
-    const hw::cia402::RigStatus after_bring_up = can->status();
-    for (std::size_t i = 0; i < after_bring_up.drive_count; ++i)
-      out.bring_up_log += hw::canopen::formatBringUpLog(can->master().drive(i));
-    if (!can->ready()) {
-      const hw::cia402::RigStatus st = can->status();
-      std::string why =
-          rig.description + ": the drives did not come up within " + std::to_string(spec.bring_up_timeout_s) + " s:";
-      for (std::size_t i = 0; i < st.drive_count; ++i) {
-        const auto& d = st.drives[i];
-        why += "\n  node " + std::to_string(d.node) + ": " + hw::canopen::bringUpPhaseName(d.phase);
-        if (d.reason[0] != '\0') why += " - " + std::string(d.reason.data());
-      }
-      why += "\nbring-up log:\n" + out.bring_up_log;
-      throw hw::RigSetupError(why);
-    }
-    std::string identity;
-    const hw::cia402::RigStatus st = can->status();
-    for (std::size_t i = 0; i < st.drive_count; ++i) {
-      const auto& id = st.drives[i].identity;
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "%snode %u: vendor 0x%08X product 0x%08X revision 0x%08X serial %u", i ? "; " : "",
-                    st.drives[i].node, id.vendor, id.product, id.revision, id.serial);
-      identity += buf;
-    }
-    ctx.drive_identity = rig.description + " - " + identity;
+  // The bring-up is the rig's configure() (a CAN rig: NMT, SDO configuration, PDO mapping, until the
+  // drives send process data), before the engine cycles; a rig that does not come up is a setup error.
+  const auto bring_up = engine.bringUpRig();
+  if (hw::CanRig* const can_rig = rig.can_rig) {
+    out.bring_up_s = can_rig->bringUpS();
+    out.bring_up_log = can_rig->bringUpLog();
+    out.eds_report = can_rig->edsReport();
+    if (bring_up) throw hw::RigSetupError(*bring_up);
+    ctx.drive_identity = rig.description + " - " + can_rig->identityText();
     if (spec.rig == hw::RigKind::SocketCan) ctx.twin.reset();  // the plant is not (known to be) the twin
+  } else if (bring_up) {
+    throw hw::RigSetupError(rig.description + ": " + *bring_up);
   }
+  // Drives in real time must see the master's cycles at once after their bring-up (their RPDO deadline).
+  if (realtime) engine.startThread();
   if (recorder) out.id = recorder->begin(buildTrialMeta(engine.acceptedConfig(), ctx));
 
   TrialSequenceHooks hooks;

@@ -30,6 +30,7 @@ struct EngineTrialSpec {
   hw::RigKind rig = hw::RigKind::Twin;
   std::string iface = "can0";
   std::string can_log;
+  std::string drive_config;  // the per-drive configuration file (hw::RigSpec::drive_config_path)
   // How long a CAN rig may take to bring its drives up before the trial is refused: about 50 SDO
   // transfers per drive, each up to a few hundred ms on a slow drive.
   double bring_up_timeout_s = 20.0;
@@ -47,6 +48,7 @@ struct EngineTrialOutcome {
   std::uint64_t can_frames_dropped = 0;  // --can-log: frames the logger's queue could not take
   double bring_up_s = 0.0;               // CAN rigs: time until the drives were ready
   std::string bring_up_log;              // CAN rigs: every drive's bring-up, a step per line
+  std::vector<std::string> eds_report;   // --drive-config with EDS files: each drive against its EDS
 };
 
 // Throws std::invalid_argument for a configuration the engine refuses, TrialStoreError when the

@@ -63,6 +63,7 @@ struct Plan {
   hw::RigKind bus = hw::RigKind::Twin;
   std::string iface = "can0";
   std::string can_log;
+  std::string drive_config;  // --drive-config
   hw::MasterTimeouts master_timeouts;
   std::string bring_up_log;  // --bring-up-log: a file, or "-" for stderr
   TrialContext context;      // operator, footwear, notes, tags, profile name and hash, reference period
@@ -194,6 +195,11 @@ Plan makePlan(const CommandLine& cl) {
     if (p.bus == hw::RigKind::Twin) throw UsageError("--can-log needs a CAN rig: --bus virtual or --bus socketcan");
     if (p.trials != 1) throw UsageError("--can-log records one trial: give --trials 1");
     p.can_log = *o.can_log;
+  }
+  if (o.drive_config) {
+    if (p.bus == hw::RigKind::Twin)
+      throw UsageError("--drive-config needs a CAN rig: --bus virtual or --bus socketcan");
+    p.drive_config = *o.drive_config;
   }
   // The master's bring-up timing only means something on a CAN rig.
   const auto canOnly = [&](const char* opt, bool given) {
@@ -363,6 +369,7 @@ SimTrialResult runOneTrial(const Plan& p, const SimTrialConfig& cfg, TrialStore*
   spec.rig = p.bus;
   spec.iface = p.iface;
   spec.can_log = p.can_log;
+  spec.drive_config = p.drive_config;
   spec.master_timeouts = p.master_timeouts;
   const EngineTrialOutcome o = runEngineTrial(spec, store);
   if (!p.bring_up_log.empty()) {
@@ -377,6 +384,7 @@ SimTrialResult runOneTrial(const Plan& p, const SimTrialConfig& cfg, TrialStore*
   if (p.bus != hw::RigKind::Twin)
     err << "rrf-trial: seed " << cfg.seed << " on " << o.rig_description << " (drives ready after " << o.bring_up_s
         << " s)\n";
+  for (const std::string& line : o.eds_report) err << "rrf-trial: " << line << "\n";
   if (!p.can_log.empty())
     err << "rrf-trial: CAN traffic: " << o.can_frames_logged << " frames written to " << p.can_log << " ("
         << o.can_frames_dropped << " dropped)\n";

@@ -291,6 +291,10 @@ void defineRun(CLI::App& app, TrialOptions& o) {
       ->group(can);
   addText(app, "--iface", o.iface, "NAME", "the SocketCAN interface (default can0; needs --bus socketcan)")->group(can);
   addText(app, "--can-log", o.can_log, "FILE", "record the bus traffic in candump -L format (one trial)")->group(can);
+  addText(app, "--drive-config", o.drive_config, "FILE",
+          "the per-drive configuration (JSON: node ids, PDO numbers, extra SDO writes, each\n"
+          "drive's EDS, checked against the drive after bring-up; docs/rig-setup.md)")
+      ->group(can);
   addWhole(app, "--sdo-timeout-ms", o.sdo_timeout_ms, 1, 10000, "MS",
            "the master's SDO timeout per try (default 300; slow drives answer in 20-200 ms)")
       ->group(can);

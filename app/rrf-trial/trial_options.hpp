@@ -43,7 +43,7 @@ struct TrialOptions {
   std::optional<std::string> workspace, operator_name, footwear, notes;
   std::vector<std::string> tags;
   std::optional<hw::RigKind> bus;
-  std::optional<std::string> iface, can_log, bring_up_log;
+  std::optional<std::string> iface, can_log, bring_up_log, drive_config;
   std::optional<std::uint64_t> sdo_timeout_ms, sdo_retries, boot_timeout_ms, nmt_retries;
 };
 

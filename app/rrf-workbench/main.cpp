@@ -47,6 +47,11 @@ int main(int argc, char** argv) {
   QCommandLineOption can_log_opt(QStringLiteral("can-log"),
                                  QStringLiteral("Record the CAN traffic in candump -L format (CAN rigs)."),
                                  QStringLiteral("FILE"));
+  QCommandLineOption drive_config_opt(
+      QStringLiteral("drive-config"),
+      QStringLiteral("The per-drive configuration (JSON: node ids, PDO numbers, extra SDO writes, EDS files; "
+                     "CAN rigs; docs/rig-setup.md)."),
+      QStringLiteral("FILE"));
   QCommandLineOption shot(QStringLiteral("screenshot"),
                           QStringLiteral("Run a twin trial, save the window as PNG, exit."), QStringLiteral("FILE"));
   QCommandLineOption after(QStringLiteral("quit-after"), QStringLiteral("Seconds before the screenshot (default 3)."),
@@ -66,8 +71,8 @@ int main(int argc, char** argv) {
                                 QStringLiteral("The trials' planned length in seconds (Operate > Length; 0: until "
                                                "stopped): a trial that reaches it stops and is recorded completed."),
                                 QStringLiteral("SECONDS"));
-  cli.addOptions(
-      {resources, workspace, show, select, shot, after, rig_opt, iface_opt, can_log_opt, size_opt, length_opt});
+  cli.addOptions({resources, workspace, show, select, shot, after, rig_opt, iface_opt, can_log_opt, drive_config_opt,
+                  size_opt, length_opt});
   cli.process(app);
 
   bool ok = false;
@@ -133,6 +138,7 @@ int main(int argc, char** argv) {
   session_options.rig = *rig_kind;
   session_options.iface = cli.value(iface_opt).toStdString();
   session_options.can_log = cli.value(can_log_opt).toStdString();
+  session_options.drive_config = cli.value(drive_config_opt).toStdString();
   std::unique_ptr<rrf::gui::WorkbenchSession> session_ptr;
   try {
     session_ptr = std::make_unique<rrf::gui::WorkbenchSession>(session_options);
@@ -146,6 +152,7 @@ int main(int argc, char** argv) {
     std::cerr << "rrf-workbench: " << msg.toStdString() << "\n";
     session_options.rig = rrf::hw::RigKind::Twin;
     session_options.can_log.clear();
+    session_options.drive_config.clear();
     session_ptr = std::make_unique<rrf::gui::WorkbenchSession>(session_options);
     if (!cli.isSet(shot)) QMessageBox::warning(nullptr, QStringLiteral("RRF Workbench: rig"), msg);
   }

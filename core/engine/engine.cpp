@@ -135,7 +135,10 @@ Engine::Engine(EngineConfig config, std::unique_ptr<RigIo> io, std::unique_ptr<C
   mode_pub_.store(static_cast<std::uint8_t>(mode_));
 }
 
-Engine::~Engine() { stopThread(); }
+Engine::~Engine() {
+  stopThread();
+  (void)io_->deactivate();  // a rig left behind is powered down (a CAN rig's drives disabled)
+}
 
 // ---------------------------------------------------------------- front end (non-real-time)
 
@@ -163,8 +166,63 @@ std::optional<std::string> Engine::arm() {
   const auto s = static_cast<EngineState>(state_pub_.load(std::memory_order_acquire));
   if (s != EngineState::Idle) return std::string("arm: the engine is ") + stateName(s) + ", not idle";
   if (auto e = modeNeeds(shadow_.mode, shadow_)) return "arm: " + *e;
+  if (const RigLifecycle rs = io_->lifecycleState(); rs != RigLifecycle::Active) {
+    std::string why = std::string("arm: the rig is ") + rigLifecycleName(rs) + ", not active (bring it up first)";
+    if (const std::string detail = io_->notReadyReason(); !detail.empty()) why += ": " + detail;
+    return why;
+  }
   if (!io_->ready()) return "arm: the rig is not ready: " + io_->notReadyReason();
   return submit(Command{OperatorCommand::Arm});
+}
+
+std::optional<std::string> Engine::rigChangeRefusal(const char* what) const {
+  const auto s = static_cast<EngineState>(state_pub_.load(std::memory_order_acquire));
+  if (s != EngineState::Idle && s != EngineState::Faulted)
+    return std::string(what) + ": the engine is " + stateName(s) + "; stop the trial first";
+  return std::nullopt;
+}
+
+std::optional<std::string> Engine::cycleLifecycle() {
+  if (auto why = io_->deactivate()) return why;
+  if (auto why = io_->configure()) return why;
+  return io_->activate();
+}
+
+std::optional<std::string> Engine::bringUpRig() {
+  std::lock_guard lock(submit_mutex_);
+  if (auto why = rigChangeRefusal("bring-up")) return why;
+  const bool threaded = thread_.joinable();
+  stopThread();
+  auto why = cycleLifecycle();
+  paced_ = false;  // the bring-up took its time: the next cycle starts a new schedule
+  if (threaded) startThread();
+  return why;
+}
+
+std::optional<std::string> Engine::replaceRig(std::unique_ptr<RigIo> io, double max_stall_s) {
+  if (!io) return std::string("replace the rig: no rig given");
+  if (!(std::isfinite(max_stall_s) && max_stall_s >= 0.0 && max_stall_s <= 10.0))
+    return "replace the rig: overrun limit " + std::to_string(max_stall_s) + " s is outside [0, 10] s";
+  std::lock_guard lock(submit_mutex_);
+  if (auto why = rigChangeRefusal("replace the rig")) return why;
+  for (Joint j : kAllJoints) {
+    const double old_n = io_->transmissionRatio(j), new_n = io->transmissionRatio(j);
+    const double old_m = io_->motorTurnsPerJointTurn(j), new_m = io->motorTurnsPerJointTurn(j);
+    if (old_n != new_n || old_m != new_m)
+      return std::string("replace the rig: the ") + std::string(jointName(j)) + "'s transmission differs (" +
+             std::to_string(new_n) + " proximal and " + std::to_string(new_m) + " motor turns per joint turn, not " +
+             std::to_string(old_n) + " and " + std::to_string(old_m) + "): start the workbench on that rig";
+  }
+  const bool threaded = thread_.joinable();
+  stopThread();
+  (void)io_->deactivate();  // it is going whatever it answers
+  io_ = std::move(io);
+  supervisor_.setMaxStallS(max_stall_s);
+  shadow_.supervisor.max_stall_s = max_stall_s;
+  auto why = cycleLifecycle();
+  paced_ = false;
+  if (threaded) startThread();
+  return why;
 }
 
 std::optional<std::string> Engine::start() {

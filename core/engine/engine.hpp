@@ -121,6 +121,20 @@ class Engine {
   // Not while the thread runs.
   void runCycles(std::uint64_t n);
 
+  // The rig's lifecycle (rig_io.hpp), outside the cycle: only while the engine is idle or faulted, with
+  // the loop thread stopped for the transition and started again if it ran. Both block for the
+  // bring-up and return the reason when it failed (the engine then keeps the rig, not active: arm()
+  // refuses with that reason until a bring-up succeeds). Not real-time.
+  // bringUpRig(): deactivate (if active), configure, activate this rig: the first bring-up, and the
+  // recovery after a drive fault or a lost bus.
+  std::optional<std::string> bringUpRig();
+  // replaceRig(): the engine runs on another rig from now on (the workbench switching from the twin to
+  // CAN drives without a restart): the old one is deactivated and destroyed, the new one brought up.
+  // Refused (the old rig stays) when the new one's transmission differs, since the gains and speed
+  // limits derived from it would no longer hold. max_stall_s: the new rig's overrun limit
+  // (SupervisorConfig::max_stall_s).
+  std::optional<std::string> replaceRig(std::unique_ptr<RigIo> io, double max_stall_s);
+
   // Operator commands and parameter changes. Validated now; applied at the next cycle boundary and
   // reported as an event. Return the reason when rejected (the current value stays).
   std::optional<std::string> arm();
@@ -152,6 +166,10 @@ class Engine {
 
  private:
   std::optional<std::string> submit(const ParamChange& c);
+  // With submit_mutex_ held: why the rig may not be changed now (the engine is not idle or faulted).
+  std::optional<std::string> rigChangeRefusal(const char* what) const;
+  // With the loop thread stopped (and submit_mutex_ held): the three transitions on io_.
+  std::optional<std::string> cycleLifecycle();
   // Sets the floor of every speed limit of axis a (joint j) from peak_velocity_rad_s and the rig's
   // ratio; returns why the reference is infeasible (a's gains are then not to be used).
   std::optional<std::string> deriveSpeedFloors(Joint j, AxisConfig& a, double peak_velocity_rad_s) const;

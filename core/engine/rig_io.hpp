@@ -4,7 +4,9 @@
 // drives on a CAN bus. The engine never knows which. Rig-level rather than per-axis because a CAN
 // master reads and writes all drives on one SYNC.
 #include <array>
+#include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "common/joint.hpp"
@@ -46,9 +48,26 @@ struct RigCommand {
   bool ground_contact = false;
 };
 
+// The rig's lifecycle, after ros2_control's hardware interface: a rig is built Unconfigured,
+// configure() brings the hardware up (a CAN rig: NMT reset, SDO configuration, PDO mapping, until every
+// drive sends process data), activate() lets it take commands, deactivate() powers it down again. Only
+// an Active rig can be armed. A failed transition leaves the state where it was and returns why.
+enum class RigLifecycle : std::uint8_t { Unconfigured, Inactive, Active };
+const char* rigLifecycleName(RigLifecycle s) noexcept;  // "unconfigured" | "inactive" | "active"
+
 class RigIo {
  public:
   virtual ~RigIo() = default;
+
+  // Lifecycle transitions. Not real-time (they may block for a bring-up, allocate, log), and never while
+  // a loop cycles this rig: the engine stops its thread around them (Engine::bringUpRig, replaceRig).
+  // Each returns the reason when it fails. configure(): Unconfigured or Inactive -> Inactive (again:
+  // a fresh bring-up); activate(): Inactive -> Active; deactivate(): Active -> Inactive.
+  std::optional<std::string> configure();
+  std::optional<std::string> activate();
+  std::optional<std::string> deactivate();
+  // Any thread.
+  RigLifecycle lifecycleState() const noexcept { return lifecycle_.load(std::memory_order_acquire); }
   // Real-time safe. Reads the sensors of this cycle.
   virtual void read(RigReading& out) noexcept = 0;
   // Real-time safe. Sends this cycle's commands; on the twin also advances its physics by one period.
@@ -68,6 +87,15 @@ class RigIo {
   virtual bool torqueApplied() const noexcept { return true; }
   // Why the rig is not ready, in words (non-real-time: it may allocate). Empty when ready.
   virtual std::string notReadyReason() const { return {}; }
+
+ protected:
+  // What each transition does on this rig; the defaults have nothing to do (the twin).
+  virtual std::optional<std::string> onConfigure() { return std::nullopt; }
+  virtual std::optional<std::string> onActivate() { return std::nullopt; }
+  virtual std::optional<std::string> onDeactivate() { return std::nullopt; }
+
+ private:
+  std::atomic<RigLifecycle> lifecycle_{RigLifecycle::Unconfigured};
 };
 
 }  // namespace rrf

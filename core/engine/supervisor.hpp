@@ -73,6 +73,8 @@ class SafetySupervisor {
   explicit SafetySupervisor(const SupervisorConfig& c = {}) noexcept : c_(c) {}
 
   void setLimits(Joint j, const AxisSafetyLimits& l) noexcept { c_.axes[jointIndex(j)] = l; }
+  // A new rig tolerates another stall (SupervisorConfig::max_stall_s); only while the loop is stopped.
+  void setMaxStallS(double s) noexcept { c_.max_stall_s = s; }
   const SupervisorConfig& config() const noexcept { return c_; }
   // Forget per-axis history (the watchdog timer, the last reading); call when a trial starts.
   void rearm() noexcept;

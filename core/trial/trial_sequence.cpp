@@ -15,6 +15,9 @@ TrialSequenceResult runTrialSequence(Engine& engine, std::uint64_t running_cycle
   const double rate_hz = 1.0 / engine.periodS();
   TrialSequenceResult out;
 
+  // Bring-up first where nobody did: the rig's configure() and activate() (a CAN rig's drives up).
+  if (engine.io().lifecycleState() != RigLifecycle::Active)
+    if (auto why = engine.bringUpRig()) throw std::runtime_error(*why);
   if (auto why = engine.arm()) throw std::runtime_error(*why);
   hooks.advance(1);
   if (hooks.realtime)  // the arm is applied at a cycle boundary of the engine's own thread

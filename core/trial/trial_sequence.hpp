@@ -1,8 +1,8 @@
 #pragma once
 // The one way a trial runs on the engine, whoever starts it (rrf-trial, the calibration tests, the
-// benchmarks): arm -> wait until the rig applies torque -> start -> the planned running time -> stop ->
-// settle to idle (or faulted after a trip). The operator's buttons in the workbench send the same
-// commands at the same cycle boundaries (Arm, then Start once the rig takes torque).
+// benchmarks): bring the rig up unless it is active (Engine::bringUpRig) -> arm -> wait until the rig applies torque ->
+// start -> the planned running time -> stop -> settle to idle (or faulted after a trip). The operator's buttons in the
+// workbench send the same commands at the same cycle boundaries (Arm, then Start once the rig takes torque).
 //
 // The sequence knows nothing of the rig or the clock: the caller says how the engine advances (a
 // simulated clock runs the cycles in the caller's thread; a real-time engine is waited for) and what to

@@ -57,10 +57,40 @@ std::int64_t wallMinusMonotonicNs() {
 
 // Every CAN rig gets a traffic tap between the master and its bus, so recording can be switched on
 // and off at any time; with a log path it records from the first frame.
-TrafficTap& addTap(CanBus& bus, std::shared_ptr<CycleClock> clock, std::int64_t offset_ns, const std::string& iface,
-                   std::shared_ptr<TrafficTap>& holder) {
-  holder = std::make_shared<TrafficTap>(bus, std::move(clock), offset_ns, iface);
-  return *holder;
+std::unique_ptr<TrafficTap> makeTap(CanBus& bus, std::shared_ptr<CycleClock> clock, std::int64_t offset_ns,
+                                    const std::string& iface) {
+  return std::make_unique<TrafficTap>(bus, std::move(clock), offset_ns, iface);
+}
+
+CanRigLifecycleOptions lifecycleOptions(const RigSpec& spec, bool paced) {
+  CanRigLifecycleOptions o;
+  o.bring_up_timeout_s = spec.bring_up_timeout_s;
+  o.paced = paced;
+  return o;
+}
+
+std::optional<DriveConfigFile> loadDriveConfigIfAsked(const RigSpec& spec) {
+  if (spec.drive_config_path.empty()) return std::nullopt;
+  try {
+    return loadDriveConfigFile(spec.drive_config_path);
+  } catch (const DriveConfigError& e) {
+    throw RigSetupError(std::string("drive configuration: ") + e.what());
+  }
+}
+
+// The per-drive file onto the rig configuration: each joint's node id, PDO numbers and extra writes.
+void applyDriveConfig(cia402::CanRigIoConfig& c, const std::optional<DriveConfigFile>& f) {
+  if (!f) return;
+  for (Joint j : kAllJoints) {
+    const DriveFileEntry* e = f->forJoint(j);
+    if (e == nullptr) continue;
+    cia402::DriveNodeConfig& d = c.master.drives[jointIndex(j)];
+    d.node = e->node;
+    d.command_rpdo = e->pdos.command_rpdo;
+    d.feedback_tpdo = e->pdos.feedback_tpdo;
+    d.joint_tpdo = e->pdos.joint_tpdo;
+    d.extra_writes = e->extra_writes;
+  }
 }
 
 void startLogIfAsked(const RigSpec& spec, TrafficTap& tap) {
@@ -104,6 +134,8 @@ BuiltRig makeRig(const RigSpec& spec) {
                         " Hz is below what a CAN rig runs with the paper's gains (" + std::to_string(kMinCanRateHz) +
                         " Hz): the drives sample at SYNC, which adds one period of loop delay (10 ms at 100 Hz), and "
                         "the PID oscillates (docs/rig-setup.md, \"Control rate\")");
+  if (!(spec.bring_up_timeout_s > 0.0 && spec.bring_up_timeout_s <= 600.0))
+    throw RigSetupError("bring-up timeout " + std::to_string(spec.bring_up_timeout_s) + " s is outside (0, 600] s");
   if (spec.kind != RigKind::Twin && !canopen::interpolationPeriodFor(period_s))
     throw RigSetupError("control rate " + std::to_string(spec.rate_hz) +
                         " Hz: the drives' interpolation period (0x60C2 = value x 10^exponent s, value 1..255) "
@@ -113,6 +145,8 @@ BuiltRig makeRig(const RigSpec& spec) {
   switch (spec.kind) {
     case RigKind::Twin: {
       if (!spec.can_log_path.empty()) throw RigSetupError("a CAN traffic log needs a CAN rig (virtual or socketcan)");
+      if (!spec.drive_config_path.empty())
+        throw RigSetupError("a drive configuration file needs a CAN rig (virtual or socketcan)");
       try {
         out.io = std::make_unique<TwinRigIo>(spec.twin, spec.seed, period_s, spec.ground);
       } catch (const std::exception& e) {
@@ -134,45 +168,58 @@ BuiltRig makeRig(const RigSpec& spec) {
       cfg.with_drives = vo.with_drives;
       cfg.factory_pdos_enabled = vo.factory_pdos_enabled;
       cfg.quirks = vo.quirks;
+      std::optional<DriveConfigFile> drive_config = loadDriveConfigIfAsked(spec);
+      // The simulated drives sit on the nodes the file gives, as real drives would be set to.
+      if (drive_config)
+        for (Joint j : kAllJoints)
+          if (const DriveFileEntry* e = drive_config->forJoint(j)) cfg.nodes[jointIndex(j)] = e->node;
       std::shared_ptr<simdrive::VirtualCanRig> vr;
       try {
         vr = std::make_shared<simdrive::VirtualCanRig>(cfg);
       } catch (const std::exception& e) {
         throw RigSetupError(std::string("digital twin over CAN: ") + e.what());
       }
-      std::shared_ptr<TrafficTap> tap;
-      addTap(vr->masterBus(), std::make_shared<HubTimeClock>(vr->hub()), 0, "vcan0", tap);
+      auto tap = makeTap(vr->masterBus(), std::make_shared<HubTimeClock>(vr->hub()), 0, "vcan0");
       startLogIfAsked(spec, *tap);
-      auto io = makeMaster(*tap, canRigIoConfigFor(cfg), spec.timeouts, "digital twin over CAN");
+      cia402::CanRigIoConfig rig_config = canRigIoConfigFor(cfg);
+      applyDriveConfig(rig_config, drive_config);
+      auto io = makeMaster(*tap, rig_config, spec.timeouts, "digital twin over CAN");
       attachVirtualCanRig(vr, *io);
-      io->keepAlive(tap);
       out.can = io.get();
       out.tap = tap.get();
       out.virtual_rig = vr.get();
       out.hub = &vr->hub();
       for (Joint j : kAllJoints) out.drives[jointIndex(j)] = vr->drivePtr(j);
-      out.io = std::move(io);
       out.description = "digital twin over a virtual CAN bus (2 simulated CiA 402 drives)";
+      // The simulated drives run in lockstep with the master: its bring-up cycles need no pacing.
+      auto rig = std::make_unique<CanRig>(nullptr, std::move(vr), std::move(tap), std::move(io), out.description,
+                                          lifecycleOptions(spec, false), std::move(drive_config));
+      out.can_rig = rig.get();
+      out.io = std::move(rig);
       return out;
     }
     case RigKind::SocketCan: {
       // The drives' scaling (gear ratios, encoder resolutions) is the rig's, which the twin parameters
       // describe; rrf-simdrive builds its drive from the same parameters.
+      std::optional<DriveConfigFile> drive_config = loadDriveConfigIfAsked(spec);
       auto opened = SocketCanBus::open(SocketCanOptions(spec.iface));
       if (!opened.bus) throw RigSetupError(opened.error);
-      std::shared_ptr<SocketCanBus> socket_bus(std::move(opened.bus));
+      std::unique_ptr<SocketCanBus> socket_bus = std::move(opened.bus);
       // Real buses: monotonic stamps shifted to wall-clock time, as candump writes them.
-      std::shared_ptr<TrafficTap> tap;
-      addTap(*socket_bus, nullptr, wallMinusMonotonicNs(), spec.iface, tap);
+      auto tap = makeTap(*socket_bus, nullptr, wallMinusMonotonicNs(), spec.iface);
       startLogIfAsked(spec, *tap);
-      auto io = makeMaster(*tap, canRigConfigFor(spec.twin, spec.rate_hz), spec.timeouts, "CAN rig");
+      cia402::CanRigIoConfig rig_config = canRigConfigFor(spec.twin, spec.rate_hz);
+      applyDriveConfig(rig_config, drive_config);
+      auto io = makeMaster(*tap, rig_config, spec.timeouts, "CAN rig");
       out.max_stall_s = io->config().deadlines.max_stall_s;
-      io->keepAlive(socket_bus);
-      io->keepAlive(tap);
       out.can = io.get();
       out.tap = tap.get();
-      out.io = std::move(io);
       out.description = "CiA 402 drives on SocketCAN interface " + spec.iface;
+      // Drives in real time (other processes, real ones): the bring-up keeps the control period.
+      auto rig = std::make_unique<CanRig>(std::move(socket_bus), nullptr, std::move(tap), std::move(io),
+                                          out.description, lifecycleOptions(spec, true), std::move(drive_config));
+      out.can_rig = rig.get();
+      out.io = std::move(rig);
       return out;
     }
   }

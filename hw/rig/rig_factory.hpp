@@ -14,6 +14,7 @@
 #include "can/virtual_can_bus.hpp"
 #include "cia402/can_rig_io.hpp"
 #include "engine/rig_io.hpp"
+#include "rig/can_rig.hpp"
 #include "rig/traffic_tap.hpp"
 #include "simdrive/sim_cia402_drive.hpp"
 #include "twin/ground_contact.hpp"
@@ -63,8 +64,12 @@ struct RigSpec {
   std::uint64_t seed = 1;
   double rate_hz = 1000.0;
   GroundContactParams ground{};
-  std::string can_log_path;   // empty: no traffic log (CAN rigs only)
-  MasterTimeouts timeouts{};  // CAN rigs
+  std::string can_log_path;          // empty: no traffic log (CAN rigs only)
+  MasterTimeouts timeouts{};         // CAN rigs
+  double bring_up_timeout_s = 20.0;  // CAN rigs: configure() gives up after this long
+  // CAN rigs: the per-drive configuration file (rig/drive_config_file.hpp): node ids, PDO numbers, extra
+  // SDO writes, each drive's EDS (checked against the drive after its bring-up). Empty: none.
+  std::string drive_config_path;
   VirtualRigOptions virtual_rig{};
 };
 
@@ -73,8 +78,12 @@ class RigSetupError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The rig comes back Unconfigured: its bring-up is its configure() (Engine::bringUpRig), not its first
+// cycle. On CAN rigs io is a CanRig that owns the bus, the tap, the simulated drives and the master;
+// the plain pointers below point into it, for the panels and tests that look inside.
 struct BuiltRig {
   std::unique_ptr<RigIo> io;
+  CanRig* can_rig = nullptr;                       // CAN rigs: io itself
   cia402::CanRigIo* can = nullptr;                 // the CAN rig inside io, when it is one (io owns it)
   TrafficTap* tap = nullptr;                       // CAN rigs: start/stop recording the traffic (io owns it)
   simdrive::VirtualCanRig* virtual_rig = nullptr;  // VirtualCan: the hub and the simulated drives (io owns them)

@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
     ctx.profile_name = "bench: paper sine (ankle), 15 deg sine (MTP)";
     ctx.notes = "rrf-bench-recorder-hour";
     rec.begin(buildTrialMeta(c, ctx));
-    if (engine.arm()) return 1;
+    if (engine.bringUpRig() || engine.arm()) return 1;
     engine.runCycles(1);
     if (engine.start()) return 1;
 

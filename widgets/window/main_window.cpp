@@ -1,11 +1,11 @@
 #include "window/main_window.hpp"
 
 #include <QActionGroup>
+#include <QApplication>
 #include <QCoreApplication>
 #include <QDateTime>
 #include <QInputDialog>
 #include <QLineEdit>
-#include <QProcess>
 
 #include <QAction>
 #include <QCloseEvent>
@@ -124,6 +124,10 @@ MainWindow::MainWindow(WorkbenchSession& session, const QString& resources_dir, 
   buildDocks(resources_dir);
   buildToolBar();
   buildMenus();
+  rigChanged();
+  if (!session_.bringUpFailure().empty())
+    events_->addItem(tr("Rig: %1").arg(QString::fromStdString(session_.bringUpFailure())));
+  logEdsReport();
   restoreSettings();
   connect(recording_.get(), &TrialRecording::recordingFailed, this,
           [this](const QString& message) { showWorkspaceMessage(message, true); });
@@ -223,11 +227,6 @@ void MainWindow::buildDocks(const QString& resources_dir) {
   status_ = new StatusPanel(session_.engine(), this);
   events_ = new QListWidget(this);
   rig_status_ = new RigStatusPanel(this);
-  if (hw::cia402::CanRigIo* can = session_.canRig())
-    rig_status_->setSource([can]() -> std::optional<hw::cia402::RigStatus> { return can->status(); },
-                           QString::fromStdString(session_.rigDescription()));
-  else
-    rig_status_->setSource({}, QString::fromStdString(session_.rigDescription()));
   control_->setRigChoice(static_cast<int>(session_.options().rig), QString::fromStdString(session_.rigDescription()));
   // A CAN rig arms only once its drives are up (bring-up: NMT, SDO configuration, PDO mapping).
   control_->setArmGuard([this]() -> std::optional<QString> {
@@ -389,22 +388,16 @@ void MainWindow::buildMenus() {
   showCurrentRig();
   rig->addSeparator();
   QAction* reconnect = rig->addAction(tr("Reconnect drives"));
+  reconnect_action_ = reconnect;
   reconnect->setObjectName(QStringLiteral("action-reconnect-drives"));
-  reconnect->setEnabled(session_.canRig() != nullptr);
   reconnect->setToolTip(
       tr("Bring the drives up again (reset communication, configure, fault reset) - only while idle"));
-  connect(reconnect, &QAction::triggered, this, [this] {
-    if (hw::cia402::CanRigIo* can = session_.canRig()) {
-      can->requestBringUp();
-      events_->addItem(tr("drives: bring-up requested (honoured while no axis is powered)"));
-    }
-  });
+  connect(reconnect, &QAction::triggered, this, &MainWindow::bringUpRigAgain);
 
   QAction* record = rig->addAction(tr("Record CAN traffic..."));
+  record_action_ = record;
   record->setObjectName(QStringLiteral("action-record-can-traffic"));
   record->setCheckable(true);
-  record->setEnabled(session_.trafficTap() != nullptr);
-  record->setChecked(session_.trafficTap() != nullptr && session_.trafficTap()->logging());
   record->setToolTip(
       tr("Record every CAN frame in can-utils' candump -L format (rrf-trial can-replay FILE decodes it)"));
   connect(record, &QAction::toggled, this, [this, record](bool on) {
@@ -493,25 +486,6 @@ void MainWindow::stopCanLog() {
   }
 }
 
-QStringList MainWindow::restartArgumentsForRig(int rig_index, const QString& iface) const {
-  const EngineState s = session_.engine().status().state;
-  if (s != EngineState::Idle && s != EngineState::Faulted) return {};
-  QStringList args = QCoreApplication::arguments();
-  if (!args.isEmpty()) args.removeFirst();
-  // Drop the old rig options (and one-shot options that would make the new window quit).
-  for (const QString& opt : {QStringLiteral("--rig"), QStringLiteral("--iface"), QStringLiteral("--screenshot"),
-                             QStringLiteral("--quit-after")}) {
-    for (int i = args.indexOf(opt); i >= 0; i = args.indexOf(opt)) {
-      args.removeAt(i);
-      if (i < args.size()) args.removeAt(i);
-    }
-  }
-  const char* kinds[] = {"twin", "virtual", "socketcan"};
-  args << QStringLiteral("--rig") << QString::fromUtf8(kinds[rig_index]);
-  if (rig_index == 2) args << QStringLiteral("--iface") << iface;
-  return args;
-}
-
 void MainWindow::switchRig(int rig_index) {
   if (rig_index == static_cast<int>(session_.options().rig) && rig_index != 2) return;
   QString iface = QString::fromStdString(session_.options().iface);
@@ -524,20 +498,66 @@ void MainWindow::switchRig(int rig_index) {
       return;
     }
   }
-  const QStringList args = restartArgumentsForRig(rig_index, iface.trimmed());
-  if (args.isEmpty()) {
+  (void)switchRigTo(rig_index, iface.trimmed());
+}
+
+bool MainWindow::switchRigTo(int rig_index, const QString& iface) {
+  static constexpr hw::RigKind kinds[] = {hw::RigKind::Twin, hw::RigKind::VirtualCan, hw::RigKind::SocketCan};
+  if (rig_index < 0 || rig_index > 2) return false;
+  if (trialActive()) {
     events_->addItem(tr("The rig is switched only while the engine is idle or faulted: stop the trial first."));
     showCurrentRig();
+    return false;
+  }
+  stopCanLog();  // the tap goes with the old rig
+  const void* const before = &session_.engine().io();
+  std::optional<std::string> why;
+  QApplication::setOverrideCursor(Qt::WaitCursor);  // the bring-up blocks for up to its timeout
+  why = session_.switchRig(kinds[rig_index], iface.toStdString());
+  QApplication::restoreOverrideCursor();
+  const bool switched = &session_.engine().io() != before;
+  if (switched) {
+    rigChanged();
+    logEdsReport();
+    events_->addItem(tr("rig: now %1").arg(QString::fromStdString(session_.rigDescription())));
+  }
+  if (why) showWorkspaceMessage(tr("Rig: %1").arg(QString::fromStdString(*why)), false);
+  showCurrentRig();
+  return switched && !why;
+}
+
+void MainWindow::bringUpRigAgain() {
+  if (trialActive()) {
+    events_->addItem(tr("drives: brought up again only while the engine is idle or faulted"));
     return;
   }
-  // The engine owns its rig for its whole life: a new rig is a new workbench process (the layout,
-  // gains sets and the workspace come back from the settings).
-  if (!QProcess::startDetached(QCoreApplication::applicationFilePath(), args)) {
-    events_->addItem(tr("Could not restart the workbench on the new rig."));
-    showCurrentRig();
-    return;
+  QApplication::setOverrideCursor(Qt::WaitCursor);
+  const auto why = session_.bringUpRig();
+  QApplication::restoreOverrideCursor();
+  if (why)
+    showWorkspaceMessage(tr("Rig: %1").arg(QString::fromStdString(*why)), false);
+  else
+    events_->addItem(tr("drives: brought up again (%1)").arg(QString::fromStdString(session_.rigDescription())));
+  logEdsReport();
+}
+
+void MainWindow::logEdsReport() {
+  for (const std::string& line : session_.edsReport())
+    events_->addItem(tr("EDS: %1").arg(QString::fromStdString(line)));
+}
+
+void MainWindow::rigChanged() {
+  if (hw::cia402::CanRigIo* can = session_.canRig())
+    rig_status_->setSource([can]() -> std::optional<hw::cia402::RigStatus> { return can->status(); },
+                           QString::fromStdString(session_.rigDescription()));
+  else
+    rig_status_->setSource({}, QString::fromStdString(session_.rigDescription()));
+  if (reconnect_action_ != nullptr) reconnect_action_->setEnabled(session_.canRig() != nullptr);
+  if (record_action_ != nullptr) {
+    const QSignalBlocker block(record_action_);
+    record_action_->setEnabled(session_.trafficTap() != nullptr);
+    record_action_->setChecked(session_.trafficTap() != nullptr && session_.trafficTap()->logging());
   }
-  close();
 }
 
 void MainWindow::showWorkspaceMessage(const QString& text, bool modal_box) {

@@ -74,9 +74,11 @@ class MainWindow : public QMainWindow {
   ProfilePanel* profilePanel() const { return profile_; }
   StatusPanel* statusPanel() const { return status_; }
   RigStatusPanel* rigStatusPanel() const { return rig_status_; }
-  // The command line that restarts the workbench on another rig (the current arguments with --rig,
-  // --iface replaced); empty when the engine is not idle (a rig is never switched mid-trial).
-  QStringList restartArgumentsForRig(int rig_index, const QString& iface) const;
+  // Runs on another rig (0 twin, 1 virtual CAN, 2 SocketCAN on iface) without a restart: plots, gains,
+  // profile, workspace and recorder stay. Refused while a trial is active; a rig that cannot be built
+  // leaves the old one; one that does not come up is kept, not active, with the reason in the event
+  // log. True when the new rig runs and is up.
+  bool switchRigTo(int rig_index, const QString& iface = {});
   // Rig > Record CAN traffic: start (false and the reason in the event log when the file cannot be
   // written) and stop a candump -L recording of the CAN rig's traffic.
   bool startCanLog(const QString& file);
@@ -107,7 +109,10 @@ class MainWindow : public QMainWindow {
   void buildDocks(const QString& resources_dir);
   void buildToolBar();
   void buildMenus();
-  void switchRig(int rig_index);
+  void switchRig(int rig_index);  // asks for the interface of a SocketCAN rig, then switchRigTo
+  void bringUpRigAgain();         // Rig > Reconnect drives
+  void rigChanged();              // the panels and actions that depend on the rig follow it
+  void logEdsReport();            // each configured drive against its EDS, into the event log
   void showCurrentRig();
   void layoutPlots();
   void fitToScreen();
@@ -144,6 +149,8 @@ class MainWindow : public QMainWindow {
   QGridLayout* plot_grid_ = nullptr;
   std::array<QAction*, 5> plot_actions_{};
   std::array<QAction*, 3> rig_actions_{};
+  QAction* reconnect_action_ = nullptr;
+  QAction* record_action_ = nullptr;
   QByteArray default_state_;
   QPointer<QMessageBox> quit_box_;  // the quit question while it is open
   bool quit_confirmed_ = false;

@@ -5,6 +5,8 @@
 // to the same hub, so it and the GUI see every sample and every event.
 #include <QString>
 #include <memory>
+#include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -27,7 +29,9 @@ struct SessionOptions {
   // defaults to the twin over a virtual CAN bus. A rig that cannot be built throws hw::RigSetupError.
   hw::RigKind rig = hw::RigKind::Twin;
   std::string iface = "can0";
-  std::string can_log;  // candump -L traffic log of a CAN rig, from the start
+  std::string can_log;                  // candump -L traffic log of a CAN rig, from the start
+  std::string drive_config;             // the per-drive configuration file of CAN rigs (hw::RigSpec::drive_config_path)
+  hw::VirtualRigOptions virtual_rig{};  // the virtual CAN rig's variants (tests: no drives, slow drives)
 };
 
 // The engine's events as the hub delivers them, kept until the event log takes them (GUI thread).
@@ -63,14 +67,32 @@ class WorkbenchSession {
   hw::TrafficTap* trafficTap() noexcept { return tap_; }
   // The MTP's reference the session starts with (the ankle starts with the paper's sine).
   static SineParams defaultMtpSine() { return SineParams{degToRad(15.0), 1.157, degToRad(10.0)}; }
+  // Why the latest bring-up of the rig failed (empty when it came up): the session keeps a rig that did
+  // not come up, not active, so the window can say why and the operator can try again.
+  const std::string& bringUpFailure() const noexcept { return bring_up_failure_; }
+  // After a bring-up, each configured drive against its EDS (hw::CanRig::edsReport); empty without.
+  std::vector<std::string> edsReport() const;
+  // Brings the rig up again (Engine::bringUpRig: deactivate, configure, activate), blocking for the
+  // bring-up. Only while idle or faulted. Returns why it failed or was refused.
+  std::optional<std::string> bringUpRig();
+  // Runs on another rig from now on, without a restart (Engine::replaceRig); the plots, the recorder and
+  // the panels stay. Only while idle or faulted. Returns why it failed: when the rig could not be built
+  // or the engine refused it, the old rig stays; when it was built but did not come up, it is the
+  // session's rig now, not active (bringUpFailure()).
+  std::optional<std::string> switchRig(hw::RigKind kind, const std::string& iface);
   // Moves what the engine published into the plots, the event log and the recorder (GUI thread, from
   // the window's timer).
   std::size_t pump() { return hub_->pump(); }
 
  private:
+  hw::RigSpec rigSpecFor(hw::RigKind kind, const std::string& iface, const std::string& can_log) const;
+  void adopt(const hw::BuiltRig& built);
+
   SessionOptions options_;
   hw::cia402::CanRigIo* can_ = nullptr;  // owned by the engine
+  hw::CanRig* can_rig_ = nullptr;        // the rig of can_, owned by the engine
   std::string rig_description_;
+  std::string bring_up_failure_;
   hw::simdrive::VirtualCanRig* virtual_rig_ = nullptr;  // owned by the engine's rig
   hw::TrafficTap* tap_ = nullptr;                       // owned by the engine's rig
   std::unique_ptr<Engine> engine_;

@@ -148,6 +148,7 @@ FloorRun runTrial(const EngineConfig& c, double duration_s, double floor_motor_r
                                             floor_motor_rad_s / (kMargin * need));
   }
   Engine e(c, std::move(io), std::make_unique<SimulatedClock>());
+  EXPECT_FALSE(e.bringUpRig());
   FloorRun r;
   armAndStart(e);
   const auto cycles = static_cast<std::uint64_t>(std::llround(duration_s * c.rate_hz));

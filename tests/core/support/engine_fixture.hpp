@@ -1,6 +1,7 @@
 #pragma once
 // Builds engines on the digital twin for the engine tests, and drains what they publish.
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "common/units.hpp"
@@ -32,6 +33,7 @@ inline TwinEngine makeTwinEngine(const EngineConfig& c, std::uint64_t seed = 1,
   TwinEngine t;
   t.twin = io.get();
   t.engine = std::make_unique<Engine>(c, std::move(io), std::move(clock));
+  if (auto why = t.engine->bringUpRig()) throw std::runtime_error("test twin did not come up: " + *why);
   return t;
 }
 

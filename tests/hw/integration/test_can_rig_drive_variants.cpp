@@ -23,15 +23,13 @@ EngineConfig bothAxes() {
 }
 
 // Idles until the rig is ready or gives up (max_s of simulated time); returns the cycles it took.
+// The rig's configure (Engine::bringUpRig), which may fail (the callers look at the drives); the cycles
+// it took, in the master's clock (1 kHz).
 std::uint64_t bringUp(CanEngine& e, double max_s) {
-  const auto limit = static_cast<std::uint64_t>(max_s * 1000.0);
-  std::uint64_t k = 0;
-  for (; k < limit && !e.rig.rig->ready(); k += 10) {
-    e.engine->runCycles(10);
-    const auto s = e.rig.rig->status();
-    if (s.drives[0].phase == canopen::BringUpPhase::Failed || s.drives[1].phase == canopen::BringUpPhase::Failed) break;
-  }
-  return k;
+  (void)e.engine->bringUpRig();
+  const double took_s = e.rig.can_rig->bringUpS();
+  EXPECT_LE(took_s, max_s);
+  return static_cast<std::uint64_t>(std::llround(took_s * 1000.0));
 }
 
 struct TrialFigures {

@@ -89,8 +89,11 @@ TEST(CanRigFaults, HeartbeatLoss) {
   const std::uint16_t timeout_ms = e.rig.rig->config().master.heartbeat_timeout_ms;
   EXPECT_EQ(timeout_ms, canopen::commDeadlinesFor(1e-3).heartbeat_timeout_ms);
   EXPECT_GE(timeout_ms, 60u);
+  // The master's clock ran the bring-up before the engine's first cycle: its cycles lead the engine's.
+  const std::uint64_t master_lead = e.rig.rig->cycle() - engineCycle(e);
   const TripResult t = runToTrip(e);
-  const auto expiry_cycle = static_cast<std::uint64_t>((last_hb_ns + std::int64_t{timeout_ms} * 1'000'000) / 1'000'000);
+  const auto expiry_cycle =
+      static_cast<std::uint64_t>((last_hb_ns + std::int64_t{timeout_ms} * 1'000'000) / 1'000'000) - master_lead;
   EXPECT_EQ(t.detail, packIoFault(IoFaultKind::HeartbeatLost, 2));
   EXPECT_EQ(t.text, "heartbeat of drive node 2 lost (drive powered off, cable, or node crashed)");
   EXPECT_GT(t.trip_cycle, expiry_cycle);
@@ -173,12 +176,15 @@ TEST(CanRigFaults, NoDriveAtAll) {
   o.with_drives = false;
   CanEngine e = makeCanEngine(bothAxes(), 1, RigTwinParams{}, o, false);
   const auto& mc = e.rig.rig->config().master;
-  e.engine->runCycles((mc.nmt_reset_retries + 1u) * mc.boot_timeout_ms + 20u);  // every reset try timed out
+  const auto failed = e.engine->bringUpRig();  // every reset try times out
+  ASSERT_TRUE(failed.has_value());
+  EXPECT_NE(failed->find("did not come up"), std::string::npos) << *failed;
+  EXPECT_LE(e.rig.can_rig->bringUpS(), ((mc.nmt_reset_retries + 1u) * mc.boot_timeout_ms + 20u) * 1e-3);
   EXPECT_EQ(e.rig.rig->status().drives[0].fault_detail, packIoFault(IoFaultKind::NoDrive, 2));
   // Arming a rig whose drives are not up is refused with the rig's reason (it used to arm and trip).
   const auto refused = e.engine->arm();
   ASSERT_TRUE(refused.has_value());
-  EXPECT_NE(refused->find("the rig is not ready"), std::string::npos) << *refused;
+  EXPECT_NE(refused->find("the rig is unconfigured, not active"), std::string::npos) << *refused;
   EXPECT_NE(refused->find("drive node 2 failed: no boot-up from drive node 2"), std::string::npos) << *refused;
   e.engine->runCycles(20);
   EXPECT_EQ(e.engine->status().state, EngineState::Idle);

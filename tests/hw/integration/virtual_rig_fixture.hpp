@@ -25,6 +25,7 @@ struct VirtualRig {
   std::shared_ptr<VirtualCanHub> hub;                           // aliases the rig's (kept alive by the rig and by this)
   std::array<simdrive::SimCia402Drive*, kJointCount> drives{};  // null without drives
   cia402::CanRigIo* rig = nullptr;
+  CanRig* can_rig = nullptr;     // the RigIo with the lifecycle, around rig
   std::unique_ptr<RigIo> owned;  // until handed to an engine
 };
 
@@ -46,6 +47,7 @@ inline VirtualRig makeVirtualRig(const RigTwinParams& p, std::uint64_t seed, dou
   v.hub = std::shared_ptr<VirtualCanHub>(std::shared_ptr<void>(), made.hub);  // non-owning
   v.drives = made.drives;
   v.rig = made.can;
+  v.can_rig = made.can_rig;
   v.owned = std::move(made.io);
   return v;
 }
@@ -55,14 +57,16 @@ struct CanEngine {
   std::unique_ptr<Engine> engine;
 };
 
-// An engine on the CAN path; runs idle cycles until the rig is ready (fails the test if it is not after 1 s).
+// An engine on the CAN path. wait_ready: brings the rig up (Engine::bringUpRig: the rig's configure
+// runs the bring-up) and fails the test if it does not come up; otherwise the rig is left unconfigured.
 inline CanEngine makeCanEngine(const EngineConfig& c, std::uint64_t seed = 1, const RigTwinParams& p = RigTwinParams{},
                                const VirtualRigOptions& o = {}, bool wait_ready = true) {
   CanEngine e;
   e.rig = makeVirtualRig(p, seed, c.rate_hz, o);
   e.engine = std::make_unique<Engine>(c, std::move(e.rig.owned), std::make_unique<SimulatedClock>());
   if (wait_ready) {
-    for (int k = 0; k < 1000 && !e.rig.rig->ready(); ++k) e.engine->runCycles(1);
+    const auto why = e.engine->bringUpRig();
+    EXPECT_FALSE(why.has_value()) << why.value_or("");
     EXPECT_TRUE(e.rig.rig->ready()) << e.rig.rig->status().drives[0].reason.data();
   }
   return e;

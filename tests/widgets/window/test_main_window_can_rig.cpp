@@ -1,6 +1,8 @@
-// The workbench on the digital twin over a virtual CAN bus (two simulated CiA 402 drives): the Rig
-// panel shows the drives' bring-up, states and the bus load; Arm waits for the drives; a trial runs
-// through the CAN path; a drive fault is shown decoded and reconnecting brings the drives back.
+// The workbench on the digital twin over a virtual CAN bus (two simulated CiA 402 drives): the drives
+// are brought up before the window opens (the rig's configure), the Rig panel shows their states and
+// the bus load; Arm refuses a rig that did not come up, with the reason; a trial runs through the CAN
+// path; a drive fault is shown decoded and reconnecting brings the drives back; the rig is switched in
+// the running window, without a restart.
 #include <gtest/gtest.h>
 
 #include <QAction>
@@ -25,14 +27,16 @@ namespace rrf::gui {
 namespace {
 
 struct CanBench {
-  CanBench() : session(options()), window(session, QStringLiteral(RRF_RESOURCES_DIR)) {
+  explicit CanBench(bool with_drives = true)
+      : session(options(with_drives)), window(session, QStringLiteral(RRF_RESOURCES_DIR)) {
     window.resize(1400, 900);
     window.show();
   }
-  static SessionOptions options() {
+  static SessionOptions options(bool with_drives) {
     SessionOptions o;
     o.realtime_thread = false;
     o.rig = hw::RigKind::VirtualCan;
+    o.virtual_rig.with_drives = with_drives;
     return o;
   }
   void run(int cycles) {
@@ -49,18 +53,33 @@ struct CanBench {
   MainWindow window;
 };
 
-TEST(WorkbenchCanRig, RigPanelShowsTheDrivesComingUpAndTheBusLoad) {
-  CanBench b;
+TEST(WorkbenchCanRig, ARigThatDidNotComeUpIsKeptAndArmSaysWhy) {
+  CanBench b(false);  // nobody answers on the bus
   ASSERT_NE(b.session.canRig(), nullptr);
   EXPECT_FALSE(b.session.canRig()->ready());
-  // Arm is refused (with the reason) while the drives are still being configured.
+  EXPECT_NE(b.session.engine().io().lifecycleState(), RigLifecycle::Active);
+  EXPECT_NE(b.session.bringUpFailure().find("did not come up"), std::string::npos) << b.session.bringUpFailure();
+  bool logged = false;
+  for (int i = 0; i < b.window.eventLog()->count(); ++i)
+    logged = logged || b.window.eventLog()->item(i)->text().contains(QStringLiteral("did not come up"));
+  EXPECT_TRUE(logged);
   QTest::mouseClick(b.window.controlPanel()->armButton(), Qt::LeftButton);
+  b.run(33);
   EXPECT_EQ(b.session.engine().status().state, EngineState::Idle);
-  EXPECT_NE(b.window.controlPanel()->lastError().indexOf(QStringLiteral("not ready")), -1)
-      << b.window.controlPanel()->lastError().toStdString();
+  EXPECT_FALSE(b.window.controlPanel()->lastError().isEmpty());
+  // Without the window's guard, the engine itself refuses, naming the rig's state.
+  const auto refused = b.session.engine().arm();
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_NE(refused->find("not active"), std::string::npos) << *refused;
+}
 
-  b.run(330);
-  ASSERT_TRUE(b.session.canRig()->ready());
+TEST(WorkbenchCanRig, RigPanelShowsTheDrivesUpAndTheBusLoad) {
+  CanBench b;
+  ASSERT_NE(b.session.canRig(), nullptr);
+  // The bring-up ran before the window opened: the drives are up at once.
+  ASSERT_TRUE(b.session.canRig()->ready()) << b.session.bringUpFailure();
+  EXPECT_EQ(b.session.engine().io().lifecycleState(), RigLifecycle::Active);
+  b.run(33);
   QTableWidget* t = b.window.rigStatusPanel()->drivesTable();
   ASSERT_EQ(t->rowCount(), 2);
   EXPECT_EQ(b.cell(0, 0), QStringLiteral("2"));
@@ -82,7 +101,6 @@ TEST(WorkbenchCanRig, RigPanelShowsTheDrivesComingUpAndTheBusLoad) {
 
 TEST(WorkbenchCanRig, ATrialRunsThroughTheDrivesAndAFaultIsShownDecoded) {
   CanBench b;
-  b.run(330);
   ASSERT_TRUE(b.session.canRig()->ready());
   QTest::mouseClick(b.window.controlPanel()->armButton(), Qt::LeftButton);
   b.run(66);
@@ -135,6 +153,10 @@ TEST(WorkbenchCanRig, RecordCanTrafficFromTheRigMenuWritesACandumpLog) {
   QFile::remove(file);
   b.window.setCanLogPathForTests(file);
   record->setChecked(true);
+  // A bring-up while recording: the log has the SDO configuration as well as the cyclic traffic.
+  QAction* reconnect = b.window.findChild<QAction*>(QStringLiteral("action-reconnect-drives"));
+  ASSERT_NE(reconnect, nullptr);
+  reconnect->trigger();
   b.run(330);
   record->setChecked(false);
   QFile f(file);
@@ -149,15 +171,54 @@ TEST(WorkbenchCanRig, RecordCanTrafficFromTheRigMenuWritesACandumpLog) {
   EXPECT_TRUE(logged);
 }
 
-TEST(WorkbenchCanRig, SwitchingTheRigRestartsWithTheRigOptionsReplaced) {
+TEST(WorkbenchCanRig, TheRigIsSwitchedInTheRunningWindowWithoutARestart) {
   CanBench b;
-  const QStringList args = b.window.restartArgumentsForRig(2, QStringLiteral("vcan0"));
-  ASSERT_FALSE(args.isEmpty());
-  const int i = static_cast<int>(args.indexOf(QStringLiteral("--rig")));
-  ASSERT_GE(i, 0);
-  EXPECT_EQ(args.value(i + 1), QStringLiteral("socketcan"));
-  EXPECT_EQ(args.value(args.indexOf(QStringLiteral("--iface")) + 1), QStringLiteral("vcan0"));
-  EXPECT_EQ(args.count(QStringLiteral("--rig")), 1);
+  MainWindow& w = b.window;
+  ASSERT_NE(b.session.canRig(), nullptr);
+  // To the in-process twin: no CAN rig behind the panels any more, and a trial runs on it.
+  ASSERT_TRUE(w.switchRigTo(0));
+  EXPECT_EQ(b.session.options().rig, hw::RigKind::Twin);
+  EXPECT_EQ(b.session.canRig(), nullptr);
+  EXPECT_EQ(b.session.trafficTap(), nullptr);
+  QAction* record = w.findChild<QAction*>(QStringLiteral("action-record-can-traffic"));
+  QAction* reconnect = w.findChild<QAction*>(QStringLiteral("action-reconnect-drives"));
+  ASSERT_NE(record, nullptr);
+  ASSERT_NE(reconnect, nullptr);
+  EXPECT_FALSE(record->isEnabled());
+  EXPECT_FALSE(reconnect->isEnabled());
+  QTest::mouseClick(w.controlPanel()->armButton(), Qt::LeftButton);
+  b.run(33);
+  QTest::mouseClick(w.controlPanel()->startButton(), Qt::LeftButton);
+  b.run(330);
+  ASSERT_EQ(b.session.engine().status().state, EngineState::Running) << w.controlPanel()->lastError().toStdString();
+  // Not during a trial: the running trial keeps its rig.
+  EXPECT_FALSE(w.switchRigTo(1));
+  EXPECT_EQ(b.session.options().rig, hw::RigKind::Twin);
+  EXPECT_EQ(b.session.engine().status().state, EngineState::Running);
+  QTest::mouseClick(w.controlPanel()->stopButton(), Qt::LeftButton);
+  for (int k = 0; k < 100 && b.session.engine().status().state != EngineState::Idle; ++k) b.run(33);
+  ASSERT_EQ(b.session.engine().status().state, EngineState::Idle);
+
+  // A rig that cannot be built leaves the one that runs.
+  EXPECT_FALSE(w.switchRigTo(2, QStringLiteral("rrfnosuchcan0")));
+  EXPECT_EQ(b.session.options().rig, hw::RigKind::Twin);
+  EXPECT_NE(w.lastWorkspaceMessage().indexOf(QStringLiteral("rrfnosuchcan0")), -1)
+      << w.lastWorkspaceMessage().toStdString();
+
+  // Back to the drives on the virtual bus: brought up, the Rig panel follows, and they run a trial.
+  ASSERT_TRUE(w.switchRigTo(1)) << w.lastWorkspaceMessage().toStdString();
+  ASSERT_NE(b.session.canRig(), nullptr);
+  EXPECT_TRUE(b.session.canRig()->ready());
+  EXPECT_TRUE(record->isEnabled());
+  EXPECT_TRUE(reconnect->isEnabled());
+  b.run(33);
+  EXPECT_EQ(b.cell(0, 2), QStringLiteral("operational"));
+  QTest::mouseClick(w.controlPanel()->armButton(), Qt::LeftButton);
+  b.run(66);
+  QTest::mouseClick(w.controlPanel()->startButton(), Qt::LeftButton);
+  b.run(660);
+  EXPECT_EQ(b.session.engine().status().state, EngineState::Running) << w.controlPanel()->lastError().toStdString();
+  EXPECT_NE(b.cell(0, 3).indexOf(QStringLiteral("operation enabled")), -1) << b.cell(0, 3).toStdString();
 }
 
 }  // namespace
