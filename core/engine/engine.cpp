@@ -183,7 +183,9 @@ std::optional<std::string> Engine::rigChangeRefusal(const char* what) const {
 }
 
 std::optional<std::string> Engine::cycleLifecycle() {
-  if (auto why = io_->deactivate()) return why;
+  // A rig that would not power down (a drive stuck enabled after a fault) is inactive all the same, and
+  // the bring-up that follows resets its drives: that is the way out, not a reason to stop here.
+  (void)io_->deactivate();
   if (auto why = io_->configure()) return why;
   return io_->activate();
 }

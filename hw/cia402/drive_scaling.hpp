@@ -1,7 +1,8 @@
 #pragma once
-// How a drive's integer process data map to the engine's SI quantities on this rig. The master and
-// the simulated drive must agree: the simulated drive builds it from the twin's parameters, the
-// master from the rig configuration plus the rated torque it reads from the drive (0x6076).
+// How a drive's integer process data map to the engine's SI quantities on this rig, on the master's
+// side: built from the rig configuration plus the rated torque it reads from the drive (0x6076). The
+// simulated drive converts with its own tables (simdrive/cia402_profile.hpp, SimDriveScaling), built
+// from the same twin parameters, so that a mistake here is not mirrored in the test oracle.
 //   torque: target/actual torque in per mille of the motor's rated torque; the engine's torque is at
 //           the proximal pulley, i.e. motor torque x gear ratio.
 //   position actual (0x6064): increments of the drive's feedback encoder, which on this rig sits on

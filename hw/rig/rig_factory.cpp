@@ -139,8 +139,8 @@ BuiltRig makeRig(const RigSpec& spec) {
   if (spec.kind != RigKind::Twin && !canopen::interpolationPeriodFor(period_s))
     throw RigSetupError("control rate " + std::to_string(spec.rate_hz) +
                         " Hz: the drives' interpolation period (0x60C2 = value x 10^exponent s, value 1..255) "
-                        "cannot hold its period exactly; on a CAN rig choose 100, 125, 200, 250, 400, 500, 1000, "
-                        "2000, 2500, 4000 or 5000 Hz");
+                        "cannot hold its period exactly; on a CAN rig choose 200, 250, 400, 500, 1000, 2000, "
+                        "2500, 4000 or 5000 Hz");
   BuiltRig out;
   switch (spec.kind) {
     case RigKind::Twin: {

@@ -114,8 +114,6 @@ MainWindow::MainWindow(WorkbenchSession& session, const QString& resources_dir, 
                        const TrialStoreOptions& store_options, QWidget* parent)
     : QMainWindow(parent), session_(session), resources_dir_(resources_dir) {
   setObjectName(QStringLiteral("RrfWorkbenchMainWindow"));
-  setWindowTitle(tr("RRF Workbench %1 - %2")
-                     .arg(QString::fromUtf8(kVersion), QString::fromUtf8(session.engine().io().describe())));
   const QString ws = workspace_path.isEmpty() ? Workspace::defaultPath() : workspace_path;
   const auto ws_error = workspace_.open(ws, store_options);
   recording_ = std::make_unique<TrialRecording>(session_.engine(), session_.hub(), workspace_);
@@ -547,6 +545,9 @@ void MainWindow::logEdsReport() {
 }
 
 void MainWindow::rigChanged() {
+  // The title names the rig the window runs on now.
+  setWindowTitle(tr("RRF Workbench %1 - %2")
+                     .arg(QString::fromUtf8(kVersion), QString::fromUtf8(session_.engine().io().describe())));
   if (hw::cia402::CanRigIo* can = session_.canRig())
     rig_status_->setSource([can]() -> std::optional<hw::cia402::RigStatus> { return can->status(); },
                            QString::fromStdString(session_.rigDescription()));

@@ -32,6 +32,7 @@ class ScriptedRig final : public RigIo {
   std::string notReadyReason() const override { return refuse_configure ? "node 2: no boot-up" : ""; }
 
   std::optional<std::string> refuse_configure;
+  std::optional<std::string> refuse_deactivate;
   int configures = 0, activates = 0, deactivates = 0;
   int writes = 0;
 
@@ -46,7 +47,7 @@ class ScriptedRig final : public RigIo {
   }
   std::optional<std::string> onDeactivate() override {
     ++deactivates;
-    return std::nullopt;
+    return refuse_deactivate;
   }
 
  private:
@@ -156,6 +157,19 @@ TEST(RigLifecycle, BringingAnActiveRigUpAgainDeactivatesItFirst) {
   EXPECT_EQ(rig->deactivates, 1);
   EXPECT_EQ(rig->configures, 2);
   EXPECT_EQ(rig->activates, 2);
+  EXPECT_EQ(rig->lifecycleState(), RigLifecycle::Active);
+}
+
+TEST(RigLifecycle, ARigThatWouldNotPowerDownIsBroughtUpAgainAllTheSame) {
+  EngineConfig c = sineAnkleConfig();
+  auto owned = std::make_unique<ScriptedRig>(1.0 / c.rate_hz);
+  ScriptedRig* rig = owned.get();
+  Engine e(c, std::move(owned), std::make_unique<SimulatedClock>());
+  ASSERT_FALSE(e.bringUpRig());
+  rig->refuse_deactivate = "a drive stayed in operation enabled";
+  // The bring-up that follows resets the drives: one press of Reconnect is enough.
+  EXPECT_FALSE(e.bringUpRig());
+  EXPECT_EQ(rig->configures, 2);
   EXPECT_EQ(rig->lifecycleState(), RigLifecycle::Active);
 }
 

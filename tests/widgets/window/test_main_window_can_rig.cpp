@@ -180,6 +180,7 @@ TEST(WorkbenchCanRig, TheRigIsSwitchedInTheRunningWindowWithoutARestart) {
   EXPECT_EQ(b.session.options().rig, hw::RigKind::Twin);
   EXPECT_EQ(b.session.canRig(), nullptr);
   EXPECT_EQ(b.session.trafficTap(), nullptr);
+  EXPECT_TRUE(w.windowTitle().contains(QStringLiteral("in-process"))) << w.windowTitle().toStdString();
   QAction* record = w.findChild<QAction*>(QStringLiteral("action-record-can-traffic"));
   QAction* reconnect = w.findChild<QAction*>(QStringLiteral("action-reconnect-drives"));
   ASSERT_NE(record, nullptr);
@@ -209,6 +210,7 @@ TEST(WorkbenchCanRig, TheRigIsSwitchedInTheRunningWindowWithoutARestart) {
   ASSERT_TRUE(w.switchRigTo(1)) << w.lastWorkspaceMessage().toStdString();
   ASSERT_NE(b.session.canRig(), nullptr);
   EXPECT_TRUE(b.session.canRig()->ready());
+  EXPECT_TRUE(w.windowTitle().contains(QStringLiteral("virtual CAN"))) << w.windowTitle().toStdString();
   EXPECT_TRUE(record->isEnabled());
   EXPECT_TRUE(reconnect->isEnabled());
   b.run(33);
