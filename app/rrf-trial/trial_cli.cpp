@@ -19,6 +19,7 @@
 #include "engine/io_fault.hpp"
 #include "engine_trial.hpp"
 #include "reference/contact_torque.hpp"
+#include "reference/excitation_reference.hpp"
 #include "reference/profile_csv.hpp"
 #include "reference/sine_reference.hpp"
 #include "trial/sim_trial.hpp"
@@ -250,6 +251,57 @@ Plan makePlan(const CommandLine& cl) {
   if (o.joint == "ankle") wanted = {true, false};
   if (o.joint == "mtp") wanted = {false, true};
 
+  const std::string reference = o.reference.value_or("sine");
+  const bool excitation = reference == "chirp" || reference == "multisine";
+  if (!excitation && (o.band_hz || o.amplitude_deg || o.offset_deg || o.excitation_period_s))
+    throw UsageError("--band, --amplitude, --offset and --excitation-period need --reference chirp or multisine");
+  if (o.reference && o.profile) throw UsageError("--reference and --profile exclude each other: give one");
+  if (excitation) {
+    if (o.map || o.stride_s || o.mtp_profile || o.mtp_map)
+      throw UsageError("--map, --stride, --mtp-profile and --mtp-map need --profile");
+    if (p.mode != ControlMode::Position)
+      throw UsageError(std::string("--mode ") + modeName(p.mode) + " needs a profile with contact phases (--profile)");
+    if (!o.joint) wanted = {true, false};  // the ankle unless told
+    const auto [lo_hz, hi_hz] = o.band_hz.value_or(std::pair{0.2, 5.0});
+    const double amplitude_rad = degToRad(o.amplitude_deg.value_or(15.0));
+    const double offset_rad = degToRad(o.offset_deg.value_or(0.0));
+    std::shared_ptr<const Reference> r;
+    std::ostringstream def, name;
+    def << std::setprecision(17);
+    try {
+      if (reference == "chirp") {
+        const ChirpParams cp{amplitude_rad, lo_hz, hi_hz, o.excitation_period_s.value_or(20.0), offset_rad, 0.5};
+        r = std::make_shared<ChirpReference>(cp);
+        def << "chirp amplitude_rad=" << cp.amplitude_rad << " f_start_hz=" << cp.f_start_hz
+            << " f_end_hz=" << cp.f_end_hz << " sweep_s=" << cp.sweep_s << " offset_rad=" << cp.offset_rad
+            << " fade_s=" << cp.fade_s;
+        name << "chirp " << lo_hz << "-" << hi_hz << " Hz, " << radToDeg(amplitude_rad) << " deg, sweep " << cp.sweep_s
+             << " s";
+        p.context.reference_period_s = cp.sweep_s;
+      } else {
+        const MultisineParams mp{amplitude_rad, lo_hz, hi_hz, o.excitation_period_s.value_or(10.0), offset_rad};
+        auto ms = std::make_shared<MultisineReference>(mp);
+        def << "multisine amplitude_rad=" << mp.amplitude_rad << " f_low_hz=" << mp.f_low_hz
+            << " f_high_hz=" << mp.f_high_hz << " period_s=" << mp.period_s << " offset_rad=" << mp.offset_rad;
+        name << "multisine " << lo_hz << "-" << hi_hz << " Hz (" << ms->frequenciesHz().size() << " harmonics of 1/"
+             << mp.period_s << " s), " << radToDeg(amplitude_rad) << " deg";
+        p.context.reference_period_s = mp.period_s;
+        r = std::move(ms);
+      }
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--reference ") + reference + ": " + e.what());
+    }
+    // The multisine starts moving; the ramp-in blends it in from wherever the joint stands.
+    const double ramp_s = o.ramp_s.value_or(1.0);
+    p.ramp_in_s = ramp_s;
+    def << " ramp_s=" << ramp_s;
+    for (Joint j : kAllJoints)
+      if (wanted[jointIndex(j)]) p.references[jointIndex(j)] = r;
+    p.header.reference = name.str() + (ramp_s > 0.0 ? ", ramp-in " + std::to_string(ramp_s) + " s" : std::string());
+    p.context.profile_name = name.str() + " (built-in excitation)";
+    p.context.profile_hash = profileHashOfDefinition(def.str());
+    return p;
+  }
   if (!o.profile) {
     if (o.map || o.stride_s || o.mtp_profile || o.mtp_map)
       throw UsageError("--map, --stride, --mtp-profile and --mtp-map need --profile");

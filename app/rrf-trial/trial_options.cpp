@@ -137,7 +137,7 @@ std::function<std::optional<TableFormat>(const std::string&)> formats(bool csv) 
   };
 }
 
-std::optional<std::pair<double, double>> toPsiBounds(const std::string& v) {
+std::optional<std::pair<double, double>> toNumberPair(const std::string& v) {
   const auto comma = v.find(',');
   if (comma == std::string::npos) return std::nullopt;
   const auto lo = toNumber(v.substr(0, comma)), hi = toNumber(v.substr(comma + 1));
@@ -150,8 +150,18 @@ std::string psiBoundsProblem(const std::string& v) {
   if (comma == std::string::npos) return "expected MIN,MAX (multiples of psi_0), got '" + v + "'";
   for (const std::string& part : {v.substr(0, comma), v.substr(comma + 1)})
     if (auto why = numberProblem(part, 0.01, 1000.0); !why.empty()) return why;
-  const auto b = toPsiBounds(v);
+  const auto b = toNumberPair(v);
   if (!(b->first <= 1.0 && 1.0 <= b->second)) return "MIN <= 1 <= MAX (psi_0 must lie within them)";
+  return {};
+}
+
+std::string bandProblem(const std::string& v) {
+  const auto comma = v.find(',');
+  if (comma == std::string::npos) return "expected LOW,HIGH in Hz, got '" + v + "'";
+  for (const std::string& part : {v.substr(0, comma), v.substr(comma + 1)})
+    if (auto why = numberProblem(part, 0.001, 20.0); !why.empty()) return why;
+  const auto b = toNumberPair(v);
+  if (!(b->first < b->second)) return "LOW < HIGH";
   return {};
 }
 
@@ -165,7 +175,7 @@ void addAdaptiveOptions(CLI::App& app, TrialOptions& o) {
       "projection: the former law at its former bounds)")
       ->group(g);
   app.add_option_function<std::string>(
-         "--psi-bounds", [&o](const std::string& v) { o.psi_bounds = toPsiBounds(v); },
+         "--psi-bounds", [&o](const std::string& v) { o.psi_bounds = toNumberPair(v); },
          "psi^'s projection bounds in multiples of psi_0, each 0.01 to 1000, MIN <= 1 <= MAX\n(e.g. 0.5,1.2)")
       ->type_name("MIN,MAX")
       ->check(check(psiBoundsProblem))
@@ -233,6 +243,26 @@ void defineRun(CLI::App& app, TrialOptions& o) {
             "(docs/rig-setup.md, \"Control rate\", has the measured table)");
 
   const std::string ref = "Reference and mode";
+  addWord<std::string>(app, "--reference", among({"sine", "chirp", "multisine"}), into(o.reference),
+                       "sine, chirp or multisine",
+                       "the built-in reference when no --profile is given: the paper's sine (default), or\n"
+                       "an identification excitation of the joint (--joint) over --band at --amplitude")
+      ->group(ref);
+  app.add_option_function<std::string>(
+         "--band", [&o](const std::string& v) { o.band_hz = toNumberPair(v); },
+         "chirp / multisine: the band in Hz, 0 < LOW < HIGH <= 20 (default 0.2,5)")
+      ->type_name("LOW,HIGH")
+      ->check(check(bandProblem))
+      ->group(ref);
+  addNumber(app, "--amplitude", o.amplitude_deg, 0.1, 90.0, "DEG", "chirp / multisine: peak angle (default 15)")
+      ->group(ref);
+  addNumber(app, "--offset", o.offset_deg, -90.0, 90.0, "DEG",
+            "chirp / multisine: the angle it swings about (default 0)")
+      ->group(ref);
+  addNumber(app, "--excitation-period", o.excitation_period_s, 1.0, 600.0, "SECONDS",
+            "chirp: one sweep (default 20); multisine: its period, the harmonics are k / period\n"
+            "(default 10)")
+      ->group(ref);
   addText(app, "--profile", o.profile, "FILE", "gait profile CSV (default: the paper's sine, 25 deg at 1.157 Hz)")
       ->group(ref);
   addText(app, "--map", o.map, "SPEC",

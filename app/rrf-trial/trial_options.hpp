@@ -39,6 +39,10 @@ struct TrialOptions {
   std::optional<std::uint64_t> trials, seed;
   std::optional<double> duration_s, steady_start_s, rate_hz, stride_s, ramp_s;
   std::optional<std::string> profile, map, mtp_profile, mtp_map, joint, twin;
+  // --reference chirp|multisine: an identification excitation instead of the sine or a profile.
+  std::optional<std::string> reference;
+  std::optional<std::pair<double, double>> band_hz;  // --band LOW,HIGH
+  std::optional<double> amplitude_deg, excitation_period_s, offset_deg;
   bool json = false;
   std::optional<std::string> workspace, operator_name, footwear, notes;
   std::vector<std::string> tags;

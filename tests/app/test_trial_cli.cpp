@@ -145,6 +145,19 @@ TEST(TrialCli, HybridModeReportsTheSwitchingInstants) {
   EXPECT_TRUE(f["contact_torque_rmse_Nm"].is_number());
 }
 
+TEST(TrialCli, ExcitationReferencesRunAndAreRecordedAsBuiltIn) {
+  const CliRun chirp = run({"run", "--reference", "chirp", "--band", "0.2,3", "--amplitude", "15", "--trials", "1",
+                            "--duration", "8", "--steady-start", "2", "--format", "json"});
+  ASSERT_EQ(chirp.code, 0) << chirp.err;
+  EXPECT_NE(chirp.out.find("chirp 0.2-3 Hz, 15 deg, sweep 20 s"), std::string::npos) << chirp.out;
+  const CliRun ms = run({"run", "--reference", "multisine", "--band", "0.5,2", "--excitation-period", "4", "--joint",
+                         "mtp", "--trials", "1", "--duration", "8", "--steady-start", "2", "--format", "json"});
+  ASSERT_EQ(ms.code, 0) << ms.err;
+  // 0.5 to 2 Hz in steps of 1/4 s: k = 2..8, 7 harmonics.
+  EXPECT_NE(ms.out.find("multisine 0.5-2 Hz (7 harmonics of 1/4 s), 15 deg"), std::string::npos) << ms.out;
+  EXPECT_NE(ms.out.find("\"mtp\""), std::string::npos) << ms.out;
+}
+
 TEST(TrialCli, BadArgumentsSayWhatIsWrongAndExit2) {
   struct Case {
     std::vector<std::string> args;
@@ -155,6 +168,12 @@ TEST(TrialCli, BadArgumentsSayWhatIsWrongAndExit2) {
       {{"fly"}, "unknown command 'fly'"},
       {{"run", "--controller", "fuzzy"}, "--controller: expected pid or adaptive, got 'fuzzy'"},
       {{"run", "--trials", "x"}, "--trials: expected a whole number, got 'x'"},
+      {{"run", "--reference", "square"}, "--reference: expected sine, chirp or multisine, got 'square'"},
+      {{"run", "--band", "0.2,5"}, "--band, --amplitude, --offset and --excitation-period need --reference chirp"},
+      {{"run", "--reference", "chirp", "--band", "5,0.2"}, "--band: LOW < HIGH"},
+      {{"run", "--reference", "multisine", "--band", "1,1.05", "--excitation-period", "5"}, "fewer than 2 harmonics"},
+      {{"run", "--reference", "chirp", "--profile", "x.csv"}, "--reference and --profile exclude each other"},
+      {{"run", "--reference", "chirp", "--mode", "hybrid"}, "needs a profile with contact phases"},
       {{"run", "--trials", "0"}, "--trials: 0 is outside the accepted range"},
       {{"run", "--duration", "-3"}, "--duration: -3 is outside the accepted range"},
       {{"run", "--rate", "50"}, "--rate: 50 is outside"},
