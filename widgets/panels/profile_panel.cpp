@@ -221,6 +221,10 @@ void ProfilePanel::buildUi() {
                    static_cast<int>(BuiltIn::SyntheticMtp));
   source_->addItem(tr("Measured ankle + SYNTHETIC MTP, stride %1 s").arg(kBuiltInStrideS),
                    static_cast<int>(BuiltIn::MeasuredAnkleAndSyntheticMtp));
+  source_->addItem(tr("Excitation: chirp 0.2-3 Hz, 15 deg, sweep 20 s (ankle)"),
+                   static_cast<int>(BuiltIn::ExcitationChirp));
+  source_->addItem(tr("Excitation: multisine 0.2-3 Hz, 15 deg, period 10 s (ankle)"),
+                   static_cast<int>(BuiltIn::ExcitationMultisine));
   source_->addItem(tr("CSV file (load it below)"), kCsvItem);
   // Not as wide as the longest entry (the list opens as wide as it needs): the row must fit the dock.
   source_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
@@ -399,8 +403,35 @@ std::string ProfilePanel::sineDefinition(const SineParams& p) {
   return text;
 }
 
+ChirpParams ProfilePanel::builtInChirp() { return ChirpParams{degToRad(15.0), 0.2, 3.0, 20.0, 0.0, 0.5}; }
+MultisineParams ProfilePanel::builtInMultisine() { return MultisineParams{degToRad(15.0), 0.2, 3.0, 10.0, 0.0}; }
+
 std::optional<ProfilePanel::Selection> ProfilePanel::loadBuiltIn(BuiltIn b, QString& error) const {
   Selection s;
+  if (b == BuiltIn::ExcitationChirp) {
+    const ChirpParams p = builtInChirp();
+    s.joints[jointIndex(Joint::Ankle)] = JointSelection{std::make_shared<ChirpReference>(p), p.sweep_s};
+    s.description = tr("chirp %1-%2 Hz, %3 deg, sweep %4 s (ankle; identification excitation)")
+                        .arg(p.f_start_hz)
+                        .arg(p.f_end_hz)
+                        .arg(radToDeg(p.amplitude_rad))
+                        .arg(p.sweep_s);
+    s.hash = profileHashOfDefinition(s.description.toStdString());
+    return s;
+  }
+  if (b == BuiltIn::ExcitationMultisine) {
+    const MultisineParams p = builtInMultisine();
+    auto r = std::make_shared<MultisineReference>(p);
+    s.description = tr("multisine %1-%2 Hz (%3 harmonics of 1/%4 s), %5 deg (ankle; identification excitation)")
+                        .arg(p.f_low_hz)
+                        .arg(p.f_high_hz)
+                        .arg(r->frequenciesHz().size())
+                        .arg(p.period_s)
+                        .arg(radToDeg(p.amplitude_rad));
+    s.joints[jointIndex(Joint::Ankle)] = JointSelection{std::move(r), p.period_s};
+    s.hash = profileHashOfDefinition(s.description.toStdString());
+    return s;
+  }
   if (b == BuiltIn::PaperSine) {
     const SineParams p = paperSine();
     s.joints[jointIndex(Joint::Ankle)] = JointSelection{std::make_shared<SineReference>(p), 1.0 / p.frequency_hz};
@@ -547,10 +578,13 @@ void ProfilePanel::updatePreview() {
     if (!js.reference) continue;
     const Reference& r = *js.reference;
     const QColor colour = kJointColour[jointIndex(j)];
+    // A gait cycle needs a few hundred points; an excitation of many seconds, 200 per second to show
+    // its highest frequencies.
+    const int preview_points = std::clamp(static_cast<int>(js.period_s * 200.0), kPreviewPoints, 8000);
     QVector<QPointF> points;
-    points.reserve(kPreviewPoints + 1);
-    for (int i = 0; i <= kPreviewPoints; ++i) {
-      const double frac = static_cast<double>(i) / kPreviewPoints;
+    points.reserve(preview_points + 1);
+    for (int i = 0; i <= preview_points; ++i) {
+      const double frac = static_cast<double>(i) / preview_points;
       points.append(QPointF(100.0 * frac, radToDeg(r.at(frac * js.period_s).angle_rad)));
     }
     auto* curve = new QwtPlotCurve(jointLabel(j));

@@ -17,6 +17,7 @@
 
 #include "common/joint.hpp"
 #include "engine/engine.hpp"
+#include "reference/excitation_reference.hpp"
 #include "reference/reference.hpp"
 #include "reference/sine_reference.hpp"
 
@@ -37,7 +38,12 @@ class ProfilePanel : public QWidget {
     MeasuredAnkle,                 // Fukuchi et al. 2017, RBDS001, right ankle at 3.5 m/s
     SyntheticMtp,                  // the shipped SYNTHETIC MTP profile
     MeasuredAnkleAndSyntheticMtp,  // both, as one stride of the two joints
+    ExcitationChirp,               // identification: chirp 0.2-3 Hz, 15 deg, 20 s sweeps (ankle)
+    ExcitationMultisine,           // identification: multisine 0.2-3 Hz, 15 deg, 10 s period (ankle)
   };
+  // The excitations the list offers (reference/excitation_reference.hpp; rrf-trial --reference sets any).
+  static ChirpParams builtInChirp();
+  static MultisineParams builtInMultisine();
   // The stride the shipped %-of-cycle profiles run at (the reference paper's cycle).
   static constexpr double kBuiltInStrideS = 0.864;
 

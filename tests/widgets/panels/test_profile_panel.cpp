@@ -107,6 +107,32 @@ TEST(ProfilePanel, BuiltInProfilesLoadFromTheResources) {
   EXPECT_EQ(panel.peaksText().indexOf(QStringLiteral("BEYOND")), -1);
 }
 
+TEST(ProfilePanel, TheExcitationsArePreviewedAndTheEngineTakesThem) {
+  auto engine = makeTwinEngine();
+  ProfilePanel panel(*engine, kResources);
+  ASSERT_TRUE(panel.selectBuiltIn(ProfilePanel::BuiltIn::ExcitationChirp)) << panel.lastError().toStdString();
+  EXPECT_EQ(panel.previewCurveCount(), 1);
+  ASSERT_NE(panel.selectedReference(Joint::Ankle), nullptr);
+  EXPECT_EQ(panel.selectedReference(Joint::Mtp), nullptr);
+  EXPECT_NE(panel.selectedDescription().indexOf(QStringLiteral("chirp 0.2-3 Hz, 15 deg, sweep 20 s")), -1)
+      << panel.selectedDescription().toStdString();
+  EXPECT_EQ(panel.peaksText().indexOf(QStringLiteral("BEYOND")), -1) << panel.peaksText().toStdString();
+  ASSERT_TRUE(panel.useSelected()) << panel.lastError().toStdString();
+  EXPECT_FALSE(panel.inUseHash().empty());
+  EXPECT_DOUBLE_EQ(panel.inUsePeriodS(), 20.0);
+
+  ASSERT_TRUE(panel.selectBuiltIn(ProfilePanel::BuiltIn::ExcitationMultisine)) << panel.lastError().toStdString();
+  // 0.2 to 3 Hz in steps of 1/10 s: k = 2..30, 29 harmonics.
+  EXPECT_NE(panel.selectedDescription().indexOf(QStringLiteral("29 harmonics of 1/10 s")), -1)
+      << panel.selectedDescription().toStdString();
+  const std::string chirp_hash = panel.inUseHash();
+  ASSERT_TRUE(panel.useSelected()) << panel.lastError().toStdString();
+  EXPECT_NE(panel.inUseHash(), chirp_hash);
+  // The list offers both, by name, before the CSV entry.
+  EXPECT_GE(panel.sourceBox()->findText(QStringLiteral("Excitation: chirp"), Qt::MatchStartsWith), 0);
+  EXPECT_GE(panel.sourceBox()->findText(QStringLiteral("Excitation: multisine"), Qt::MatchStartsWith), 0);
+}
+
 TEST(ProfilePanel, AMissingResourcesFolderShowsTheErrorAndKeepsTheSelection) {
   auto engine = makeTwinEngine();
   ProfilePanel panel(*engine, QStringLiteral("/nonexistent/resources"));
