@@ -97,6 +97,28 @@ void SimulatedClock::advanceNs(std::int64_t delta_ns) noexcept {
   if (delta_ns > 0) now_ns_.store(now_ns_.load(std::memory_order_relaxed) + delta_ns, std::memory_order_relaxed);
 }
 
+RealtimeSetupReport lockProcessMemory() {
+  RealtimeSetupReport report;
+  if (!memlockUnlimited() && !hasCapIpcLock()) {
+    appendSentence(report.warning,
+                   "Memory not locked: the memlock limit is " + limitText(RLIMIT_MEMLOCK, true) +
+                       " and the process lacks CAP_IPC_LOCK; mlockall(MCL_FUTURE) under a finite limit would "
+                       "make later allocations fail, so page faults may stall the loop instead. Fix: set "
+                       "'@realtime - memlock unlimited' in /etc/security/limits.conf (LimitMEMLOCK=infinity "
+                       "under systemd), or give the binary CAP_IPC_LOCK (setcap cap_ipc_lock+ep).");
+  } else if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    report.memory_locked = true;
+  } else {
+    const int err = errno;
+    appendSentence(report.warning, "mlockall(MCL_CURRENT | MCL_FUTURE) failed: " + errorText(err) + " (memlock limit " +
+                                       limitText(RLIMIT_MEMLOCK, true) +
+                                       "), so page faults may stall the loop. Fix: raise the memlock limit "
+                                       "('@realtime - memlock unlimited' in /etc/security/limits.conf, "
+                                       "LimitMEMLOCK=infinity under systemd) or free memory.");
+  }
+  return report;
+}
+
 RealtimeSetupReport tryEnableRealtime(int fifo_priority, bool lock_memory) {
   RealtimeSetupReport report;
 
@@ -128,23 +150,9 @@ RealtimeSetupReport tryEnableRealtime(int fifo_priority, bool lock_memory) {
   }
 
   if (lock_memory) {
-    if (!memlockUnlimited() && !hasCapIpcLock()) {
-      appendSentence(report.warning,
-                     "Memory not locked: the memlock limit is " + limitText(RLIMIT_MEMLOCK, true) +
-                         " and the process lacks CAP_IPC_LOCK; mlockall(MCL_FUTURE) under a finite limit would "
-                         "make later allocations fail, so page faults may stall the loop instead. Fix: set "
-                         "'@realtime - memlock unlimited' in /etc/security/limits.conf (LimitMEMLOCK=infinity "
-                         "under systemd), or give the binary CAP_IPC_LOCK (setcap cap_ipc_lock+ep).");
-    } else if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-      report.memory_locked = true;
-    } else {
-      const int err = errno;
-      appendSentence(report.warning, "mlockall(MCL_CURRENT | MCL_FUTURE) failed: " + errorText(err) +
-                                         " (memlock limit " + limitText(RLIMIT_MEMLOCK, true) +
-                                         "), so page faults may stall the loop. Fix: raise the memlock limit "
-                                         "('@realtime - memlock unlimited' in /etc/security/limits.conf, "
-                                         "LimitMEMLOCK=infinity under systemd) or free memory.");
-    }
+    const RealtimeSetupReport memory = lockProcessMemory();
+    report.memory_locked = memory.memory_locked;
+    if (!memory.warning.empty()) appendSentence(report.warning, memory.warning);
   }
   return report;
 }

@@ -78,5 +78,10 @@ struct RealtimeSetupReport {
 // warning and reads /proc). lock_memory = false is for tests, which must not lock a sanitizer's shadow
 // memory, and for programs that lock memory themselves.
 RealtimeSetupReport tryEnableRealtime(int fifo_priority, bool lock_memory = true);
+// Only the memory half (mlockall is per process): memory_locked and warning as above. The engine calls
+// it before a rig's bring-up, from the caller's thread, so that the first mlockall of a large process
+// (a Qt GUI maps hundreds of MB) does not fall between the bring-up and the loop's first cycle, where
+// the drives' deadlines are already counting.
+RealtimeSetupReport lockProcessMemory();
 
 }  // namespace rrf

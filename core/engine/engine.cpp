@@ -186,6 +186,7 @@ std::optional<std::string> Engine::cycleLifecycle() {
   // A rig that would not power down (a drive stuck enabled after a fault) is inactive all the same, and
   // the bring-up that follows resets its drives: that is the way out, not a reason to stop here.
   (void)io_->deactivate();
+  if (!memory_report_ && shadow_.lock_memory && !clock_->isSimulated()) memory_report_ = lockProcessMemory();
   if (auto why = io_->configure()) return why;
   return io_->activate();
 }
@@ -398,7 +399,8 @@ void Engine::startThread() {
   std::promise<RealtimeSetupReport> ready;
   auto report = ready.get_future();
   const int prio = shadow_.fifo_priority;
-  const bool lock_memory = shadow_.lock_memory && !clock_->isSimulated();
+  // Locked once per process: again on every restart of the thread would cost nothing but time.
+  const bool lock_memory = shadow_.lock_memory && !clock_->isSimulated() && !memory_report_;
   thread_ = std::thread([this, prio, lock_memory, &ready] {
     ready.set_value(clock_->isSimulated()
                         ? RealtimeSetupReport{false, false, "simulated clock: no real-time scheduling"}
@@ -406,6 +408,11 @@ void Engine::startThread() {
     loop();
   });
   rt_report_ = report.get();
+  if (memory_report_) {
+    rt_report_.memory_locked = memory_report_->memory_locked;
+    if (!memory_report_->warning.empty())
+      rt_report_.warning += (rt_report_.warning.empty() ? "" : " ") + memory_report_->warning;
+  }
 }
 
 void Engine::stopThread() {
@@ -507,6 +514,8 @@ void Engine::apply(const ParamChange& c) noexcept {
           switch (v.command) {
             case OperatorCommand::Arm:
               if (state_ != EngineState::Idle) return;
+              // Accepted while the rig was up, it may reach the loop after a bring-up that failed.
+              if (io_->lifecycleState() != RigLifecycle::Active || !io_->ready()) return;
               supervisor_.rearm();
               for (auto& ax : axes_) ax.control->reset();
               setState(EngineState::Armed);

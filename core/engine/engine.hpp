@@ -168,7 +168,8 @@ class Engine {
   std::optional<std::string> submit(const ParamChange& c);
   // With submit_mutex_ held: why the rig may not be changed now (the engine is not idle or faulted).
   std::optional<std::string> rigChangeRefusal(const char* what) const;
-  // With the loop thread stopped (and submit_mutex_ held): the three transitions on io_.
+  // With the loop thread stopped (and submit_mutex_ held): the three transitions on io_, after the
+  // process memory is locked (when the engine locks it at all), so the loop can start at once after.
   std::optional<std::string> cycleLifecycle();
   // Sets the floor of every speed limit of axis a (joint j) from peak_velocity_rad_s and the rig's
   // ratio; returns why the reference is infeasible (a's gains are then not to be used).
@@ -215,6 +216,7 @@ class Engine {
   std::array<double, kJointCount> ref_peak_velocity_rad_s_{};  // of each axis's accepted reference
   std::thread thread_;
   RealtimeSetupReport rt_report_;
+  std::optional<RealtimeSetupReport> memory_report_;  // the process memory lock, done once
 
   // --- loop only ---
   std::unique_ptr<RigIo> io_;

@@ -16,7 +16,11 @@ const char* rigLifecycleName(RigLifecycle s) noexcept {
 
 std::optional<std::string> RigIo::configure() {
   if (lifecycleState() == RigLifecycle::Active) return std::string("configure: the rig is active: deactivate it first");
-  if (auto why = onConfigure()) return "configure: " + *why;
+  if (auto why = onConfigure()) {
+    // Whatever it was before, a bring-up that failed leaves nothing configured.
+    lifecycle_.store(RigLifecycle::Unconfigured, std::memory_order_release);
+    return "configure: " + *why;
+  }
   lifecycle_.store(RigLifecycle::Inactive, std::memory_order_release);
   return std::nullopt;
 }
@@ -33,7 +37,7 @@ std::optional<std::string> RigIo::activate() {
 
 std::optional<std::string> RigIo::deactivate() {
   if (lifecycleState() != RigLifecycle::Active) return std::nullopt;
-  // Inactive even when powering down failed: the rig no longer takes commands from the engine.
+  // Inactive even when powering down failed: the engine no longer arms it (its cycle may still run).
   auto why = onDeactivate();
   lifecycle_.store(RigLifecycle::Inactive, std::memory_order_release);
   if (why) return "deactivate: " + *why;

@@ -51,7 +51,8 @@ struct RigCommand {
 // The rig's lifecycle, after ros2_control's hardware interface: a rig is built Unconfigured,
 // configure() brings the hardware up (a CAN rig: NMT reset, SDO configuration, PDO mapping, until every
 // drive sends process data), activate() lets it take commands, deactivate() powers it down again. Only
-// an Active rig can be armed. A failed transition leaves the state where it was and returns why.
+// an Active rig can be armed. A failed transition returns why; a failed configure() leaves the rig
+// Unconfigured, the others leave the state where it was.
 enum class RigLifecycle : std::uint8_t { Unconfigured, Inactive, Active };
 const char* rigLifecycleName(RigLifecycle s) noexcept;  // "unconfigured" | "inactive" | "active"
 
@@ -62,7 +63,8 @@ class RigIo {
   // Lifecycle transitions. Not real-time (they may block for a bring-up, allocate, log), and never while
   // a loop cycles this rig: the engine stops its thread around them (Engine::bringUpRig, replaceRig).
   // Each returns the reason when it fails. configure(): Unconfigured or Inactive -> Inactive (again:
-  // a fresh bring-up); activate(): Inactive -> Active; deactivate(): Active -> Inactive.
+  // a fresh bring-up), or -> Unconfigured when it fails; activate(): Inactive -> Active; deactivate():
+  // Active -> Inactive (even when powering down failed: the engine no longer arms it).
   std::optional<std::string> configure();
   std::optional<std::string> activate();
   std::optional<std::string> deactivate();

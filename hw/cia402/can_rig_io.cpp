@@ -50,8 +50,7 @@ std::array<Cia402Drive, kJointCount> CanRigIo::makeDrives(const CanRigIoConfig& 
         "CANopen master: the drives' interpolation period (0x60C2 = value x 10^exponent s, value 1..255) cannot "
         "hold a cycle of " +
         std::to_string(config.master.cycle_period_s * 1e3) +
-        " ms exactly; choose a rate whose period it can (100, 125, 200, 250, 400, 500, 1000, 2000, 2500, 4000 or "
-        "5000 Hz)");
+        " ms exactly; choose a rate whose period it can (200, 250, 400, 500, 1000, 2000, 2500, 4000 or 5000 Hz)");
   std::array<Cia402Drive, kJointCount> d;
   for (std::size_t i = 0; i < kJointCount; ++i) {
     const DriveNodeConfig& n = config.master.drives[i];

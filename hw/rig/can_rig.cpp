@@ -5,6 +5,7 @@
 
 #include "canopen/bring_up_log.hpp"
 #include "canopen/eds_check.hpp"
+#include "engine/io_fault.hpp"
 #include "simdrive/virtual_can_rig.hpp"
 
 namespace rrf::hw {
@@ -28,8 +29,12 @@ void CanRig::idleCycle() {
   io_->read(reading);
   io_->write(idle);
   if (options_.paced) {
-    next_pace_ns_ += static_cast<std::int64_t>(std::llround(io_->config().master.cycle_period_s * 1e9));
-    (void)pace_clock_.sleepUntilNs(next_pace_ns_);
+    const auto period_ns = static_cast<std::int64_t>(std::llround(io_->config().master.cycle_period_s * 1e9));
+    next_pace_ns_ += period_ns;
+    const std::int64_t woke = pace_clock_.sleepUntilNs(next_pace_ns_);
+    // Late by more than a period (this thread is not a real-time one): start a new schedule rather than
+    // send the missed cycles' SYNCs back to back.
+    if (woke - next_pace_ns_ > period_ns) next_pace_ns_ = woke;
   }
 }
 
@@ -64,9 +69,13 @@ std::optional<std::string> CanRig::onConfigure() {
   std::string failure;
   if (!io_->ready()) {
     const cia402::RigStatus st = io_->status();
-    char head[96];
-    std::snprintf(head, sizeof head, "the drives did not come up within %.3g s:", options_.bring_up_timeout_s);
+    char head[128];
+    if (anyDriveFailed())
+      std::snprintf(head, sizeof head, "the drives did not come up (a drive failed after %.3g s):", bring_up_s_);
+    else
+      std::snprintf(head, sizeof head, "the drives did not come up within %.3g s:", options_.bring_up_timeout_s);
     failure = description_ + ": " + head;
+    if (st.bus_fault_detail != 0) failure += "\n  bus: " + describeIoFault(st.bus_fault_detail);
     for (std::size_t i = 0; i < st.drive_count; ++i) {
       const auto& d = st.drives[i];
       failure += "\n  node " + std::to_string(d.node) + ": " + canopen::bringUpPhaseName(d.phase);

@@ -229,7 +229,8 @@ void MainWindow::buildDocks(const QString& resources_dir) {
   // A CAN rig arms only once its drives are up (bring-up: NMT, SDO configuration, PDO mapping).
   control_->setArmGuard([this]() -> std::optional<QString> {
     hw::cia402::CanRigIo* can = session_.canRig();
-    if (can == nullptr || can->ready()) return std::nullopt;
+    const bool active = session_.engine().io().lifecycleState() == RigLifecycle::Active;
+    if (can == nullptr || (active && can->ready())) return std::nullopt;
     const hw::cia402::RigStatus st = can->status();
     QString why = tr("The drives are not ready yet:");
     for (std::size_t i = 0; i < st.drive_count; ++i)
@@ -514,8 +515,8 @@ bool MainWindow::switchRigTo(int rig_index, const QString& iface) {
   why = session_.switchRig(kinds[rig_index], iface.toStdString());
   QApplication::restoreOverrideCursor();
   const bool switched = &session_.engine().io() != before;
+  rigChanged();  // also when refused: the recording of the old rig was stopped above
   if (switched) {
-    rigChanged();
     logEdsReport();
     events_->addItem(tr("rig: now %1").arg(QString::fromStdString(session_.rigDescription())));
   }

@@ -3,9 +3,12 @@
 // the engine idles but not during a trial.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "engine/engine.hpp"
 #include "engine/twin_rig_io.hpp"
@@ -34,7 +37,7 @@ class ScriptedRig final : public RigIo {
   std::optional<std::string> refuse_configure;
   std::optional<std::string> refuse_deactivate;
   int configures = 0, activates = 0, deactivates = 0;
-  int writes = 0;
+  std::atomic<int> writes{0};  // read by the test while a loop thread writes
 
  protected:
   std::optional<std::string> onConfigure() override {
@@ -171,6 +174,45 @@ TEST(RigLifecycle, ARigThatWouldNotPowerDownIsBroughtUpAgainAllTheSame) {
   EXPECT_FALSE(e.bringUpRig());
   EXPECT_EQ(rig->configures, 2);
   EXPECT_EQ(rig->lifecycleState(), RigLifecycle::Active);
+}
+
+TEST(RigLifecycle, AFailedBringUpLeavesNothingConfiguredAndDropsAnArmAcceptedBefore) {
+  EngineConfig c = sineAnkleConfig();
+  auto owned = std::make_unique<ScriptedRig>(1.0 / c.rate_hz);
+  ScriptedRig* rig = owned.get();
+  Engine e(c, std::move(owned), std::make_unique<SimulatedClock>());
+  ASSERT_FALSE(e.bringUpRig());
+  // Arm is accepted while the rig is up; before the loop applies it, a bring-up fails.
+  ASSERT_FALSE(e.arm());
+  rig->refuse_configure = "node 3: no boot-up";
+  ASSERT_TRUE(e.bringUpRig().has_value());
+  EXPECT_EQ(rig->lifecycleState(), RigLifecycle::Unconfigured);  // not "inactive": nothing is configured
+  e.runCycles(10);
+  EXPECT_EQ(e.status().state, EngineState::Idle);  // the pending arm did not power a rig that is down
+}
+
+TEST(RigLifecycle, BringUpAndReplaceStopAndRestartARunningLoopThread) {
+  EngineConfig c = sineAnkleConfig();
+  c.lock_memory = false;
+  Engine e(c, std::make_unique<ScriptedRig>(1.0 / c.rate_hz), std::make_unique<SimulatedClock>());
+  ASSERT_FALSE(e.bringUpRig());
+  e.startThread();
+  ASSERT_TRUE(e.threadRunning());
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_FALSE(e.bringUpRig());
+    EXPECT_TRUE(e.threadRunning());
+    auto next = std::make_unique<ScriptedRig>(1.0 / c.rate_hz);
+    ScriptedRig* raw = next.get();
+    ASSERT_FALSE(e.replaceRig(std::move(next), 0.0));
+    EXPECT_TRUE(e.threadRunning());
+    EXPECT_EQ(&e.io(), raw);
+    // The restarted loop cycles the new rig.
+    for (int wait = 0; wait < 1000 && raw->writes.load() == 0; ++wait)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    EXPECT_GT(raw->writes.load(), 0);
+  }
+  e.stopThread();
+  EXPECT_EQ(e.io().lifecycleState(), RigLifecycle::Active);
 }
 
 }  // namespace
