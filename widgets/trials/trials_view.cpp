@@ -16,6 +16,7 @@
 #include <QPushButton>
 #include <QSignalBlocker>
 #include <QSplitter>
+#include <QTabWidget>
 #include <QTableView>
 #include <QToolButton>
 #include <QVBoxLayout>
@@ -23,8 +24,12 @@
 #include <sstream>
 
 #include "trial/trial_export.hpp"
+#include "trial/trial_metadata.hpp"
 #include "trials/comparison_table.hpp"
 #include "trials/gait_cycle_plot.hpp"
+#include "trials/hysteresis_view.hpp"
+#include "trials/identification_results.hpp"
+#include "trials/identify_dialog.hpp"
 #include "trials/report_pdf.hpp"
 #include "trials/rmse_bar_chart.hpp"
 #include "trials/trial_info_panel.hpp"
@@ -104,6 +109,12 @@ void TrialsView::buildUi() {
   delete_button_->setToolTip(tr("Delete the selected trials and their samples from the workspace (Delete key)"));
   connect(delete_button_, &QPushButton::clicked, this, &TrialsView::requestDeleteSelected);
   bar->addWidget(delete_button_);
+  identify_button_ = new QPushButton(tr("Identify..."), this);
+  identify_button_->setObjectName(QStringLiteral("trials-identify"));
+  identify_button_->setToolTip(
+      tr("Fit the twin's CCM parameters (friction, inertias, cables, drive lag) to the selected trials"));
+  connect(identify_button_, &QPushButton::clicked, this, [this] { (void)openIdentifyDialog(); });
+  bar->addWidget(identify_button_);
   export_button_ = new QToolButton(this);
   export_button_->setText(tr("Export"));
   export_button_->setPopupMode(QToolButton::InstantPopup);
@@ -258,11 +269,19 @@ void TrialsView::buildUi() {
   cc->addWidget(cycle_joint_);
   connect(cycle_trial_box_, QOverload<int>::of(&QComboBox::activated), this, [this](int) { updateGaitCycleView(); });
   connect(cycle_joint_, QOverload<int>::of(&QComboBox::activated), this, [this](int) { updateGaitCycleView(); });
-  plots->addWidget(titled(tr("Gait cycles"), cycles_, cycle_controls, plots));
+  // The gait cycles and the hysteresis share a place, as tabs.
+  results_ = new IdentificationResults(this);
+  cycle_tabs_ = new QTabWidget(plots);
+  cycle_tabs_->setObjectName(QStringLiteral("trials-cycle-tabs"));
+  cycle_tabs_->setDocumentMode(true);
+  cycle_tabs_->addTab(titled(tr("Gait cycles"), cycles_, cycle_controls, cycle_tabs_), tr("Gait cycles"));
+  hysteresis_ = new HysteresisView(workspace_, *results_, cycle_tabs_);
+  cycle_tabs_->addTab(hysteresis_, tr("Hysteresis"));
+  plots->addWidget(cycle_tabs_);
 
   bars_ = new RmseBarChart(plots);
   // Qwt plots take their size hint as their minimum; here they share the room.
-  for (QwtPlot* p : std::initializer_list<QwtPlot*>{overlay_, cycles_, bars_}) {
+  for (QwtPlot* p : std::initializer_list<QwtPlot*>{overlay_, cycles_, bars_, hysteresis_->plot()}) {
     p->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
     p->setMinimumSize(240, 200);
     // Right click: this plot alone as PNG, SVG or PDF.
@@ -482,6 +501,7 @@ void TrialsView::updateEditor() {
   tags_edit_->setEnabled(t != nullptr);
   save_edit_->setEnabled(t != nullptr);
   delete_button_->setEnabled(t != nullptr);
+  identify_button_->setEnabled(!selectedTrials().empty());
   if (!t || !store) {
     notes_edit_->clear();
     tags_edit_->clear();
@@ -578,6 +598,14 @@ void TrialsView::updateSelection() {
     cycle_trial_box_->setCurrentIndex(i >= 0 ? i : 0);
   }
   updateGaitCycleView();
+  {
+    std::vector<HysteresisView::TrialChoice> choices;
+    for (const auto& t : selected_)
+      choices.push_back({t->id(), t->label(), parseStoredTrialConfig(t->meta().config_json).reference_period_s,
+                         t->summary().last_t_s});
+    hysteresis_->setTrials(choices);
+  }
+  identify_button_->setEnabled(!ids.empty());
   const qint64 fill_ns = clock.nsecsElapsed();
   // Painted now, so the time below is the whole way from the selection to the pixels.
   for (QWidget* w : std::initializer_list<QWidget*>{comparison_table_->viewport(), overlay_, cycles_, bars_})
@@ -589,6 +617,32 @@ void TrialsView::updateSelection() {
                      1e-6 * static_cast<double>(end_ns)};
   Q_EMIT selectionUpdated();
 }
+
+IdentifyDialog* TrialsView::openIdentifyDialog() {
+  const std::vector<TrialId> ids = selectedTrials();
+  if (ids.empty()) {
+    showMessage(tr("Select the trials to identify from first."), true);
+    return nullptr;
+  }
+  if (!identify_dialog_) {
+    identify_dialog_ = new IdentifyDialog(workspace_, *results_, this);
+    identify_dialog_->setWindowFlag(Qt::Window);
+    connect(identify_dialog_, &IdentifyDialog::segmentChanged, hysteresis_, &HysteresisView::setSegmentSeconds);
+  }
+  // A running fit keeps its trials; the offer changes only when none runs.
+  if (!identify_dialog_->fitRunning()) {
+    std::vector<TrialSummary> trials;
+    for (TrialId id : ids)
+      if (const TrialSummary* t = model_->trialAt(model_->rowOf(id))) trials.push_back(*t);
+    identify_dialog_->setTrials(trials);
+  }
+  identify_dialog_->show();
+  identify_dialog_->raise();
+  identify_dialog_->activateWindow();
+  return identify_dialog_;
+}
+
+void TrialsView::showHysteresis() { cycle_tabs_->setCurrentWidget(hysteresis_); }
 
 void TrialsView::updateGaitCycleView() {
   const int i = cycle_trial_box_->currentIndex();

@@ -15,6 +15,12 @@
 // selected trials with their samples (TrialStore::deleteTrial), Cancel leaves them. The golden trial
 // and a trial being recorded are refused, saying why.
 //
+// Identify... opens the Identify dialog (identify_dialog.hpp) on the selected trials: the fit of the
+// twin's CCM parameters, run off the GUI thread, its report, the session's results side by side and the
+// identified twin saved as a file. Beside the gait cycles, the Hysteresis tab (hysteresis_view.hpp) draws
+// a selected trial's transmission error against the joint's displacement, measured and as a model
+// simulates it (the twin the trial recorded, or a result of the session).
+//
 // Every export returns the error (naming the file and why) or nothing; the menu actions show it.
 // GUI thread only.
 #include <QString>
@@ -34,6 +40,7 @@ class QFrame;
 class QLabel;
 class QLineEdit;
 class QPushButton;
+class QTabWidget;
 class QTableView;
 class QToolButton;
 
@@ -41,6 +48,9 @@ namespace rrf::gui {
 
 class ComparisonTable;
 class GaitCyclePlot;
+class HysteresisView;
+class IdentificationResults;
+class IdentifyDialog;
 class RmseBarChart;
 class TrialListModel;
 class TrialOverlayPlot;
@@ -71,6 +81,17 @@ class TrialsView : public QWidget {
   std::optional<QString> deleteTrials(const std::vector<TrialId>& ids);
   // Why the trial may not be deleted (the golden baseline, being recorded, not listed); nothing if it may.
   std::optional<QString> whyNotDeletable(TrialId id) const;
+
+  // Opens the Identify dialog (not modal) on the selected trials and returns it; null when none is selected.
+  IdentifyDialog* openIdentifyDialog();
+  // The dialog once opened (null before), the session's identification results, the Hysteresis tab.
+  IdentifyDialog* identifyDialog() const { return identify_dialog_; }
+  IdentificationResults& identificationResults() const { return *results_; }
+  HysteresisView* hysteresisView() const { return hysteresis_; }
+  QPushButton* identifyButton() const { return identify_button_; }
+  QTabWidget* cycleTabs() const { return cycle_tabs_; }
+  // Shows the Hysteresis tab (it computes its series only while shown).
+  void showHysteresis();
 
   // The comparison last shown (of the selection), as hrec's API computed it.
   const std::optional<TrialComparison>& comparison() const noexcept { return comparison_; }
@@ -158,6 +179,11 @@ class TrialsView : public QWidget {
   TrialOverlayPlot* overlay_ = nullptr;
   GaitCyclePlot* cycles_ = nullptr;
   RmseBarChart* bars_ = nullptr;
+  QPushButton* identify_button_ = nullptr;
+  IdentificationResults* results_ = nullptr;
+  IdentifyDialog* identify_dialog_ = nullptr;
+  QTabWidget* cycle_tabs_ = nullptr;
+  HysteresisView* hysteresis_ = nullptr;
 };
 
 }  // namespace rrf::gui
