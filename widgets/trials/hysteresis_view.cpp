@@ -47,7 +47,12 @@ HysteresisView::HysteresisView(Workspace& workspace, IdentificationResults& resu
   status_ = new QLabel(this);
   status_->setObjectName(QStringLiteral("hysteresis-status"));
   status_->setWordWrap(true);
-  status_->setMaximumWidth(420);
+  status_->setMaximumWidth(260);
+  // Long trial and model names must not widen the page beyond the plots beside it.
+  for (QComboBox* b : {trial_box_, model_box_, axes_box_, window_box_}) {
+    b->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
+    b->setMinimumContentsLength(8);
+  }
   bar->addWidget(trial_box_);
   bar->addWidget(joint_box_);
   bar->addWidget(model_box_, 1);
