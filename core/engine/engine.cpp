@@ -65,6 +65,7 @@ std::optional<std::string> validate(const EngineConfig& c) {
     if (auto e = validate(a.pid, c.rate_hz)) return name + ": " + *e;
     if (auto e = validate(a.adaptive, c.rate_hz)) return name + ": " + *e;
     if (auto e = validate(a.torque)) return name + ": " + *e;
+    if (auto e = validate(a.friction, c.rate_hz)) return name + ": " + *e;
     if (auto e = validate(a.limits)) return name + ": " + *e;
     if (a.enabled && !a.reference) return name + ": an enabled axis needs a reference";
     any = any || a.enabled;
@@ -125,6 +126,7 @@ Engine::Engine(EngineConfig config, std::unique_ptr<RigIo> io, std::unique_ptr<C
     shadow_.axes[jointIndex(j)].torque = tg;
     ax.control = std::make_unique<AxisController>(a.pid, a.adaptive, tg);
     ax.control->setBlendCycles(blend_cycles);
+    ax.control->setFrictionCompensation(a.friction);
     ax.pid_clamp_Nm = a.pid.output_limit_Nm;
     ax.adaptive_clamp_Nm = a.adaptive.output_limit_Nm;
     ax.torque_clamp_Nm = tg.output_limit_Nm;
@@ -284,6 +286,14 @@ std::optional<std::string> Engine::setTorqueGains(Joint j, const TorqueGains& g)
   if (auto e = deriveSpeedFloors(j, a, ref_peak_velocity_rad_s_[jointIndex(j)])) return e;
   if (auto e = submit(SetTorque{j, a.torque})) return e;
   shadow_.axes[jointIndex(j)].torque = a.torque;
+  return std::nullopt;
+}
+
+std::optional<std::string> Engine::setFrictionCompensation(Joint j, const FrictionCompensation& c) {
+  std::lock_guard lock(submit_mutex_);
+  if (auto e = validate(c, shadow_.rate_hz)) return std::string(jointName(j)) + ": " + *e;
+  if (auto e = submit(SetFrictionCompensation{j, c})) return e;
+  shadow_.axes[jointIndex(j)].friction = c;
   return std::nullopt;
 }
 
@@ -566,6 +576,8 @@ void Engine::apply(const ParamChange& c) noexcept {
           } else if constexpr (std::is_same_v<T, SetTorque>) {
             ax.control->setTorqueGains(v.gains);
             ax.torque_clamp_Nm = v.gains.output_limit_Nm;
+          } else if constexpr (std::is_same_v<T, SetFrictionCompensation>) {
+            ax.control->setFrictionCompensation(v.compensation);
           } else if constexpr (std::is_same_v<T, SetLaw>)
             ax.law = v.law;
           else if constexpr (std::is_same_v<T, SetReference>)
@@ -670,6 +682,7 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::int64_t stall_ns) noexcept
       } else {
         drive.torque_cmd_Nm = res.out.torque_cmd_Nm;
         drive.speed_limit_motor_rad_s = res.out.speed_limit_motor_rad_s;
+        as.friction_ff_Nm = ax.control->frictionFeedForwardNm();
       }
       as.active = res.active;
       if (mode_ == ControlMode::Hybrid && ref[i].in_contact != ax.last_contact) {

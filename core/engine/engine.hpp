@@ -41,6 +41,8 @@ struct AxisConfig {
   PidGains pid = pidFromPaper();
   AdaptiveGains adaptive = adaptiveFromPaper();
   TorqueGains torque;
+  // The CCM friction feed-forward of the position laws (ccm_friction_observer.hpp); off by default.
+  FrictionCompensation friction;
   std::shared_ptr<const Reference> reference;               // required when enabled
   std::shared_ptr<const TorqueReference> torque_reference;  // required for torque and hybrid modes
   AxisSafetyLimits limits;
@@ -145,6 +147,8 @@ class Engine {
   std::optional<std::string> setPidGains(Joint j, const PidGains& g);
   std::optional<std::string> setAdaptiveGains(Joint j, const AdaptiveGains& g);
   std::optional<std::string> setTorqueGains(Joint j, const TorqueGains& g);
+  // On, off, its gain or its model, during a trial too: the feed-forward ramps over c.blend_s.
+  std::optional<std::string> setFrictionCompensation(Joint j, const FrictionCompensation& c);
   std::optional<std::string> setPositionLaw(Joint j, PositionLaw law);
   std::optional<std::string> setMode(ControlMode mode);
   std::optional<std::string> setReference(Joint j, std::shared_ptr<const Reference> r);

@@ -6,6 +6,7 @@
 #include <variant>
 
 #include "control/adaptive_controller.hpp"
+#include "control/ccm_friction_observer.hpp"
 #include "control/pid_controller.hpp"
 #include "control/torque_controller.hpp"
 #include "engine/engine_types.hpp"
@@ -56,9 +57,14 @@ struct SetEnabled {
 struct Command {
   OperatorCommand command;
 };
+struct SetFrictionCompensation {
+  Joint joint;
+  FrictionCompensation compensation;
+};
 
+// New alternatives are appended: their index is stored (ParamKind).
 using ParamChange = std::variant<SetPid, SetAdaptive, SetTorque, SetLaw, SetMode, SetReference, SetTorqueReference,
-                                 SetLimits, SetEnabled, Command>;
+                                 SetLimits, SetEnabled, Command, SetFrictionCompensation>;
 
 // Index of the alternative, stored in ParamsApplied events (EngineEvent::a).
 enum class ParamKind : std::uint32_t {
@@ -71,7 +77,8 @@ enum class ParamKind : std::uint32_t {
   TorqueReference,
   Limits,
   Enabled,
-  Command
+  Command,
+  FrictionCompensation
 };
 
 }  // namespace rrf

@@ -22,6 +22,18 @@ std::optional<ControlMode> parseControlMode(std::string_view s) noexcept {
   return std::nullopt;
 }
 
+FrictionModel frictionModelFromTwin(const AxisTwinParams& p) noexcept {
+  FrictionModel m;
+  m.kappa_phi_Nm_per_rad = p.ccm.kappa_phi_Nm_per_rad;
+  m.kappa_eta_Nm = p.ccm.kappa_eta_Nm;
+  m.nu_c_Nm_s_per_rad = p.ccm.nu_c_Nm_s_per_rad;
+  m.offset_T0_Nm = p.ccm.offset_T0_Nm;
+  m.bw_rho_per_rad = p.ccm.bw_rho_per_rad;
+  m.bw_sigma = p.ccm.bw_sigma;
+  m.bw_n = p.ccm.bw_n;
+  return m;
+}
+
 EngineConfig engineConfigFor(const SimTrialConfig& cfg) {
   if (!(cfg.duration_s > 0.0 && std::isfinite(cfg.duration_s)))
     throw std::invalid_argument("trial duration must be > 0 s");
@@ -49,6 +61,7 @@ EngineConfig engineConfigFor(const SimTrialConfig& cfg) {
     a.pid = s->pid;
     a.adaptive = s->adaptive;
     a.torque = s->torque;
+    a.friction = withFiltersForRate(s->friction, c.rate_hz);
     a.reference = s->reference;
     a.torque_reference = s->torque_reference;
     any = true;

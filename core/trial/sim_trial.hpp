@@ -14,6 +14,7 @@
 
 #include "common/joint.hpp"
 #include "control/adaptive_controller.hpp"
+#include "control/ccm_friction_observer.hpp"
 #include "control/pid_controller.hpp"
 #include "control/torque_controller.hpp"
 #include "engine/engine.hpp"
@@ -37,7 +38,14 @@ struct JointTrialSetup {
   TorqueGains torque{};
   // Torque and hybrid modes: the joint torque reference (in contact). Empty: none (0 N m).
   std::shared_ptr<const TorqueReference> torque_reference{};
+  // The position laws' CCM friction feed-forward (off by default); its model from a twin's parameters
+  // (frictionModelFromTwin).
+  FrictionCompensation friction{};
 };
+
+// The CCM friction model (ccm.* of a twin parameter file) as the friction observer takes it: the one
+// place the twin's parameters become the controller's (control/ does not know the twin).
+FrictionModel frictionModelFromTwin(const AxisTwinParams& p) noexcept;
 
 struct SimTrialConfig {
   ControllerKind controller = ControllerKind::Pid;  // the position law

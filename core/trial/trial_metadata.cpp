@@ -76,6 +76,23 @@ json torqueJson(const TorqueGains& g) {
           {"speed", speedJson(g.speed)}};
 }
 
+json frictionModelJson(const FrictionModel& m) {
+  // The twin file's ccm.* keys (twin_params_file.hpp).
+  return {{"kappa_phi_Nm_per_rad", m.kappa_phi_Nm_per_rad},
+          {"kappa_eta_Nm", m.kappa_eta_Nm},
+          {"nu_c_Nm_s_per_rad", m.nu_c_Nm_s_per_rad},
+          {"offset_T0_Nm", m.offset_T0_Nm},
+          {"bw_rho_per_rad", m.bw_rho_per_rad},
+          {"bw_sigma", m.bw_sigma},
+          {"bw_n", m.bw_n}};
+}
+
+json frictionJson(const FrictionCompensation& c, const std::string& source) {
+  return {{"enabled", c.enabled},   {"gain", c.gain},
+          {"blend_s", c.blend_s},   {"proximal_cutoff_hz", c.proximal_cutoff_hz},
+          {"model_source", source}, {"model", frictionModelJson(c.model)}};
+}
+
 json limitsJson(const AxisSafetyLimits& l) {
   return {{"min_angle_rad", l.min_angle_rad},
           {"max_angle_rad", l.max_angle_rad},
@@ -204,6 +221,7 @@ std::string trialConfigJson(const EngineConfig& config, const TrialContext& cont
         {"pid", pidJson(a.pid)}, {"adaptive", adaptiveJson(a.adaptive)}, {"torque", torqueJson(a.torque)}};
     ax["gains_paper"] = {{"pid", paperPidJson(paperPidFromSi(a.pid, context.paper_units))},
                          {"adaptive", paperAdaptiveJson(paperAdaptiveFromSi(a.adaptive, context.paper_units))}};
+    ax["friction_compensation"] = frictionJson(a.friction, context.friction_model_source);
     ax["limits_si"] = limitsJson(a.limits);
     axes[jointName(jt)] = ax;
   }
@@ -258,6 +276,28 @@ StoredTrialConfig parseStoredTrialConfig(std::string_view config_json) noexcept 
       for (Joint jt : kAllJoints) {
         const auto ax = axes->find(std::string(jointName(jt)));
         if (ax == axes->end() || !ax->is_object()) continue;
+        const json& fc = child(*ax, "friction_compensation");
+        if (fc.is_object()) {
+          FrictionCompensation f;
+          const json& on = child(fc, "enabled");
+          f.enabled = on.is_boolean() && on.get<bool>();
+          if (const auto v = number(fc, "gain")) f.gain = *v;
+          if (const auto v = number(fc, "blend_s")) f.blend_s = *v;
+          if (const auto v = number(fc, "proximal_cutoff_hz")) f.proximal_cutoff_hz = *v;
+          const json& m = child(fc, "model");
+          const std::pair<const char*, double*> keys[] = {{"kappa_phi_Nm_per_rad", &f.model.kappa_phi_Nm_per_rad},
+                                                          {"kappa_eta_Nm", &f.model.kappa_eta_Nm},
+                                                          {"nu_c_Nm_s_per_rad", &f.model.nu_c_Nm_s_per_rad},
+                                                          {"offset_T0_Nm", &f.model.offset_T0_Nm},
+                                                          {"bw_rho_per_rad", &f.model.bw_rho_per_rad},
+                                                          {"bw_sigma", &f.model.bw_sigma},
+                                                          {"bw_n", &f.model.bw_n}};
+          for (const auto& [key, field] : keys)
+            if (const auto v = number(m, key)) *field = *v;
+          c.friction[jointIndex(jt)] = f;
+          const json& src = child(fc, "model_source");
+          if (src.is_string()) c.friction_model_source[jointIndex(jt)] = src.get<std::string>();
+        }
         const json& law = child(*ax, "law");
         const bool adaptive = law.is_string() && law.get<std::string>() == lawName(PositionLaw::Adaptive);
         const json& gains = child(child(*ax, "gains_si"), adaptive ? "adaptive" : "pid");

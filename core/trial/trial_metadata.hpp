@@ -16,6 +16,9 @@
 //                        "gains_si": {"pid": {...}, "adaptive": {...}, "torque": {...}},
 //                        "gains_paper": {"pid": {"K": .., "K_I": .., "K_D": ..},
 //                                        "adaptive": {"k": .., "lambda": .., ..., "psi0": .., "H0": ..}},
+//                        "friction_compensation": {"enabled": false, "gain": 1, "blend_s": 0.2,
+//                                                  "proximal_cutoff_hz": 50, "model_source": "...",
+//                                                  "model": {"kappa_phi_Nm_per_rad": .., ... "bw_n": ..}},
 //                        "limits_si": {...}},
 //              "mtp": {...}},
 //     "paper_units": {"command_unit_Nm": 0.1, "xi_in_degrees": false},
@@ -57,6 +60,8 @@ struct TrialContext {
   std::optional<double> reference_period_s;  // the gait cycle (s), when known
   PaperUnitConvention paper_units;           // for the gains in paper units
   std::string extra_json;                    // optional JSON object stored under "extra"
+  // Where the friction compensation's model came from (a twin parameter file, or "calibrated twin").
+  std::string friction_model_source;
 };
 
 // "fnv1a64:0123456789abcdef" of the bytes.
@@ -90,6 +95,9 @@ struct StoredTrialConfig {
   // defaults), and the running law's output limit.
   std::array<std::optional<AdaptiveGains>, kJointCount> adaptive_bounds{};
   std::array<double, kJointCount> clamp_Nm{};
+  // Per joint, the CCM friction feed-forward the trial ran with (unset: a record from before it, i.e. off).
+  std::array<std::optional<FrictionCompensation>, kJointCount> friction{};
+  std::array<std::string, kJointCount> friction_model_source{};
 };
 StoredTrialConfig parseStoredTrialConfig(std::string_view config_json) noexcept;
 

@@ -89,6 +89,10 @@ TrialSetup trialSetup(const TrialMeta& m) {
       }
       gains_key += name + ":" + law + "=" + law_si.dump();
       if (torque_law) gains_key += ",torque=" + member(si, "torque").dump();
+      // The friction feed-forward's gain and model, when it ran (a record without it ran none).
+      const json& fc = member(ax, "friction_compensation");
+      const bool fc_on = member(fc, "enabled").is_boolean() && member(fc, "enabled").get<bool>();
+      if (fc_on) gains_key += ",friction=" + member(fc, "gain").dump() + member(fc, "model").dump();
       gains_key += ";";
       std::string text = law == "pid"        ? numbers(member(paper, "pid"), {"K", "K_I", "K_D"})
                          : law == "adaptive" ? numbers(member(paper, "adaptive"), {"k", "lambda", "delta", "mu", "rho"})
@@ -100,8 +104,11 @@ TrialSetup trialSetup(const TrialMeta& m) {
         const std::string t = numbers(member(si, "torque"), {"kp", "ki_per_s"});
         if (!t.empty()) text += (text.empty() ? "" : ", ") + std::string("torque ") + t;
       }
+      if (fc_on)
+        text += (text.empty() ? "" : ", ") + std::string("friction comp. g=") +
+                sig4(member(fc, "gain").is_number() ? member(fc, "gain").get<double>() : 0.0);
       gains_text += (gains_text.empty() ? "" : "; ") + name + " " + law + (text.empty() ? "" : " " + text);
-      laws += (laws.empty() ? "" : ", ") + name + " " + law;
+      laws += (laws.empty() ? "" : ", ") + name + " " + law + (fc_on ? " + friction compensation" : "");
     }
   }
   SetupValue& gains = s[SetupAspect::Gains];

@@ -9,14 +9,16 @@
 //               text: the name, with the hash's first 8 hex digits
 //   gains       key: the SI gains of the laws that drive (per enabled joint: PID or adaptive, plus the
 //               torque law in torque and hybrid mode), every digit; the adaptive law's variant and
-//               dead zone among them (a record without them counts as "projection", no dead zone);
+//               dead zone among them (a record without them counts as "projection", no dead zone), and
+//               the friction feed-forward's gain and model when it was on (a record without it: off);
 //               text: the gain set's name when the record names one (config_json "extra": {"gain_set":
 //               "..."}), else those gains in the paper's units, 4 significant digits, with the
-//               adaptive law's variant
+//               adaptive law's variant and "friction comp. g=..." when it was on
 //   rig         key: the drive identity on a rig, the twin's parameters on the twin (the twin's seed is
 //               noise, not a different rig); text: the drive identity, or "digital twin" with the
 //               parameters' hash
-//   controller  key and text: the controller, the mode and each enabled joint's law
+//   controller  key and text: the controller, the mode and each enabled joint's law (with "+ friction
+//               compensation" in the key when it was on)
 #include <array>
 #include <cstddef>
 #include <string>

@@ -80,6 +80,8 @@ QString paramKindText(std::uint32_t kind) {
       return QObject::tr("axis enabled");
     case ParamKind::Command:
       return QObject::tr("command (arm/start/stop/reset)");
+    case ParamKind::FrictionCompensation:
+      return QObject::tr("friction compensation");
   }
   return QObject::tr("kind %1").arg(kind);
 }
