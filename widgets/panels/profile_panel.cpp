@@ -26,6 +26,7 @@
 #include <QLineEdit>
 #include <QPen>
 #include <QPushButton>
+#include <QSettings>
 #include <QSignalBlocker>
 #include <QStringList>
 #include <QVBoxLayout>
@@ -200,6 +201,7 @@ ProfilePanel::ProfilePanel(Engine& engine, const QString& resources_dir, QWidget
     : QWidget(parent), engine_(engine), resources_dir_(resources_dir) {
   setObjectName(QStringLiteral("ProfilePanel"));
   buildUi();
+  restoreExcitationSettings();
   selectBuiltIn(BuiltIn::PaperSine);
 }
 
@@ -221,15 +223,13 @@ void ProfilePanel::buildUi() {
                    static_cast<int>(BuiltIn::SyntheticMtp));
   source_->addItem(tr("Measured ankle + SYNTHETIC MTP, stride %1 s").arg(kBuiltInStrideS),
                    static_cast<int>(BuiltIn::MeasuredAnkleAndSyntheticMtp));
-  source_->addItem(tr("Excitation: chirp 0.2-3 Hz, 15 deg, sweep 20 s (ankle)"),
-                   static_cast<int>(BuiltIn::ExcitationChirp));
-  source_->addItem(tr("Excitation: multisine 0.2-3 Hz, 15 deg, period 10 s (ankle)"),
-                   static_cast<int>(BuiltIn::ExcitationMultisine));
+  // The excitations' entries name their fields' values (updateExcitationItems).
+  source_->addItem(QString(), static_cast<int>(BuiltIn::ExcitationChirp));
+  source_->addItem(QString(), static_cast<int>(BuiltIn::ExcitationMultisine));
   source_->addItem(tr("CSV file (load it below)"), kCsvItem);
   // Not as wide as the longest entry (the list opens as wide as it needs): the row must fit the dock.
   source_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
   source_->setMinimumContentsLength(12);
-  source_->view()->setMinimumWidth(source_->view()->sizeHintForColumn(0) + 8);  // entries in full, stride too
   reference_label->setBuddy(source_);
   top->addWidget(source_, 1);
   use_ = new QPushButton(tr("Use"), this);
@@ -237,6 +237,12 @@ void ProfilePanel::buildUi() {
   use_->setToolTip(tr("Give the selected reference to the engine (not during a trial)"));
   top->addWidget(use_);
   layout->addLayout(top);
+
+  // Under the list, so the fields are on screen with the list that chose them; shown for an excitation.
+  excitation_ = new ExcitationEditor(this);
+  excitation_->setVisible(false);
+  layout->addWidget(excitation_);
+  updateExcitationItems();
 
   auto* csv = new QGroupBox(tr("CSV file"), this);
   auto* form = new QFormLayout(csv);
@@ -336,6 +342,7 @@ void ProfilePanel::buildUi() {
   stride_->installEventFilter(this);
   if (auto* inner = stride_->findChild<QLineEdit*>()) inner->installEventFilter(this);
   connect(use_, &QPushButton::clicked, this, &ProfilePanel::useSelected);
+  connect(excitation_, &ExcitationEditor::changed, this, &ProfilePanel::excitationChanged);
 }
 
 bool ProfilePanel::eventFilter(QObject* watched, QEvent* event) {
@@ -403,35 +410,11 @@ std::string ProfilePanel::sineDefinition(const SineParams& p) {
   return text;
 }
 
-ChirpParams ProfilePanel::builtInChirp() { return ChirpParams{degToRad(15.0), 0.2, 3.0, 20.0, 0.0, 0.5}; }
-MultisineParams ProfilePanel::builtInMultisine() { return MultisineParams{degToRad(15.0), 0.2, 3.0, 10.0, 0.0}; }
+ChirpParams ProfilePanel::builtInChirp() { return chirpParams(ExcitationSettings{}); }
+MultisineParams ProfilePanel::builtInMultisine() { return multisineParams(ExcitationSettings{}); }
 
 std::optional<ProfilePanel::Selection> ProfilePanel::loadBuiltIn(BuiltIn b, QString& error) const {
   Selection s;
-  if (b == BuiltIn::ExcitationChirp) {
-    const ChirpParams p = builtInChirp();
-    s.joints[jointIndex(Joint::Ankle)] = JointSelection{std::make_shared<ChirpReference>(p), p.sweep_s};
-    s.description = tr("chirp %1-%2 Hz, %3 deg, sweep %4 s (ankle; identification excitation)")
-                        .arg(p.f_start_hz)
-                        .arg(p.f_end_hz)
-                        .arg(radToDeg(p.amplitude_rad))
-                        .arg(p.sweep_s);
-    s.hash = profileHashOfDefinition(s.description.toStdString());
-    return s;
-  }
-  if (b == BuiltIn::ExcitationMultisine) {
-    const MultisineParams p = builtInMultisine();
-    auto r = std::make_shared<MultisineReference>(p);
-    s.description = tr("multisine %1-%2 Hz (%3 harmonics of 1/%4 s), %5 deg (ankle; identification excitation)")
-                        .arg(p.f_low_hz)
-                        .arg(p.f_high_hz)
-                        .arg(r->frequenciesHz().size())
-                        .arg(p.period_s)
-                        .arg(radToDeg(p.amplitude_rad));
-    s.joints[jointIndex(Joint::Ankle)] = JointSelection{std::move(r), p.period_s};
-    s.hash = profileHashOfDefinition(s.description.toStdString());
-    return s;
-  }
   if (b == BuiltIn::PaperSine) {
     const SineParams p = paperSine();
     s.joints[jointIndex(Joint::Ankle)] = JointSelection{std::make_shared<SineReference>(p), 1.0 / p.frequency_hz};
@@ -463,6 +446,15 @@ std::optional<ProfilePanel::Selection> ProfilePanel::loadBuiltIn(BuiltIn b, QStr
 }
 
 bool ProfilePanel::selectBuiltIn(BuiltIn b) {
+  if (b == BuiltIn::ExcitationChirp || b == BuiltIn::ExcitationMultisine) {
+    {
+      const QSignalBlocker block(excitation_);  // selected below, once
+      excitation_->setKind(b == BuiltIn::ExcitationChirp ? ExcitationKind::Chirp : ExcitationKind::Multisine);
+    }
+    select(excitationSelection(), source_->findData(static_cast<int>(b)));
+    last_error_ = selection_->unusable;  // said next to the fields, not under the preview
+    return last_error_.isEmpty();
+  }
   QString error;
   auto s = loadBuiltIn(b, error);
   if (!s) {
@@ -515,6 +507,10 @@ void ProfilePanel::select(Selection s, int source_index) {
   source_->setToolTip(tr("%1\nThe shipped profiles are in %2 (see profiles/README.md for their sources)")
                           .arg(source_->itemText(source_index), QDir::toNativeSeparators(resources_dir_)));
   description_->setText(wrappable(tr("Selected: %1").arg(selection_->description)));
+  excitation_->setVisible(excitationSelected());
+  use_->setEnabled(selection_->unusable.isEmpty());
+  use_->setToolTip(selection_->unusable.isEmpty() ? tr("Give the selected reference to the engine (not during a trial)")
+                                                  : tr("Not usable: %1").arg(selection_->unusable));
   updatePreview();
   clearError();
   Q_EMIT selectionChanged(selection_->description);
@@ -649,6 +645,15 @@ void ProfilePanel::updatePreview() {
     rich << QStringLiteral("<span style=\"color:%1\">%2</span>")
                 .arg(ok ? colour.name() : QStringLiteral("#b00020"), line.toHtmlEscaped());
   }
+  if (hi - lo < 1.0) {  // nothing to show (an excitation whose fields are wrong)
+    lo -= 10.0;
+    hi += 10.0;
+  }
+  const bool excitation = excitationSelected();
+  plot_->setAxisTitle(QwtPlot::xBottom, !excitation ? tr("% of the cycle")
+                                        : excitation_->kind() == ExcitationKind::Chirp
+                                            ? tr("% of one sweep (%1 s)").arg(excitation_->settings().sweep_s)
+                                            : tr("% of one period (%1 s)").arg(excitation_->settings().period_s));
   peaks_ = plain.join(QLatin1Char('\n'));
   peaks_label_->setText(rich.join(QStringLiteral("<br>")));
   const double margin = 0.08 * (hi - lo);
@@ -661,6 +666,10 @@ void ProfilePanel::updatePreview() {
 bool ProfilePanel::useSelected() {
   if (!selection_) {
     showError(tr("Not used: nothing is selected"));
+    return false;
+  }
+  if (!selection_->unusable.isEmpty()) {
+    showError(tr("Not used: %1").arg(selection_->unusable));
     return false;
   }
   if (!within_limits_) {
@@ -694,6 +703,91 @@ bool ProfilePanel::useSelected() {
   clearError();
   Q_EMIT referenceChanged(in_use_);
   return true;
+}
+
+// ------------------------------------------------------------------------------------------ excitations
+
+namespace {
+
+constexpr const char* kExcitationJoint = "joint";
+constexpr const char* kExcitationKeys[] = {"low_hz",  "high_hz", "amplitude_deg", "offset_deg",
+                                           "sweep_s", "fade_s",  "period_s"};
+
+std::array<double*, 7> fieldsOf(ExcitationSettings& s) {
+  return {&s.low_hz, &s.high_hz, &s.amplitude_deg, &s.offset_deg, &s.sweep_s, &s.fade_s, &s.period_s};
+}
+
+}  // namespace
+
+bool ProfilePanel::excitationSelected() const {
+  const int item = source_->property("selected").isValid() ? source_->property("selected").toInt() : kCsvItem;
+  return item == static_cast<int>(BuiltIn::ExcitationChirp) || item == static_cast<int>(BuiltIn::ExcitationMultisine);
+}
+
+// The excited joint gets the excitation, the other one a reference that holds it still, so the pair
+// is one selection that Use hands over whole (and the trial record names both).
+ProfilePanel::Selection ProfilePanel::excitationSelection() const {
+  const BuiltExcitation& e = excitation_->current();
+  const Joint j = excitation_->settings().joint;
+  Selection s;
+  if (e.reference) {
+    s.joints[jointIndex(j)] = JointSelection{e.reference, e.period_s};
+    s.joints[jointIndex(j == Joint::Ankle ? Joint::Mtp : Joint::Ankle)] = JointSelection{e.held, e.period_s};
+  }
+  s.description = e.description;
+  s.hash = profileHashOfDefinition(e.definition);
+  s.unusable = e.problem;
+  return s;
+}
+
+void ProfilePanel::excitationChanged() {
+  updateExcitationItems();
+  if (excitation_->current().ok()) saveExcitationSettings();
+  if (!excitationSelected()) return;
+  select(excitationSelection(), source_->findData(source_->property("selected").toInt()));
+  last_error_ = selection_->unusable;
+}
+
+void ProfilePanel::updateExcitationItems() {
+  const ExcitationSettings s = excitation_->settings();
+  source_->setItemText(source_->findData(static_cast<int>(BuiltIn::ExcitationChirp)),
+                       tr("Excitation: %1").arg(excitationShortName(ExcitationKind::Chirp, s)));
+  source_->setItemText(source_->findData(static_cast<int>(BuiltIn::ExcitationMultisine)),
+                       tr("Excitation: %1").arg(excitationShortName(ExcitationKind::Multisine, s)));
+  source_->view()->setMinimumWidth(source_->view()->sizeHintForColumn(0) + 8);  // entries in full, stride too
+}
+
+ExcitationSettings ProfilePanel::excitationSettings() const { return excitation_->settings(); }
+
+void ProfilePanel::setExcitationSettings(const ExcitationSettings& s) { excitation_->setSettings(s); }
+
+QString ProfilePanel::excitationProblem() const { return excitation_->current().problem; }
+
+void ProfilePanel::saveExcitationSettings() const {
+  QSettings q;
+  q.beginGroup(excitationSettingsGroup());
+  ExcitationSettings s = excitation_->settings();
+  q.setValue(QString::fromLatin1(kExcitationJoint), QString::fromUtf8(jointName(s.joint).data()));
+  const auto fields = fieldsOf(s);
+  for (std::size_t i = 0; i < fields.size(); ++i) q.setValue(QString::fromLatin1(kExcitationKeys[i]), *fields[i]);
+}
+
+void ProfilePanel::restoreExcitationSettings() {
+  const QSettings q;
+  const QString group = excitationSettingsGroup() + QLatin1Char('/');
+  ExcitationSettings s;  // what is not stored, or not a number, keeps its default
+  if (q.value(group + QString::fromLatin1(kExcitationJoint)).toString() == QLatin1String("mtp")) s.joint = Joint::Mtp;
+  const auto fields = fieldsOf(s);
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    bool ok = false;
+    const double v = q.value(group + QString::fromLatin1(kExcitationKeys[i])).toDouble(&ok);
+    if (ok && std::isfinite(v)) *fields[i] = v;
+  }
+  {
+    const QSignalBlocker block(excitation_);  // nothing is selected yet, and what was read need not be written
+    excitation_->setSettings(s);
+  }
+  updateExcitationItems();
 }
 
 // ------------------------------------------------------------------------------------------ messages

@@ -6,7 +6,10 @@
 // with the engine's reason). A file that fails to load shows the loader's message with its file, line
 // and column; the selection made before stays. The Stride box follows the mapping: a spec with its own
 // stride= shows it and locks the box, a time file's spec shows that no stride applies. Enter in any of
-// the file fields loads, as the Load button does.
+// the file fields loads, as the Load button does. An excitation (chirp, multisine) shows its fields
+// (ExcitationEditor: joint, band, amplitude, offset, sweep and fade or period); each edit is checked
+// and previewed at once, a wrong set is said next to the fields and cannot be used, the other joint
+// is held still, and the last good set is kept in QSettings (profile/excitation/...) for the next start.
 //
 // GUI thread only: the engine is touched through its front-end calls, never from another thread.
 #include <QString>
@@ -17,6 +20,7 @@
 
 #include "common/joint.hpp"
 #include "engine/engine.hpp"
+#include "panels/excitation_editor.hpp"
 #include "reference/excitation_reference.hpp"
 #include "reference/reference.hpp"
 #include "reference/sine_reference.hpp"
@@ -38,10 +42,11 @@ class ProfilePanel : public QWidget {
     MeasuredAnkle,                 // Fukuchi et al. 2017, RBDS001, right ankle at 3.5 m/s
     SyntheticMtp,                  // the shipped SYNTHETIC MTP profile
     MeasuredAnkleAndSyntheticMtp,  // both, as one stride of the two joints
-    ExcitationChirp,               // identification: chirp 0.2-3 Hz, 15 deg, 20 s sweeps (ankle)
-    ExcitationMultisine,           // identification: multisine 0.2-3 Hz, 15 deg, 10 s period (ankle)
+    ExcitationChirp,               // identification: a chirp as the Excitation fields say (default below)
+    ExcitationMultisine,           // identification: a multisine as the Excitation fields say (default below)
   };
-  // The excitations the list offers (reference/excitation_reference.hpp; rrf-trial --reference sets any).
+  // The excitations' defaults (reference/excitation_reference.hpp): chirp 0.2-3 Hz, 15 deg, 20 s sweeps,
+  // 0.5 s fade; multisine 0.2-3 Hz, 15 deg, 10 s period; both about 0 deg on the ankle.
   static ChirpParams builtInChirp();
   static MultisineParams builtInMultisine();
   // The stride the shipped %-of-cycle profiles run at (the reference paper's cycle).
@@ -51,8 +56,18 @@ class ProfilePanel : public QWidget {
   ProfilePanel(Engine& engine, const QString& resources_dir, QWidget* parent = nullptr);
 
   // Select (and preview) a reference; nothing is sent to the engine. False with lastError() set when
-  // it cannot be loaded; the previous selection stays.
+  // it cannot be loaded; the previous selection stays. An excitation is selected with the fields as
+  // they are, so that they can be corrected: false (lastError() the fields' problem) when they are wrong.
   bool selectBuiltIn(BuiltIn b);
+  // The excitation fields (degrees, Hz, s at this edge); setting them checks, previews an excitation
+  // that is selected and, when they are good, saves them.
+  ExcitationSettings excitationSettings() const;
+  void setExcitationSettings(const ExcitationSettings& s);
+  // The fields' problem ("Amplitude: ..."), empty when they are good.
+  QString excitationProblem() const;
+  ExcitationEditor* excitationEditor() const { return excitation_; }
+  // The QSettings group the excitation fields are kept in.
+  static QString excitationSettingsGroup() { return QStringLiteral("profile/excitation"); }
   // stride_s > 0 is the stride of a %-of-cycle file whose spec gives none (a spec's own stride= must
   // not contradict it); a time file ignores it. 0 leaves the spec as it is. An empty spec reads the
   // native columns.
@@ -110,6 +125,7 @@ class ProfilePanel : public QWidget {
     QString description;
     std::string hash;  // profileHashOfFile / profileHashOfDefinition
     std::array<JointSelection, kJointCount> joints{};
+    QString unusable;  // why Use must refuse it (an excitation's wrong fields); empty when it may be used
   };
 
   void buildUi();
@@ -122,6 +138,12 @@ class ProfilePanel : public QWidget {
   void sourceActivated(int index);
   void syncStrideBox();
   std::optional<Selection> loadBuiltIn(BuiltIn b, QString& error) const;
+  Selection excitationSelection() const;
+  void excitationChanged();
+  void updateExcitationItems();
+  void saveExcitationSettings() const;
+  void restoreExcitationSettings();
+  bool excitationSelected() const;
 
   Engine& engine_;
   QString resources_dir_;
@@ -145,6 +167,7 @@ class ProfilePanel : public QWidget {
   QLabel* error_ = nullptr;
   QLabel* in_use_label_ = nullptr;
   QPushButton* use_ = nullptr;
+  ExcitationEditor* excitation_ = nullptr;
 };
 
 }  // namespace rrf::gui

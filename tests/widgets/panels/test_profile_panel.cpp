@@ -111,9 +111,15 @@ TEST(ProfilePanel, TheExcitationsArePreviewedAndTheEngineTakesThem) {
   auto engine = makeTwinEngine();
   ProfilePanel panel(*engine, kResources);
   ASSERT_TRUE(panel.selectBuiltIn(ProfilePanel::BuiltIn::ExcitationChirp)) << panel.lastError().toStdString();
-  EXPECT_EQ(panel.previewCurveCount(), 1);
+  EXPECT_EQ(panel.previewCurveCount(), 2);  // the excited ankle and the MTP, held still
   ASSERT_NE(panel.selectedReference(Joint::Ankle), nullptr);
-  EXPECT_EQ(panel.selectedReference(Joint::Mtp), nullptr);
+  ASSERT_NE(panel.selectedReference(Joint::Mtp), nullptr);
+  for (const double t : {0.0, 3.3, 17.0}) {
+    const ReferenceSample held = panel.selectedReference(Joint::Mtp)->at(t);
+    EXPECT_EQ(held.angle_rad, 0.0);
+    EXPECT_EQ(held.velocity_rad_s, 0.0);
+    EXPECT_EQ(held.accel_rad_s2, 0.0);
+  }
   EXPECT_NE(panel.selectedDescription().indexOf(QStringLiteral("chirp 0.2-3 Hz, 15 deg, sweep 20 s")), -1)
       << panel.selectedDescription().toStdString();
   EXPECT_EQ(panel.peaksText().indexOf(QStringLiteral("BEYOND")), -1) << panel.peaksText().toStdString();
