@@ -40,6 +40,7 @@ struct Arm {
   std::string description;  // what differs, in words
   ControllerKind kind = ControllerKind::Pid;
   std::function<void(AdaptiveGains&)> adapt;  // empty: the plan's adaptive gains as they are
+  bool friction_comp = false;                 // the plan's friction feed-forward on (docs/friction-compensation.md)
 };
 
 struct Plan {
@@ -68,6 +69,9 @@ struct Plan {
   hw::MasterTimeouts master_timeouts;
   std::string bring_up_log;  // --bring-up-log: a file, or "-" for stderr
   TrialContext context;      // operator, footwear, notes, tags, profile name and hash, reference period
+  // The friction feed-forward of an arm that has it on: per joint, its model (--friction-model, else
+  // the calibrated twin's) and gain (--friction-comp-gain); enabled is set per arm.
+  std::array<FrictionCompensation, kJointCount> friction{};
 };
 
 // The adaptive law of a run: the recommended law (robustAdaptiveFromPaper) or the variant --adaptation
@@ -150,6 +154,9 @@ std::vector<Arm> ablationArms(const AdaptiveGains& recommended, const PaperUnitC
                      }});
   arms.push_back(Arm{"delta=0", "the default law without psi adaptation (delta = 0)", ControllerKind::Adaptive,
                      [](AdaptiveGains& g) { g.delta = 0.0; }});
+  arms.push_back(Arm{"pid+fc", "PID with the CCM friction feed-forward", ControllerKind::Pid, {}, true});
+  arms.push_back(
+      Arm{"adaptive+fc", "the default law with the CCM friction feed-forward", ControllerKind::Adaptive, {}, true});
   return arms;
 }
 
@@ -229,14 +236,45 @@ Plan makePlan(const CommandLine& cl) {
     p.header.twin += s.str();
   }
   p.ablation = o.ablation;
+  // The friction feed-forward's model and gain (used by the arms that have it on).
+  if ((o.friction_model || o.friction_comp_gain) && !o.friction_comp && !o.ablation)
+    throw UsageError("--friction-model and --friction-comp-gain need --friction-comp (or --ablation)");
+  if (o.friction_comp && o.ablation)
+    throw UsageError("--ablation runs every law with and without friction compensation: leave out --friction-comp");
+  {
+    const RigTwinParams model_twin = o.friction_model ? loadTwinParamsFile(*o.friction_model) : RigTwinParams{};
+    for (Joint j : kAllJoints) {
+      FrictionCompensation& f = p.friction[jointIndex(j)];
+      f.model = frictionModelFromTwin(model_twin.axis(j));
+      f.gain = o.friction_comp_gain.value_or(1.0);
+      f.enabled = true;
+      if (auto why = validate(f, p.header.control_rate_hz))
+        throw UsageError((o.friction_model ? "--friction-model " + *o.friction_model + ": " : std::string()) +
+                         std::string(jointName(j)) + ": " + *why);
+    }
+    p.context.friction_model_source = o.friction_model ? *o.friction_model : std::string("calibrated twin");
+  }
+  const bool fc = o.friction_comp;
   if (p.ablation) {
     if (o.controller) throw UsageError("--ablation runs every controller: leave out --controller");
     p.arms = ablationArms(p.adaptive, units);
   } else if (cl.command == "paper") {
-    p.arms = {Arm{"pid", "Table 2", ControllerKind::Pid, {}}, Arm{"adaptive", "Table 1", ControllerKind::Adaptive, {}}};
+    p.arms = {Arm{"pid", "Table 2", ControllerKind::Pid, {}, fc},
+              Arm{"adaptive", "Table 1", ControllerKind::Adaptive, {}, fc}};
   } else {
     const ControllerKind kind = o.controller.value_or(ControllerKind::Pid);
-    p.arms = {Arm{std::string(controllerName(kind)), kind == ControllerKind::Pid ? "Table 2" : "Table 1", kind, {}}};
+    p.arms = {
+        Arm{std::string(controllerName(kind)), kind == ControllerKind::Pid ? "Table 2" : "Table 1", kind, {}, fc}};
+  }
+  if (fc) {
+    for (Arm& a : p.arms) {
+      a.label += "+fc";
+      a.description += ", with the CCM friction feed-forward";
+    }
+    std::ostringstream s;
+    s << "; friction compensation: model " << p.context.friction_model_source << ", gain "
+      << o.friction_comp_gain.value_or(1.0);
+    p.header.twin += s.str();
   }
   p.mode = o.mode.value_or(ControlMode::Position);
   p.header.mode = p.mode;
@@ -406,6 +444,7 @@ SimTrialConfig trialConfig(const Plan& p, const Arm& arm, std::uint64_t seed) {
     JointTrialSetup s{p.references[jointIndex(j)], withFiltersForRate(p.pid, cfg.control_rate_hz),
                       withFiltersForRate(p.adaptive, cfg.control_rate_hz)};
     if (arm.adapt) arm.adapt(s.adaptive);
+    if (arm.friction_comp) s.friction = p.friction[jointIndex(j)];
     s.torque_reference = p.torque_references[jointIndex(j)];
     cfg.joints[jointIndex(j)] = s;
   }
@@ -482,6 +521,7 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
       row.label = arm.label;
       row.description = arm.description;
       row.arm = a;
+      row.friction_comp = arm.friction_comp;
       AdaptiveGains g = p.adaptive;
       if (arm.adapt) arm.adapt(g);
       row.has_bounds = g.variant != AdaptationVariant::Literal;

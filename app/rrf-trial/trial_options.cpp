@@ -222,12 +222,29 @@ void addTrialCountOptions(CLI::App& app, TrialOptions& o) {
       }));
 }
 
+void addFrictionOptions(CLI::App& app, TrialOptions& o) {
+  const std::string g = "Friction compensation";
+  app.add_flag("--friction-comp", o.friction_comp,
+               "add the CCM friction torque of a Bouc-Wen observer on the proximal encoder to the\n"
+               "position laws' command (docs/friction-compensation.md)")
+      ->group(g);
+  addText(app, "--friction-model", o.friction_model, "FILE",
+          "the observer's model: the ccm.* keys of a twin parameter file, e.g. an identified twin\n"
+          "(default: the calibrated twin's)")
+      ->group(g);
+  addNumber(app, "--friction-comp-gain", o.friction_comp_gain, 0.0, 1.0, "G",
+            "share of the estimated friction torque added, 0-1 (default 1)")
+      ->group(g);
+}
+
 void definePaper(CLI::App& app, TrialOptions& o) {
   app.add_flag("--ablation", o.ablation,
                "the adaptive law taken apart: PID, the default law, literal (Eqs. 12-16 as printed),\n"
-               "projection at the former bounds, no adaptation, delta = 0");
+               "projection at the former bounds, no adaptation, delta = 0, and PID and the default law\n"
+               "with friction compensation");
   addTrialCountOptions(app, o);
   addAdaptiveOptions(app, o);
+  addFrictionOptions(app, o);
 }
 
 void defineRun(CLI::App& app, TrialOptions& o) {
@@ -236,6 +253,7 @@ void defineRun(CLI::App& app, TrialOptions& o) {
       "pid or adaptive", "controller (default pid; gains: the paper's Table 2 / Table 1)");
   app.add_flag("--ablation", o.ablation, "every law of `paper --ablation` on this reference (no --controller)");
   addTrialCountOptions(app, o);
+  addFrictionOptions(app, o);
   addNumber(app, "--rate", o.rate_hz, 100.0, 5000.0, "HZ",
             "control rate, 100-5000 (default 1000); a CAN rig (--bus virtual|socketcan) needs\n"
             "200-5000 at a period the drives' 0x60C2 holds (200, 250, 400, 500, 1000, 2000,\n"

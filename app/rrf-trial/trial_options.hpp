@@ -49,6 +49,10 @@ struct TrialOptions {
   std::optional<hw::RigKind> bus;
   std::optional<std::string> iface, can_log, bring_up_log, drive_config;
   std::optional<std::uint64_t> sdo_timeout_ms, sdo_retries, boot_timeout_ms, nmt_retries;
+  // The position laws' CCM friction feed-forward (docs/friction-compensation.md).
+  bool friction_comp = false;
+  std::optional<std::string> friction_model;  // a twin parameter file: its ccm.* keys
+  std::optional<double> friction_comp_gain;   // g in [0, 1]
 };
 
 // list, show, compare, export, golden.

@@ -11,8 +11,10 @@
 namespace rrf::cli {
 namespace {
 
-std::string controllerTitle(ControllerKind k) {
-  return k == ControllerKind::Pid ? "PID Control" : "Robust Adaptive Control";
+std::string controllerTitle(const ReportRow& r) {
+  if (r.friction_comp)
+    return r.controller == ControllerKind::Pid ? "PID + friction comp." : "Adaptive + friction comp.";
+  return r.controller == ControllerKind::Pid ? "PID Control" : "Robust Adaptive Control";
 }
 
 std::string fmt(double v, int decimals, const char* suffix) {
@@ -63,7 +65,7 @@ void writeTable3Text(std::ostream& out, const ReportHeader& h, const std::vector
     const int w0 = 18, w = 26;
     out << "\nTable 3 (" << jointName(j) << "): RMSE of " << cols.front()->trials.size() << " control trials\n";
     out << std::left << std::setw(w0) << "Control Trials";
-    for (auto* c : cols) out << std::setw(w) << controllerTitle(c->controller);
+    for (auto* c : cols) out << std::setw(w) << controllerTitle(*c);
     out << "\n";
     for (std::size_t i = 0; i < cols.front()->trials.size(); ++i) {
       out << std::setw(w0) << std::to_string(i + 1);
@@ -170,7 +172,7 @@ void writeFiguresNote(std::ostream& out, const ReportHeader& h, const std::vecto
   for (const auto& r : rows) {
     if (r.figures.empty()) continue;
     out << "\n"
-        << controllerTitle(r.controller) << " (" << jointName(r.joint) << ", " << modeName(h.mode)
+        << controllerTitle(r) << " (" << jointName(r.joint) << ", " << modeName(h.mode)
         << " mode), mean over the trials: command rms "
         << fmt(meanOf(r, [](const JointRunFigures& f) { return f.command_rms_Nm; }), 3, " N m") << ", at its clamp "
         << fmt(100.0 * meanOf(r, [](const JointRunFigures& f) { return f.command_at_clamp_fraction; }), 1, " %")
@@ -287,6 +289,7 @@ void writeJson(std::ostream& out, const ReportHeader& h, const std::vector<Repor
     row["controller"] = std::string(controllerName(r.controller));
     if (!r.label.empty()) row["label"] = r.label;
     if (!r.description.empty()) row["description"] = r.description;
+    row["friction_compensation"] = r.friction_comp;
     row["joint"] = std::string(jointName(r.joint));
     json rmse = json::array(), whole = json::array(), maxe = json::array(), contact = json::array(),
          swing = json::array();

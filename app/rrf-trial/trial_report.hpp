@@ -14,10 +14,11 @@ namespace rrf::cli {
 // All trials of one controller on one joint.
 struct ReportRow {
   ControllerKind controller = ControllerKind::Pid;
-  std::string label;        // the column's name (pid, adaptive, or an ablation variant)
-  std::string description;  // what the column's gains are
-  std::size_t arm = 0;      // which column of the run
-  bool has_bounds = true;   // adaptive: its variant projects the estimates (literal: none)
+  std::string label;           // the column's name (pid, adaptive, or an ablation variant)
+  std::string description;     // what the column's gains are
+  std::size_t arm = 0;         // which column of the run
+  bool has_bounds = true;      // adaptive: its variant projects the estimates (literal: none)
+  bool friction_comp = false;  // the CCM friction feed-forward was on
   Joint joint = Joint::Ankle;
   std::vector<TrackingMetrics> trials;  // in seed order
   std::vector<bool> unstable;

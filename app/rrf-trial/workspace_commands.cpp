@@ -176,6 +176,15 @@ void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ost
   out << "  started      " << s.started_utc << "\n  ended        " << (s.ended_utc.empty() ? "-" : s.ended_utc) << "\n";
   out << "  outcome      " << describeTrialEnd(s.end) << "\n";
   out << "  controller   " << s.controller << ", mode " << s.mode << ", " << fixed(s.rate_hz, 0, " Hz") << "\n";
+  // The CCM friction feed-forward, per joint that ran it (records from before it ran none).
+  for (Joint jt : kAllJoints) {
+    const auto& f = stored.friction[jointIndex(jt)];
+    if (!f || !f->enabled) continue;
+    const std::string& src = stored.friction_model_source[jointIndex(jt)];
+    out << "  friction     " << jointName(jt) << ": compensated, gain " << f->gain << ", blend " << f->blend_s
+        << " s, model " << (src.empty() ? "-" : src) << " (kappa_eta " << f->model.kappa_eta_Nm << " N m, rho "
+        << f->model.bw_rho_per_rad << " 1/rad, sigma " << f->model.bw_sigma << ", n " << f->model.bw_n << ")\n";
+  }
   out << "  profile      " << (s.profile_name.empty() ? "-" : s.profile_name) << " ("
       << (t.meta.profile_hash.empty() ? "no hash" : t.meta.profile_hash) << ")\n";
   out << "  rig          "

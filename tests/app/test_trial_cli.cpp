@@ -108,7 +108,8 @@ TEST(TrialCli, AblationTakesTheAdaptiveLawApartInOneTable) {
   std::vector<std::string> labels;
   for (const auto& row : j["rows"]) labels.push_back(row["label"]);
   EXPECT_EQ(labels,
-            (std::vector<std::string>{"pid", "adaptive", "literal", "projection-old", "no-adaptation", "delta=0"}));
+            (std::vector<std::string>{"pid", "adaptive", "literal", "projection-old", "no-adaptation", "delta=0", "pid+fc",
+                                      "adaptive+fc"}));
   for (const auto& row : j["rows"]) {
     ASSERT_EQ(row["figures"].size(), 2u) << row["label"];
     if (row["label"] == "literal") {
