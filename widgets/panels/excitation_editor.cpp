@@ -7,6 +7,7 @@
 #include <QLabel>
 #include <QSignalBlocker>
 #include <QVBoxLayout>
+#include <QWheelEvent>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include <initializer_list>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "common/units.hpp"
 #include "reference/sine_reference.hpp"
@@ -231,9 +233,25 @@ BuiltExcitation buildExcitation(ExcitationKind kind, const ExcitationSettings& s
 
 namespace {
 
+// A wheel turned to scroll the dock must not change a field it passes over: only a focused field takes
+// it, otherwise it goes on to the scroll area around the panel.
+template <class Base>
+class FocusWheel final : public Base {
+ public:
+  using Base::Base;
+
+ protected:
+  void wheelEvent(QWheelEvent* e) override {
+    if (this->hasFocus())
+      Base::wheelEvent(e);
+    else
+      e->ignore();
+  }
+};
+
 QDoubleSpinBox* spinBox(QWidget* parent, const char* name, double lo, double hi, int decimals, double step,
                         const QString& suffix, const QString& tip) {
-  auto* b = new QDoubleSpinBox(parent);
+  auto* b = new FocusWheel<QDoubleSpinBox>(parent);
   b->setObjectName(QString::fromLatin1(name));
   b->setRange(lo, hi);
   b->setDecimals(decimals);
@@ -241,6 +259,7 @@ QDoubleSpinBox* spinBox(QWidget* parent, const char* name, double lo, double hi,
   b->setSuffix(suffix);
   b->setToolTip(tip);
   b->setAccelerated(true);
+  b->setFocusPolicy(Qt::StrongFocus);
   // Checked when a value is entered (Enter, leaving the field, the arrows), not at every key: typing 0.5
   // would otherwise pass through 0 and flash a wrong band.
   b->setKeyboardTracking(false);
@@ -255,10 +274,12 @@ ExcitationEditor::ExcitationEditor(QWidget* parent) : QGroupBox(tr("Excitation")
   setObjectName(QStringLiteral("excitation_editor"));
   auto* outer = new QVBoxLayout(this);
   auto* form = new QFormLayout;
+  form_ = form;
   outer->addLayout(form);
   form->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
   form->setRowWrapPolicy(QFormLayout::WrapLongRows);  // a label over its field rather than a dock too wide
-  joint_ = new QComboBox(this);
+  joint_ = new FocusWheel<QComboBox>(this);
+  joint_->setFocusPolicy(Qt::StrongFocus);
   joint_->setObjectName(QStringLiteral("excitation_joint"));
   joint_->addItem(tr("ankle"), static_cast<int>(Joint::Ankle));
   joint_->addItem(tr("MTP"), static_cast<int>(Joint::Mtp));
@@ -281,13 +302,13 @@ ExcitationEditor::ExcitationEditor(QWidget* parent) : QGroupBox(tr("Excitation")
   form->addRow(tr("Offset"), offset_);
   sweep_ = spinBox(this, "excitation_sweep", 0.0, 3600.0, 1, 1.0, tr(" s"),
                    tr("One sweep from the low to the high frequency (1 to 3600 s); then it repeats"));
-  form->addRow(tr("Sweep"), sweep_);
+  sweep_label_ = new QLabel(tr("Sweep"), this);
   fade_ = spinBox(this, "excitation_fade", 0.0, 600.0, 2, 0.1, tr(" s"),
                   tr("Fade in and out at both ends of each sweep (at most half the sweep)"));
-  form->addRow(tr("Fade"), fade_);
+  fade_label_ = new QLabel(tr("Fade"), this);
   period_ = spinBox(this, "excitation_period", 0.0, 600.0, 1, 1.0, tr(" s"),
                     tr("The period (1 to 600 s): the harmonics are k / period inside the band"));
-  form->addRow(tr("Period"), period_);
+  period_label_ = new QLabel(tr("Period"), this);
 
   info_ = new QLabel(this);
   info_->setObjectName(QStringLiteral("excitation_info"));
@@ -306,36 +327,52 @@ ExcitationEditor::ExcitationEditor(QWidget* parent) : QGroupBox(tr("Excitation")
   setKind(ExcitationKind::Chirp);
 
   connect(joint_, QOverload<int>::of(&QComboBox::currentIndexChanged), this, [this] { check(); });
-  for (QDoubleSpinBox* b : {low_, high_, amplitude_, offset_, sweep_, fade_, period_})
+  for (QDoubleSpinBox* b : {low_, high_, amplitude_, offset_, sweep_, fade_, period_}) {
     connect(b, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this, [this] { check(); });
-}
-
-void ExcitationEditor::setRowVisible(QWidget* field, bool visible) {
-  auto* form = static_cast<QFormLayout*>(layout()->itemAt(0)->layout());
-  if (QWidget* label = form->labelForField(field)) label->setVisible(visible);
-  field->setVisible(visible);
+  }
 }
 
 void ExcitationEditor::setKind(ExcitationKind kind) {
   kind_ = kind;
   const bool chirp = kind == ExcitationKind::Chirp;
   setTitle(chirp ? tr("Excitation: chirp") : tr("Excitation: multisine"));
-  setRowVisible(sweep_, chirp);
-  setRowVisible(fade_, chirp);
-  setRowVisible(period_, !chirp);
+  // The rows of the kind are in the form, the others out of it (hidden rows would leave gaps behind).
+  const std::pair<QLabel*, QDoubleSpinBox*> rows[] = {
+      {sweep_label_, sweep_}, {fade_label_, fade_}, {period_label_, period_}};
+  for (const auto& [label, field] : rows) {
+    if (form_->indexOf(field) >= 0) form_->takeRow(field);
+    label->hide();
+    field->hide();
+  }
+  for (const auto& [label, field] : rows) {
+    if ((field == period_) == chirp) continue;
+    form_->addRow(label, field);
+    label->show();
+    field->show();
+  }
   check();
 }
+
+namespace {
+
+// A spin box's value as it shows it: stepping by 0.1 leaves 2.8e-17 where it shows 0.00.
+double shown(const QDoubleSpinBox* b) {
+  const double scale = std::pow(10.0, b->decimals());
+  return std::round(b->value() * scale) / scale;
+}
+
+}  // namespace
 
 ExcitationSettings ExcitationEditor::settings() const {
   ExcitationSettings s;
   s.joint = static_cast<Joint>(joint_->currentData().toInt());
-  s.low_hz = low_->value();
-  s.high_hz = high_->value();
-  s.amplitude_deg = amplitude_->value();
-  s.offset_deg = offset_->value();
-  s.sweep_s = sweep_->value();
-  s.fade_s = fade_->value();
-  s.period_s = period_->value();
+  s.low_hz = shown(low_);
+  s.high_hz = shown(high_);
+  s.amplitude_deg = shown(amplitude_);
+  s.offset_deg = shown(offset_);
+  s.sweep_s = shown(sweep_);
+  s.fade_s = shown(fade_);
+  s.period_s = shown(period_);
   return s;
 }
 

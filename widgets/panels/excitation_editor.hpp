@@ -22,6 +22,7 @@
 
 class QComboBox;
 class QDoubleSpinBox;
+class QFormLayout;
 class QLabel;
 
 namespace rrf::gui {
@@ -104,7 +105,6 @@ class ExcitationEditor : public QGroupBox {
 
  private:
   void check();
-  void setRowVisible(QWidget* field, bool visible);
 
   ExcitationKind kind_ = ExcitationKind::Chirp;
   BuiltExcitation current_;
@@ -117,6 +117,10 @@ class ExcitationEditor : public QGroupBox {
   QDoubleSpinBox* sweep_ = nullptr;
   QDoubleSpinBox* fade_ = nullptr;
   QDoubleSpinBox* period_ = nullptr;
+  QLabel* sweep_label_ = nullptr;
+  QLabel* fade_label_ = nullptr;
+  QLabel* period_label_ = nullptr;
+  QFormLayout* form_ = nullptr;
   QLabel* info_ = nullptr;
   QLabel* message_ = nullptr;
 };

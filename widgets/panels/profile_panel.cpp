@@ -245,6 +245,8 @@ void ProfilePanel::buildUi() {
   updateExcitationItems();
 
   auto* csv = new QGroupBox(tr("CSV file"), this);
+  csv->setObjectName(QStringLiteral("profile_csv_box"));
+  csv_box_ = csv;
   auto* form = new QFormLayout(csv);
   form->setFieldGrowthPolicy(QFormLayout::AllNonFixedFieldsGrow);
   auto* file_row = new QHBoxLayout;
@@ -507,7 +509,9 @@ void ProfilePanel::select(Selection s, int source_index) {
   source_->setToolTip(tr("%1\nThe shipped profiles are in %2 (see profiles/README.md for their sources)")
                           .arg(source_->itemText(source_index), QDir::toNativeSeparators(resources_dir_)));
   description_->setText(wrappable(tr("Selected: %1").arg(selection_->description)));
+  // An excitation's fields take the CSV box's place, so they and the preview fit a short screen.
   excitation_->setVisible(excitationSelected());
+  csv_box_->setVisible(!excitationSelected());
   use_->setEnabled(selection_->unusable.isEmpty());
   use_->setToolTip(selection_->unusable.isEmpty() ? tr("Give the selected reference to the engine (not during a trial)")
                                                   : tr("Not usable: %1").arg(selection_->unusable));
@@ -524,6 +528,7 @@ void ProfilePanel::sourceActivated(int index) {
     select(*csv_selection_, index);
   } else {  // nothing loaded yet: stay on the current selection and go to the file field
     source_->setCurrentIndex(source_->findData(source_->property("selected").toInt()));
+    csv_box_->setVisible(true);  // put away while an excitation is selected
     path_->setFocus();
   }
 }

@@ -168,6 +168,7 @@ class ProfilePanel : public QWidget {
   QLabel* in_use_label_ = nullptr;
   QPushButton* use_ = nullptr;
   ExcitationEditor* excitation_ = nullptr;
+  QWidget* csv_box_ = nullptr;
 };
 
 }  // namespace rrf::gui

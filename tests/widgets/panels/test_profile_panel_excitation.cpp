@@ -15,6 +15,7 @@
 #include <QSettings>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QWheelEvent>
 #include <memory>
 
 #include "common/units.hpp"
@@ -77,9 +78,13 @@ void expectHeldStill(const Reference& r) {
 TEST_F(ProfilePanelExcitation, TheFieldsShowOnlyForAnExcitationWithTheDefaults) {
   ProfilePanel panel(*engine_, kResources);
   ExcitationEditor* ed = panel.excitationEditor();
+  auto* csv_box = panel.findChild<QWidget*>(QStringLiteral("profile_csv_box"));
+  ASSERT_NE(csv_box, nullptr);
   EXPECT_FALSE(ed->isVisibleTo(&panel));  // the paper sine
+  EXPECT_TRUE(csv_box->isVisibleTo(&panel));
   ASSERT_TRUE(panel.selectBuiltIn(ProfilePanel::BuiltIn::ExcitationChirp));
   EXPECT_TRUE(ed->isVisibleTo(&panel));
+  EXPECT_FALSE(csv_box->isVisibleTo(&panel));  // the fields take its place
   EXPECT_TRUE(ed->sweepBox()->isVisibleTo(&panel));
   EXPECT_TRUE(ed->fadeBox()->isVisibleTo(&panel));
   EXPECT_FALSE(ed->periodBox()->isVisibleTo(&panel));
@@ -91,8 +96,36 @@ TEST_F(ProfilePanelExcitation, TheFieldsShowOnlyForAnExcitationWithTheDefaults) 
   EXPECT_TRUE(ed->periodBox()->isVisibleTo(&panel));
   expectSameReference(*panel.selectedReference(Joint::Ankle), MultisineReference(ProfilePanel::builtInMultisine()),
                       20.0);
+  // "CSV file" with nothing loaded yet brings the box back for the file to be chosen.
+  panel.sourceBox()->setCurrentIndex(panel.sourceBox()->count() - 1);
+  Q_EMIT panel.sourceBox()->activated(panel.sourceBox()->count() - 1);
+  EXPECT_TRUE(csv_box->isVisibleTo(&panel));
   ASSERT_TRUE(panel.selectBuiltIn(ProfilePanel::BuiltIn::MeasuredAnkle));
   EXPECT_FALSE(ed->isVisibleTo(&panel));
+  EXPECT_TRUE(csv_box->isVisibleTo(&panel));
+}
+
+TEST_F(ProfilePanelExcitation, AFieldIsReadAsItShowsAndAWheelPassingOverItLeavesIt) {
+  ProfilePanel panel(*engine_, kResources);
+  ASSERT_TRUE(panel.selectBuiltIn(ProfilePanel::BuiltIn::ExcitationChirp));
+  ExcitationEditor* ed = panel.excitationEditor();
+  for (int i = 0; i < 5; ++i) ed->fadeBox()->stepBy(-1);  // 0.5 - 5 x 0.1: shows 0.00
+  EXPECT_EQ(panel.excitationSettings().fade_s, 0.0);
+  EXPECT_EQ(panel.excitationProblem(), QStringLiteral("Fade: must be above 0 s, got 0 s"));
+  ed->fadeBox()->setValue(0.5);
+  ASSERT_TRUE(panel.excitationProblem().isEmpty());
+
+  QWidget top;
+  panel.setParent(&top);
+  top.show();
+  ed->jointBox()->setFocus();
+  QApplication::processEvents();
+  EXPECT_FALSE(ed->amplitudeBox()->hasFocus());
+  QWheelEvent wheel(QPointF(5, 5), ed->amplitudeBox()->mapToGlobal(QPoint(5, 5)), QPoint(), QPoint(0, 120),
+                    Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
+  QApplication::sendEvent(ed->amplitudeBox(), &wheel);
+  EXPECT_EQ(ed->amplitudeBox()->value(), 15.0);
+  panel.setParent(nullptr);
 }
 
 TEST_F(ProfilePanelExcitation, EditingAFieldChangesTheChirpThePanelProduces) {
