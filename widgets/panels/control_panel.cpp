@@ -2,6 +2,7 @@
 
 #include "panels/status_panel.hpp"
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
@@ -30,6 +31,26 @@ ControlPanel::ControlPanel(Engine& engine, QWidget* parent) : QWidget(parent), e
   law_->addItem(tr("Robust adaptive (Eq. 12-16)"), static_cast<int>(PositionLaw::Adaptive));
   law_->setCurrentIndex(engine.acceptedConfig().axes[0].law == PositionLaw::Pid ? 0 : 1);
   form->addRow(tr("Position law"), law_);
+
+  auto* friction_row = new QHBoxLayout;
+  friction_ = new QCheckBox(tr("on, gain"), this);
+  friction_->setObjectName(QStringLiteral("friction-compensation"));
+  friction_->setToolTip(
+      tr("Add the CCM friction torque estimated by a Bouc-Wen observer on the proximal encoder to the "
+         "position law's command (the paper compensates nothing; docs/friction-compensation.md). Switching "
+         "it mid-trial ramps it in or out without a step."));
+  friction_gain_ = new QDoubleSpinBox(this);
+  friction_gain_->setObjectName(QStringLiteral("friction-compensation-gain"));
+  friction_gain_->setRange(0.0, 1.0);
+  friction_gain_->setSingleStep(0.05);
+  friction_gain_->setDecimals(2);
+  friction_gain_->setKeyboardTracking(false);  // one change per value, not per keystroke
+  friction_gain_->setToolTip(tr("Share of the estimated friction torque added to the command, 0-1"));
+  friction_row->addWidget(friction_);
+  friction_row->addWidget(friction_gain_);
+  friction_row->addStretch(1);
+  form->addRow(tr("Friction comp."), friction_row);
+  showFrictionFromEngine();
 
   mode_ = new QComboBox(this);
   mode_->addItem(tr("Position (swing)"), static_cast<int>(ControlMode::Position));
@@ -114,6 +135,9 @@ ControlPanel::ControlPanel(Engine& engine, QWidget* parent) : QWidget(parent), e
     }
     show(std::nullopt);
   });
+  connect(friction_, &QCheckBox::toggled, this, [this](bool) { applyFriction(); });
+  connect(friction_gain_, QOverload<double>::of(&QDoubleSpinBox::valueChanged), this,
+          [this](double) { applyFriction(); });
   connect(mode_, QOverload<int>::of(&QComboBox::activated), this, [this](int) {
     const auto why = engine_.setMode(static_cast<ControlMode>(mode_->currentData().toInt()));
     if (why) mode_->setCurrentIndex(static_cast<int>(engine_.acceptedConfig().mode));  // the old mode stays
@@ -128,6 +152,26 @@ void ControlPanel::show(const std::optional<std::string>& refusal) {
 }
 
 QString ControlPanel::lastError() const { return error_->text(); }
+
+void ControlPanel::showFrictionFromEngine() {
+  const FrictionCompensation& f = engine_.acceptedConfig().axes[0].friction;
+  const QSignalBlocker b1(friction_), b2(friction_gain_);
+  friction_->setChecked(f.enabled);
+  friction_gain_->setValue(f.gain);
+}
+
+void ControlPanel::applyFriction() {
+  for (Joint j : kAllJoints) {
+    FrictionCompensation c = engine_.acceptedConfig().axes[jointIndex(j)].friction;
+    c.enabled = friction_->isChecked();
+    c.gain = friction_gain_->value();
+    if (auto why = engine_.setFrictionCompensation(j, c)) {
+      showFrictionFromEngine();
+      return show(why);
+    }
+  }
+  show(std::nullopt);
+}
 
 void ControlPanel::setLengthS(double s) { length_->setValue(s); }
 

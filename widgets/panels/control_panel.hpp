@@ -1,12 +1,16 @@
 #pragma once
-// Operating the rig: which rig, arm / start / stop / reset, the position law and the control mode.
-// Every action goes through the engine's validated calls; a refusal is shown with its reason.
+// Operating the rig: which rig, arm / start / stop / reset, the position law, the CCM friction
+// compensation and the control mode. Every action goes through the engine's validated calls; a refusal
+// is shown with its reason. The friction compensation (control/ccm_friction_observer.hpp) is switched
+// and its gain set for both joints at once, through the parameter mailbox, during a trial too (the
+// engine ramps it in and out over its blend time); its model stays the engine's (the session sets it).
 #include <QWidget>
 #include <functional>
 #include <optional>
 
 #include "engine/engine.hpp"
 
+class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
@@ -36,6 +40,8 @@ class ControlPanel : public QWidget {
   QPushButton* resetButton() const { return reset_; }
   QComboBox* lawBox() const { return law_; }
   QComboBox* modeBox() const { return mode_; }
+  QCheckBox* frictionBox() const { return friction_; }
+  QDoubleSpinBox* frictionGainBox() const { return friction_gain_; }
   // The trial's planned length in seconds (0: until stopped). When a running trial reaches it, the
   // panel emits lengthReached and stops it with the length stop (by default Engine::stop; the window's
   // records the trial as completed).
@@ -52,6 +58,10 @@ class ControlPanel : public QWidget {
 
  private:
   void show(const std::optional<std::string>& refusal);
+  // Sends the friction compensation as the two controls stand; on a refusal they go back to what the
+  // engine has.
+  void applyFriction();
+  void showFrictionFromEngine();
 
   Engine& engine_;
   QComboBox* rig_;
@@ -61,6 +71,8 @@ class ControlPanel : public QWidget {
   QPushButton* reset_;
   QComboBox* law_;
   QComboBox* mode_;
+  QCheckBox* friction_;
+  QDoubleSpinBox* friction_gain_;
   QDoubleSpinBox* length_;
   QLabel* progress_;
   QLabel* error_;

@@ -3,6 +3,7 @@
 #include "control/paper_presets.hpp"
 #include "reference/sine_reference.hpp"
 #include "reference/torque_reference.hpp"
+#include "trial/sim_trial.hpp"
 
 namespace rrf::gui {
 
@@ -21,6 +22,12 @@ WorkbenchSession::WorkbenchSession(const SessionOptions& o) : options_(o) {
     a.torque_reference = std::make_shared<ConstantTorque>(-3.0);
     a.pid = withFiltersForRate(a.pid, c.rate_hz);
     a.adaptive = withFiltersForRate(a.adaptive, c.rate_hz);
+  }
+  // The friction compensation (off until the operator switches it on) models the calibrated twin's CCM.
+  for (Joint j : kAllJoints) {
+    FrictionCompensation& f = c.axes[jointIndex(j)].friction;
+    f.model = frictionModelFromTwin(RigTwinParams{}.axis(j));
+    f = withFiltersForRate(f, c.rate_hz);
   }
   std::unique_ptr<CycleClock> clock;
   if (o.realtime_thread)
