@@ -27,7 +27,6 @@ HysteresisView::HysteresisView(Workspace& workspace, IdentificationResults& resu
   setObjectName(QStringLiteral("hysteresis-view"));
   auto* v = new QVBoxLayout(this);
   v->setContentsMargins(0, 0, 0, 0);
-  auto* bar = new QHBoxLayout;
   trial_box_ = new QComboBox(this);
   trial_box_->setObjectName(QStringLiteral("hysteresis-trial"));
   joint_box_ = new QComboBox(this);
@@ -47,19 +46,23 @@ HysteresisView::HysteresisView(Workspace& workspace, IdentificationResults& resu
   status_ = new QLabel(this);
   status_->setObjectName(QStringLiteral("hysteresis-status"));
   status_->setWordWrap(true);
-  status_->setMaximumWidth(260);
+  status_->setMinimumWidth(60);
   // Long trial and model names must not widen the page beyond the plots beside it.
   for (QComboBox* b : {trial_box_, model_box_, axes_box_, window_box_}) {
     b->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
-    b->setMinimumContentsLength(8);
+    b->setMinimumContentsLength(6);
   }
-  bar->addWidget(trial_box_);
-  bar->addWidget(joint_box_);
-  bar->addWidget(model_box_, 1);
-  bar->addWidget(axes_box_);
-  bar->addWidget(window_box_);
-  bar->addWidget(status_);
-  v->addLayout(bar);
+  // Two rows: the page shares its width with the overlay and the RMSE bars.
+  auto* what = new QHBoxLayout;
+  what->addWidget(trial_box_, 1);
+  what->addWidget(joint_box_);
+  what->addWidget(model_box_, 2);
+  v->addLayout(what);
+  auto* how = new QHBoxLayout;
+  how->addWidget(axes_box_, 2);
+  how->addWidget(window_box_, 1);
+  how->addWidget(status_, 1);
+  v->addLayout(how);
   plot_ = new HysteresisPlot(this);
   plot_->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Expanding);
   plot_->setMinimumSize(240, 200);

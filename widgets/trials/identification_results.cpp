@@ -2,6 +2,7 @@
 
 #include <QFile>
 #include <QFileInfo>
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -144,24 +145,26 @@ ParameterColumn parameterColumnOfTwinJson(const std::string& json_text, const QS
     const auto it = joints->find(std::string(jointName(jt)));
     if (it == joints->end()) continue;
     const std::string where = source + ": provenance " + std::string(jointName(jt));
-    const json* list = &*it;
-    if (it->is_object()) {
-      const auto est = it->find("estimates");
-      if (est == it->end()) throw std::runtime_error(where + ": no \"estimates\"");
-      list = &*est;
-    }
+    if (!it->is_object()) throw std::runtime_error(where + ": not an object");
+    // identifiedTwinJson: "parameters": {key: {value, prior, unit, status, std_error (when estimated), note}}.
+    const auto list = it->find("parameters");
+    if (list == it->end() || !list->is_object()) throw std::runtime_error(where + ": no \"parameters\" object");
     std::vector<IdentifiedParameter> params;
-    if (list->is_array()) {
-      for (const json& e : *list) params.push_back(parameterOf(e, where));
-    } else if (list->is_object()) {
-      for (auto e = list->begin(); e != list->end(); ++e) {
-        json entry = *e;
-        if (entry.is_object() && !entry.contains("key")) entry["key"] = e.key();
-        params.push_back(parameterOf(entry, where));
-      }
-    } else {
-      throw std::runtime_error(where + ": the estimates are neither a list nor an object");
+    for (auto e = list->begin(); e != list->end(); ++e) {
+      json entry = *e;
+      if (entry.is_object() && !entry.contains("key")) entry["key"] = e.key();
+      params.push_back(parameterOf(entry, where));
     }
+    // In fitCandidates() order, as a fit gives them (a JSON object's keys come back sorted).
+    const auto rank = [](const std::string& key) {
+      const auto& all = fitCandidates();
+      for (std::size_t i = 0; i < all.size(); ++i)
+        if (key == all[i].spec.key) return i;
+      return all.size();
+    };
+    std::stable_sort(params.begin(), params.end(), [&](const IdentifiedParameter& a, const IdentifiedParameter& b) {
+      return rank(a.key) < rank(b.key);
+    });
     c.joints.emplace_back(jt, std::move(params));
   }
   if (c.joints.empty()) throw std::runtime_error(source + ": the provenance names no joint");

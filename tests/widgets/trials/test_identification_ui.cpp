@@ -7,6 +7,7 @@
 // error with the series' points.
 #include <gtest/gtest.h>
 
+#include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QFile>
@@ -355,6 +356,28 @@ TEST_F(IdentificationUi, HysteresisTabDrawsMeasuredAndModelWithTheSeriesPoints) 
   const QString png = dir_->filePath(QStringLiteral("hysteresis.png"));
   EXPECT_FALSE(exportPlot(*plot, png, PlotFileFormat::Png, QSize(900, 520)));
   EXPECT_TRUE(QFile::exists(png));
+}
+
+}  // namespace
+}  // namespace rrf::gui
+
+namespace rrf::gui {
+namespace {
+
+// The Identify button and the Hysteresis tab leave the Trials view as narrow as the smallest screen the
+// workbench supports (1366 px wide, test_window_fits_screen.cpp).
+TEST(IdentificationUiLayout, TheTrialsViewStillFitsA1366PxScreen) {
+  QTemporaryDir dir;
+  Workspace workspace;
+  ASSERT_FALSE(workspace.open(dir.filePath(QStringLiteral("w.rrfw"))));
+  TrialsView view(workspace);
+  view.resize(1366, 700);
+  view.show();
+  QApplication::processEvents();
+  std::cout << "Trials view minimum " << view.minimumSizeHint().width() << " x " << view.minimumSizeHint().height()
+            << ", hysteresis page " << view.hysteresisView()->minimumSizeHint().width() << "\n";
+  EXPECT_LE(view.minimumSizeHint().width(), 1366);
+  EXPECT_LE(view.hysteresisView()->minimumSizeHint().width(), 360);
 }
 
 }  // namespace
