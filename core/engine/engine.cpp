@@ -682,7 +682,6 @@ void Engine::cycle(std::int64_t wake_latency_ns, std::int64_t stall_ns) noexcept
       } else {
         drive.torque_cmd_Nm = res.out.torque_cmd_Nm;
         drive.speed_limit_motor_rad_s = res.out.speed_limit_motor_rad_s;
-        as.friction_ff_Nm = ax.control->frictionFeedForwardNm();
       }
       as.active = res.active;
       if (mode_ == ControlMode::Hybrid && ref[i].in_contact != ax.last_contact) {

@@ -37,7 +37,6 @@ struct AxisSample {
   double motor_velocity_rad_s = 0.0;
   double joint_torque_est_Nm = 0.0;  // n * actuator torque sensor
   double torque_cmd_Nm = 0.0;        // u_c sent to the drive
-  double friction_ff_Nm = 0.0;       // of which the CCM friction feed-forward (0 when off; not stored)
   double speed_limit_motor_rad_s = 0.0;
   double error_rad = 0.0;       // joint - reference
   AdaptiveEstimates estimates;  // the adaptive law's, whether or not it drives

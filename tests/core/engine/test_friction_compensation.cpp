@@ -46,10 +46,9 @@ double maxStep(const std::vector<EngineSample>& s, std::size_t from, std::size_t
 }
 
 struct SwitchResult {
-  double at_switch = 0.0;    // max command change per cycle over the 300 cycles after the switch
-  double before = 0.0;       // max over the 1000 cycles before it (the law's own motion, as it was)
-  double after = 0.0;        // max over cycles 500-1300 after it (the law's own motion, as it is now)
-  double ff_after_Nm = 0.0;  // |feed-forward| at the end
+  double at_switch = 0.0;  // max command change per cycle over the 300 cycles after the switch
+  double before = 0.0;     // max over the 1000 cycles before it (the law's own motion, as it was)
+  double after = 0.0;      // max over cycles 500-1300 after it (the law's own motion, as it is now)
 };
 
 // Runs the law 4 s (friction compensation as `start`), switches it to `after` mid-trial (at t = 4 s,
@@ -73,7 +72,6 @@ SwitchResult switchMidTrial(PositionLaw law, bool start, bool after, double blen
   r.before = maxStep(s, 1, k0);
   r.at_switch = maxStep(s, k0, k0 + 300);
   r.after = maxStep(s, k0 + 500, k0 + 1300);
-  r.ff_after_Nm = std::abs(s.back().axes[0].friction_ff_Nm);
   EXPECT_EQ(e.status().state, EngineState::Running);
   bool applied = false;
   for (const auto& ev : drainEvents(e))
@@ -96,11 +94,6 @@ TEST(FrictionCompensationInEngine, SwitchingOnOrOffMidTrialDoesNotStepTheCommand
       SCOPED_TRACE("max step at the switch " + std::to_string(r.at_switch) + " N m, before " +
                    std::to_string(r.before) + " N m, after " + std::to_string(r.after) + " N m");
       EXPECT_LE(r.at_switch, std::max(r.before, r.after) + 0.005);
-      if (on) {
-        EXPECT_GT(r.ff_after_Nm, 0.0);
-      } else {
-        EXPECT_EQ(r.ff_after_Nm, 0.0);
-      }
     }
   for (bool on : {true, false}) {
     const SwitchResult hard = switchMidTrial(PositionLaw::Pid, !on, on, 0.0);
@@ -143,7 +136,8 @@ TEST(FrictionCompensationInEngine, TheGainRampsLinearlyOverTheBlendTime) {
 
 // With the compensation on, the hybrid handovers (PID <-> torque law at the contact flags) stay within
 // the bound the handover test without it holds: the PID aligns to the applied torque less the feed-forward.
-TEST(FrictionCompensationInEngine, HybridHandoversStayBumplessWithCompensationOn) {
+// The running samples of 5 s of hybrid mode on the Fukuchi ankle profile, with or without compensation.
+std::vector<EngineSample> hybridRun(bool compensated) {
   const GaitProfile p = loadGaitProfileCsv(
       RRF_RESOURCES_DIR "/profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv",
       parseColumnMapping("pct=pct_gait_cycle,stride=0.864,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms"));
@@ -152,7 +146,7 @@ TEST(FrictionCompensationInEngine, HybridHandoversStayBumplessWithCompensationOn
   c.axes[0].reference = p.joint(Joint::Ankle);
   c.axes[0].torque_reference = std::make_shared<HalfSineContactTorque>(
       p.periodS(), contactPhases(p.samples().time_s, p.samples().contact, p.periodS()), 5.0);
-  c.axes[0].friction = ankleCompensation(true);
+  c.axes[0].friction = ankleCompensation(compensated);
   auto t = makeTwinEngine(c);
   Engine& e = *t.engine;
   armAndStart(e);
@@ -162,16 +156,19 @@ TEST(FrictionCompensationInEngine, HybridHandoversStayBumplessWithCompensationOn
     for (const auto& s : drainSamples(e))
       if (s.state == EngineState::Running) all.push_back(s);
   }
-  ASSERT_GT(all.size(), 4000u);
   EXPECT_EQ(e.status().state, EngineState::Running);
-  double at_switch = 0.0, elsewhere = 0.0, max_ff = 0.0;
+  return all;
+}
+
+TEST(FrictionCompensationInEngine, HybridHandoversStayBumplessWithCompensationOn) {
+  const std::vector<EngineSample> all = hybridRun(true), plain = hybridRun(false);
+  ASSERT_GT(all.size(), 4000u);
+  ASSERT_EQ(all.size(), plain.size());
+  double at_switch = 0.0, elsewhere = 0.0, max_difference = 0.0;
   int switches = 0;
   for (std::size_t i = 1; i < all.size(); ++i) {
     const auto& a = all[i].axes[0];
-    if (a.active == ActiveLaw::Torque) {
-      EXPECT_EQ(a.friction_ff_Nm, 0.0);
-    }
-    max_ff = std::max(max_ff, std::abs(a.friction_ff_Nm));
+    max_difference = std::max(max_difference, std::abs(a.torque_cmd_Nm - plain[i].axes[0].torque_cmd_Nm));
     bool near = false;
     for (std::size_t k = (i > 25 ? i - 25 : 1); k <= i; ++k)
       near = near || all[k].axes[0].in_contact != all[k - 1].axes[0].in_contact;
@@ -180,7 +177,7 @@ TEST(FrictionCompensationInEngine, HybridHandoversStayBumplessWithCompensationOn
     (near ? at_switch : elsewhere) = std::max(near ? at_switch : elsewhere, step);
   }
   EXPECT_GE(switches, 10);
-  EXPECT_GT(max_ff, 0.3);  // the feed-forward was there
+  EXPECT_GT(max_difference, 0.3);  // the feed-forward was there (same seed, same profile)
   SCOPED_TRACE("max step at switch " + std::to_string(at_switch) + " N m, elsewhere " + std::to_string(elsewhere));
   EXPECT_LE(at_switch, elsewhere + 0.05);
 }

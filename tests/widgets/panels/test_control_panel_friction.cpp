@@ -41,9 +41,6 @@ TEST(ControlPanelFriction, TheCheckBoxAndTheGainReachBothJointsDuringATrial) {
   const auto events = test::drainEvents(*engine);
   EXPECT_TRUE(test::hasParamsApplied(events, ParamKind::FrictionCompensation, Joint::Ankle));
   EXPECT_TRUE(test::hasParamsApplied(events, ParamKind::FrictionCompensation, Joint::Mtp));
-  const auto samples = rrf::test::drainSamples(*engine);
-  ASSERT_FALSE(samples.empty());
-  EXPECT_NE(samples.back().axes[0].friction_ff_Nm, 0.0);  // the feed-forward drives the ankle now
   EXPECT_EQ(engine->status().state, EngineState::Running);
 }
 
