@@ -28,6 +28,7 @@ IdentifiedParamsTable::IdentifiedParamsTable(QWidget* parent) : QTableWidget(par
   setEditTriggers(QAbstractItemView::NoEditTriggers);
   setSelectionBehavior(QAbstractItemView::SelectItems);
   verticalHeader()->setVisible(false);
+  verticalHeader()->setDefaultSectionSize(fontMetrics().height() + 6);
   horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
   setColumns({});
 }

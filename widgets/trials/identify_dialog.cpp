@@ -2,6 +2,7 @@
 
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDir>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QFileInfo>
@@ -175,7 +176,7 @@ void IdentifyDialog::buildUi() {
   auto* progress_row = new QHBoxLayout;
   progress_bar_ = new QProgressBar(this);
   progress_bar_->setObjectName(QStringLiteral("identify-progress"));
-  progress_bar_->setRange(0, 1);
+  progress_bar_->setRange(0, iterations_box_->value());
   progress_bar_->setValue(0);
   progress_bar_->setFormat(tr("%v / %m iterations"));
   progress_label_ = new QLabel(this);
@@ -218,9 +219,13 @@ void IdentifyDialog::buildUi() {
   sl->addLayout(side_buttons);
   tabs_->addTab(side, tr("Parameters side by side"));
   layout->addWidget(tabs_, 1);
+  connect(iterations_box_, QOverload<int>::of(&QSpinBox::valueChanged), this, [this](int n) {
+    if (!job_->isRunning() && progress_bar_->value() <= 0) progress_bar_->setRange(0, n);
+  });
   connect(load_button_, &QPushButton::clicked, this, [this] {
-    const QString f =
-        QFileDialog::getOpenFileName(this, tr("Identified twin"), QString(), tr("Twin parameters (*.json)"));
+    const QString f = QFileDialog::getOpenFileName(
+        this, tr("Identified twin"), workspace_.isOpen() ? QFileInfo(workspace_.path()).absolutePath() : QString(),
+        tr("Twin parameters (*.json)"));
     if (f.isEmpty()) return;
     if (auto err = loadIdentifiedTwin(f))
       showMessage(*err, true);
