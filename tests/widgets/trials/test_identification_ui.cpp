@@ -10,6 +10,7 @@
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
+#include <QElapsedTimer>
 #include <QFile>
 #include <QLabel>
 #include <QListWidget>
@@ -21,6 +22,7 @@
 #include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -110,9 +112,18 @@ TEST_F(IdentificationUi, FitRunsOffTheGuiThreadWithProgressAndFinishesWithAResul
   QSignalSpy progress(d->job(), &IdentificationJob::progress);
   QSignalSpy finished(d->job(), &IdentificationJob::finished);
   QSignalSpy failed(d->job(), &IdentificationJob::failed);
+  // A 5 ms timer on the GUI thread: it keeps firing while the fit runs (the longest gap between two of
+  // its ticks is far below the fit's duration).
   int ticks = 0;
+  qint64 last_tick_ms = 0, longest_gap_ms = 0;
+  QElapsedTimer clock;
+  clock.start();
   QTimer tick;
-  QObject::connect(&tick, &QTimer::timeout, [&] { ++ticks; });
+  QObject::connect(&tick, &QTimer::timeout, [&] {
+    ++ticks;
+    longest_gap_ms = std::max(longest_gap_ms, clock.elapsed() - last_tick_ms);
+    last_tick_ms = clock.elapsed();
+  });
   tick.start(5);
   QTest::mouseClick(d->identifyButton(), Qt::LeftButton);
   EXPECT_TRUE(d->fitRunning());
@@ -121,8 +132,12 @@ TEST_F(IdentificationUi, FitRunsOffTheGuiThreadWithProgressAndFinishesWithAResul
   // The click returned at once: the fit runs on its own thread while this thread's event loop goes on.
   ASSERT_TRUE(finished.wait(180000)) << d->messageLabel()->text().toStdString();
   tick.stop();
+  const qint64 fit_ms = clock.elapsed();
   EXPECT_EQ(failed.count(), 0);
   EXPECT_GT(ticks, 0);
+  std::cout << "fit of a 5 s trial (3 iterations, held-out prediction): " << fit_ms << " ms, " << ticks
+            << " timer ticks on the GUI thread meanwhile, longest gap " << longest_gap_ms << " ms\n";
+  EXPECT_LT(longest_gap_ms, std::max<qint64>(2000, fit_ms / 2));
   EXPECT_GE(progress.count(), 1);
   EXPECT_EQ(d->job()->progressReports(), progress.count());
   EXPECT_EQ(d->job()->lastProgress().joint, Joint::Ankle);
