@@ -76,6 +76,7 @@ void HysteresisPlot::setAxes(Axes a) {
 }
 
 void HysteresisPlot::setWindow(std::optional<std::pair<double, double>> window) {
+  if (window == window_) return;
   window_ = window;
   rebuild();
 }

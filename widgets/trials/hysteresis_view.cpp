@@ -5,6 +5,7 @@
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QMetaObject>
+#include <QSignalBlocker>
 #include <QThread>
 #include <QVBoxLayout>
 #include <cmath>
@@ -139,17 +140,26 @@ void HysteresisView::setSegmentSeconds(double s) {
 }
 
 void HysteresisView::updateWindows() {
+  // The window chosen stays chosen when the new trial has it too; otherwise the whole trial.
+  const QVariant keep = window_box_->currentData();
+  const QSignalBlocker block(window_box_);
   window_box_->clear();
   window_box_->addItem(tr("whole trial"));
   const int i = trial_box_->currentIndex();
-  if (i < 0 || static_cast<std::size_t>(i) >= trials_.size()) return;
-  const TrialChoice& t = trials_[static_cast<std::size_t>(i)];
-  if (!t.period_s || !(*t.period_s > 0.0) || !std::isfinite(t.duration_s)) return;
-  const double T = *t.period_s;
-  const int n = std::min(200, static_cast<int>(std::floor(t.duration_s / T + 1e-9)));  // whole periods
-  for (int k = 0; k < n; ++k)
-    window_box_->addItem(tr("period %1 (%2-%3 s)").arg(k + 1).arg(k * T, 0, 'f', 1).arg((k + 1) * T, 0, 'f', 1),
-                         QPointF(k * T, (k + 1) * T));
+  if (i >= 0 && static_cast<std::size_t>(i) < trials_.size()) {
+    const TrialChoice& t = trials_[static_cast<std::size_t>(i)];
+    if (t.period_s && *t.period_s > 0.0 && std::isfinite(t.duration_s)) {
+      const double T = *t.period_s;
+      // Whole periods of the trial time, at most 200 of them offered.
+      const int n = std::min(200, static_cast<int>(std::floor(t.duration_s / T + 1e-9)));
+      for (int k = 0; k < n; ++k)
+        window_box_->addItem(tr("period %1 (%2-%3 s)").arg(k + 1).arg(k * T, 0, 'f', 1).arg((k + 1) * T, 0, 'f', 1),
+                             QPointF(k * T, (k + 1) * T));
+    }
+  }
+  const int at = keep.isValid() ? window_box_->findData(keep) : -1;
+  window_box_->setCurrentIndex(at >= 0 ? at : 0);
+  if (at < 0) plot_->setWindow(std::nullopt);
 }
 
 void HysteresisView::showEvent(QShowEvent* event) {

@@ -366,6 +366,11 @@ TEST_F(IdentificationUi, HysteresisTabDrawsMeasuredAndModelWithTheSeriesPoints) 
         std::isfinite(s.friction_torque_model_Nm[i]))
       ++in_first;
   EXPECT_EQ(static_cast<std::size_t>(plot->modelCurve()->dataSize()), in_first);
+  // Selecting the same trials again keeps the series and the window.
+  view->selectTrials(ids);
+  EXPECT_EQ(window->currentIndex(), 1);
+  ASSERT_NE(plot->modelCurve(), nullptr);
+  EXPECT_EQ(static_cast<std::size_t>(plot->modelCurve()->dataSize()), in_first);
 
   // Exported like the other plots.
   const QString png = dir_->filePath(QStringLiteral("hysteresis.png"));
