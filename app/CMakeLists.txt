@@ -7,9 +7,10 @@ add_library(rrf_trial_cli STATIC
   rrf-trial/trial_options.cpp
   rrf-trial/trial_report.cpp
   rrf-trial/engine_trial.cpp
-  rrf-trial/workspace_commands.cpp)
+  rrf-trial/workspace_commands.cpp
+  rrf-trial/identify_command.cpp)
 target_include_directories(rrf_trial_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rrf-trial)
-target_link_libraries(rrf_trial_cli PUBLIC rrf::core rrf::hw PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
+target_link_libraries(rrf_trial_cli PUBLIC rrf::core rrf::hw rrf::identify PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(rrf_trial_cli PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
 rrf_set_warnings(rrf_trial_cli)
 

@@ -20,3 +20,12 @@ target_compile_definitions(rrf_core PUBLIC EIGEN_MPL2_ONLY)
 set_source_files_properties(common/resource_paths.cpp PROPERTIES
   COMPILE_DEFINITIONS RRF_SOURCE_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
 rrf_set_warnings(rrf_core)
+
+# rrf_identify: fitting the twin's parameters to recorded trials, with Ceres Solver (Debian's
+# libceres-dev). Its own library so that only what identifies links the solver; still plain C++.
+find_package(Ceres 2.0 REQUIRED)
+file(GLOB RRF_IDENTIFY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/identify/*.cpp)
+add_library(rrf_identify STATIC ${RRF_IDENTIFY_SOURCES})
+add_library(rrf::identify ALIAS rrf_identify)
+target_link_libraries(rrf_identify PUBLIC rrf::core PRIVATE Ceres::ceres nlohmann_json::nlohmann_json)
+rrf_set_warnings(rrf_identify)

@@ -9,6 +9,17 @@ target_include_directories(rrf_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/co
 rrf_set_warnings(rrf_core_tests)
 gtest_discover_tests(rrf_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
 
+# identify: the fit of the twin's parameters (Ceres). Its tests simulate trials on the twin, where the
+# truth is known.
+file(GLOB_RECURSE RRF_IDENTIFY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/identify/*.cpp)
+if(RRF_IDENTIFY_TEST_SOURCES)
+  add_executable(rrf_identify_tests ${RRF_IDENTIFY_TEST_SOURCES})
+  target_link_libraries(rrf_identify_tests PRIVATE rrf::identify GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(rrf_identify_tests PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
+  rrf_set_warnings(rrf_identify_tests)
+  gtest_discover_tests(rrf_identify_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS identify)
+endif()
+
 # hw: buses, CANopen, CiA 402, simulated drive. Tests that need AF_CAN skip with a reason when it is missing.
 file(GLOB_RECURSE RRF_HW_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/hw/*.cpp)
 if(RRF_HW_TEST_SOURCES)

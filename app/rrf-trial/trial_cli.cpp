@@ -18,6 +18,7 @@
 #include "control/paper_presets.hpp"
 #include "engine/io_fault.hpp"
 #include "engine_trial.hpp"
+#include "identify_command.hpp"
 #include "reference/contact_torque.hpp"
 #include "reference/excitation_reference.hpp"
 #include "reference/profile_csv.hpp"
@@ -666,6 +667,7 @@ int runCommand(const CommandLine& cl, std::ostream& out, std::ostream& err) {
   if (cl.command == "list" || cl.command == "show" || cl.command == "compare" || cl.command == "export" ||
       cl.command == "golden")
     return workspaceCommand(cl.command, cl.workspace, out);
+  if (cl.command == "identify") return identifyCommand(cl.identify, out, err);
   if (cl.command == "can-replay") {
     if (cl.files.size() != 1) throw UsageError("'can-replay' needs one candump -L log file");
     return canReplay(cl.files[0], cl.replay_summary, out, err);

@@ -440,6 +440,41 @@ void defineWorkspaceCommands(CLI::App& app, CommandLine& cl) {
   golden->add_flag("--clear", o.clear, "no golden trial any more");
 }
 
+void defineIdentifyCommand(CLI::App& app, IdentifyOptions& o) {
+  CLI::App* id = app.add_subcommand("identify",
+                                    "fit the twin's CCM parameters (Bouc-Wen friction, inertias, cables, drive lag)\n"
+                                    "to recorded trials; report each with its standard error; write a twin file")
+                     ->group("Workspace commands");
+  id->add_option("--workspace", o.workspace, "the SQLite workspace holding the trials")->type_name("FILE")->required();
+  id->add_option_function<std::vector<std::string>>(
+        "ID", [&o](const std::vector<std::string>& v) { for (const auto& s : v) o.ids.push_back(*toTrialId(s)); },
+        "the trials to fit (excitation trials in position mode)")
+      ->type_name("")
+      ->check(check(trialIdProblem))
+      ->required();
+  id->add_option_function<std::string>(
+        "--held-out", [&o](const std::string& v) { o.held_out = *toTrialId(v); },
+        "a trial not fitted, predicted by the identified and by the prior twin")
+      ->type_name("ID")
+      ->check(check(trialIdProblem));
+  id->add_option("--joint", o.joints, "ankle or mtp (repeatable; default both)")
+      ->type_name("ankle|mtp")
+      ->check(CLI::IsMember({"ankle", "mtp"}));
+  addText(*id, "--twin", o.twin, "FILE",
+          "the prior: start and held parameters (default: the twin the first trial recorded, else the calibrated one)");
+  addText(*id, "--out", o.out, "FILE.json", "write the identified twin (the format --twin reads) with its provenance");
+  addNumber(*id, "--segment", o.segment_s, 0.1, 10.0, "S", "multiple-shooting segment length (default 1 s)");
+  id->add_option_function<std::string>(
+        "--max-iterations", [&o](const std::string& v) { o.max_iterations = static_cast<int>(*toWhole(v)); },
+        "iterations of the solver (default 50)")
+      ->type_name("N")
+      ->check(check([](const std::string& v) { return wholeProblem(v, 1, 1000); }));
+  id->add_option("--free", o.free, "also estimate this parameter (its key in the twin file, e.g. ccm.bw_n)")
+      ->type_name("KEY");
+  id->add_option("--fix", o.fix, "hold this parameter at the prior")->type_name("KEY");
+  id->add_flag("--quiet", o.quiet, "no line per iteration");
+}
+
 void defineCommands(CLI::App& app, CommandLine& cl) {
   const std::string trials = "Trials";
   CLI::App* paper = app.add_subcommand("paper",
@@ -456,6 +491,7 @@ void defineCommands(CLI::App& app, CommandLine& cl) {
   addText(*twin, "--twin", cl.twin, "FILE", "a twin parameter file to print (default: the calibrated twin)");
 
   defineWorkspaceCommands(app, cl);
+  defineIdentifyCommand(app, cl.identify);
 
   CLI::App* replay = app.add_subcommand("can-replay", "decode a candump -L log frame by frame (NMT, SDO, PDO, EMCY...)")
                          ->group("The CAN path");

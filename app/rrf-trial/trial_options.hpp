@@ -68,6 +68,20 @@ struct WorkspaceOptions {
   bool clear = false;
 };
 
+// identify: fit the twin's CCM parameters to recorded trials (identify_command.cpp).
+struct IdentifyOptions {
+  std::string workspace;
+  std::vector<TrialId> ids;
+  std::optional<TrialId> held_out;
+  std::vector<std::string> joints;  // ankle, mtp; empty: both
+  std::optional<std::string> twin;  // the prior; default: the twin each trial recorded, else the calibrated one
+  std::optional<std::string> out;   // the identified twin file
+  std::optional<double> segment_s;
+  std::optional<int> max_iterations;
+  std::vector<std::string> free, fix;
+  bool quiet = false;
+};
+
 struct CommandLine {
   std::string command;  // the subcommand
   TrialOptions trial;
@@ -75,6 +89,7 @@ struct CommandLine {
   std::vector<std::string> files;   // can-replay: the log
   bool replay_summary = false;      // can-replay --format summary
   std::optional<std::string> twin;  // twin-params --twin
+  IdentifyOptions identify;         // identify
 };
 
 struct ParseResult {

@@ -99,6 +99,22 @@ void axisFromJson(const json& j, AxisTwinParams& p, const std::string& where) {
 
 }  // namespace
 
+double* twinParamField(AxisTwinParams& p, std::string_view key) noexcept {
+  for (const auto& f : fields()) {
+    const std::string_view g = f.group;
+    if (key.size() == g.size() + 1 + std::char_traits<char>::length(f.key) && key.starts_with(g) &&
+        key[g.size()] == '.' && key.substr(g.size() + 1) == f.key)
+      return &f.ref(p);
+  }
+  return nullptr;
+}
+
+std::vector<std::string> twinParamKeys() {
+  std::vector<std::string> keys;
+  for (const auto& f : fields()) keys.push_back(std::string(f.group) + "." + f.key);
+  return keys;
+}
+
 std::optional<std::string> validate(const AxisTwinParams& p) {
   auto pos = [](double v) { return std::isfinite(v) && v > 0.0; };
   auto nonneg = [](double v) { return std::isfinite(v) && v >= 0.0; };
@@ -155,7 +171,9 @@ RigTwinParams parseTwinParams(std::string_view text, const std::string& source) 
   if (j.value("version", 0) != 1) throw TwinParamsError(source + ": unsupported version (this build reads version 1)");
   RigTwinParams p;
   for (auto it = j.begin(); it != j.end(); ++it) {
-    if (it.key() == "format" || it.key() == "version" || it.key() == "comment") continue;
+    // "provenance": where an identified twin came from (identify/trial_identification.hpp); kept by
+    // the file for its reader, not a parameter.
+    if (it.key() == "format" || it.key() == "version" || it.key() == "comment" || it.key() == "provenance") continue;
     if (it.key() == "ankle")
       axisFromJson(*it, p.ankle, source + ": ankle");
     else if (it.key() == "mtp")

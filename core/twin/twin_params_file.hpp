@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "twin/twin_params.hpp"
 
@@ -20,6 +21,10 @@ class TwinParamsError : public std::runtime_error {
 RigTwinParams loadTwinParamsFile(const std::filesystem::path& path);
 RigTwinParams parseTwinParams(std::string_view json_text, const std::string& source_name);
 std::string twinParamsToJson(const RigTwinParams& p);
+
+// The field a file key names ("ccm.kappa_eta_Nm"), or nullptr; every key of the file, in file order.
+double* twinParamField(AxisTwinParams& p, std::string_view key) noexcept;
+std::vector<std::string> twinParamKeys();
 
 // Why the parameters cannot describe a physical axis, or nothing.
 std::optional<std::string> validate(const AxisTwinParams& p);

@@ -107,9 +107,8 @@ TEST(TrialCli, AblationTakesTheAdaptiveLawApartInOneTable) {
   const auto j = nlohmann::json::parse(r.out);
   std::vector<std::string> labels;
   for (const auto& row : j["rows"]) labels.push_back(row["label"]);
-  EXPECT_EQ(labels,
-            (std::vector<std::string>{"pid", "adaptive", "literal", "projection-old", "no-adaptation", "delta=0", "pid+fc",
-                                      "adaptive+fc"}));
+  EXPECT_EQ(labels, (std::vector<std::string>{"pid", "adaptive", "literal", "projection-old", "no-adaptation",
+                                              "delta=0", "pid+fc", "adaptive+fc"}));
   for (const auto& row : j["rows"]) {
     ASSERT_EQ(row["figures"].size(), 2u) << row["label"];
     if (row["label"] == "literal") {
@@ -237,7 +236,8 @@ TEST(TrialCli, HelpListsTheSubcommands) {
     const CliRun r = run(args);
     EXPECT_EQ(r.code, 0) << args[0];
     EXPECT_EQ(r.err, "") << args[0];
-    for (const char* c : {"paper", "run", "twin-params", "list", "show", "compare", "export", "golden", "can-replay"})
+    for (const char* c :
+         {"paper", "run", "twin-params", "list", "show", "compare", "export", "golden", "identify", "can-replay"})
       EXPECT_NE(r.out.find("\n  " + std::string(c) + " "), std::string::npos) << c << "\n" << r.out;
   }
 }
@@ -352,7 +352,8 @@ TEST(TrialCli, UsageErrorsNameTheSubcommandAndTheOptionAndExit2) {
        "rrf-trial show --help"},
       {{"list", "--workspace", "w.rrf", "3"}, "rrf-trial list: unexpected argument '3'", "rrf-trial list --help"},
       {{"fly"},
-       "rrf-trial: unknown command 'fly' (expected paper, run, twin-params, list, show, compare, export, golden or "
+       "rrf-trial: unknown command 'fly' (expected paper, run, twin-params, list, show, compare, export, golden, "
+       "identify or "
        "can-replay)",
        "rrf-trial --help"},
       {{"--fly"}, "rrf-trial: '--fly' is not an option of rrf-trial", "rrf-trial --help"},
