@@ -26,3 +26,9 @@ rrf_set_warnings(rrf-bench-recorder-hour)
 add_executable(rrf-bench-can-path bench_can_path.cpp)
 target_link_libraries(rrf-bench-can-path PRIVATE rrf::hw benchmark::benchmark)
 rrf_set_warnings(rrf-bench-can-path)
+
+# Identification: the fit of a 60 s, 1 kHz excitation trial on one core (goal: under 30 s).
+add_executable(rrf-bench-identify bench_identify.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../identify/twin_records.cpp)
+target_include_directories(rrf-bench-identify PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../identify)
+target_link_libraries(rrf-bench-identify PRIVATE rrf::identify benchmark::benchmark)
+rrf_set_warnings(rrf-bench-identify)
