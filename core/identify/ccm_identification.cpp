@@ -707,7 +707,9 @@ JointFit fitJoint(Joint joint, const std::vector<AxisRecord>& records, const Axi
       const FreeParam& f = sh.freeParams()[static_cast<std::size_t>(col[i])];
       const double sd_theta = std::sqrt(cov(col[i], col[i]));
       ip.std_error = f.scale == FitScale::Log ? ip.value * sd_theta : f.step * sd_theta;
-      const double rel = f.scale == FitScale::Log ? sd_theta : ip.std_error / std::max(std::abs(ip.value), f.step);
+      // Relative to the value, as the report prints it (a linear one near 0 is then poorly determined,
+      // which is what its standard error says).
+      const double rel = f.scale == FitScale::Log ? sd_theta : ip.std_error / std::max(std::abs(ip.value), 1e-9);
       ip.status = rel <= o.poorly_determined_rel_sd ? ParameterStatus::Identified : ParameterStatus::PoorlyDetermined;
       // What it is most correlated with.
       double best = 0.0;
@@ -745,18 +747,21 @@ JointFit fitJoint(Joint joint, const std::vector<AxisRecord>& records, const Axi
 namespace {
 // The segmented simulation of one record with the parameters held and only the segment states
 // estimated.
-Shooting predictionOf(const std::vector<AxisRecord>& one, const AxisTwinParams& params, const FitOptions& o) {
+// Iterations: 30 converge the states of a model far from the data (a score must not flatter or
+// punish a model by stopping early); a view can take fewer.
+Shooting predictionOf(const std::vector<AxisRecord>& one, const AxisTwinParams& params, const FitOptions& o,
+                      int iterations) {
   FitOptions held = o;
   // The model as it stands: no drift followed, or a wrong model would be mended segment by segment.
   Shooting sh(one, params, {}, held, false);
-  solveStatesOnly(sh, params, 12);
+  solveStatesOnly(sh, params, iterations);
   return sh;
 }
 }  // namespace
 
 RecordFit predictRecord(const AxisRecord& record, const AxisTwinParams& params, const FitOptions& o) {
   const std::vector<AxisRecord> one{record};
-  const Shooting sh = predictionOf(one, params, o);
+  const Shooting sh = predictionOf(one, params, o, 30);
   return sh.recordFit(0);
 }
 
@@ -778,7 +783,7 @@ SimulatedChannels simulateOpenLoop(const AxisRecord& record, const AxisTwinParam
 
 HysteresisSeries hysteresisOf(const AxisRecord& record, const AxisTwinParams& params, const FitOptions& o) {
   const std::vector<AxisRecord> one{record};
-  const Shooting sh = predictionOf(one, params, o);
+  const Shooting sh = predictionOf(one, params, o, 12);
   const auto sim = sh.simulateRecord(0);
   const double n = transmissionRatio(params);
   HysteresisSeries h;
