@@ -750,10 +750,10 @@ namespace {
 // Iterations: 30 converge the states of a model far from the data (a score must not flatter or
 // punish a model by stopping early); a view can take fewer.
 Shooting predictionOf(const std::vector<AxisRecord>& one, const AxisTwinParams& params, const FitOptions& o,
-                      int iterations) {
+                      int iterations, bool follow_drift) {
   FitOptions held = o;
   // The model as it stands: no drift followed, or a wrong model would be mended segment by segment.
-  Shooting sh(one, params, {}, held, false);
+  Shooting sh(one, params, {}, held, follow_drift);
   solveStatesOnly(sh, params, iterations);
   return sh;
 }
@@ -761,7 +761,7 @@ Shooting predictionOf(const std::vector<AxisRecord>& one, const AxisTwinParams& 
 
 RecordFit predictRecord(const AxisRecord& record, const AxisTwinParams& params, const FitOptions& o) {
   const std::vector<AxisRecord> one{record};
-  const Shooting sh = predictionOf(one, params, o, 30);
+  const Shooting sh = predictionOf(one, params, o, 30, false);
   return sh.recordFit(0);
 }
 
@@ -783,7 +783,9 @@ SimulatedChannels simulateOpenLoop(const AxisRecord& record, const AxisTwinParam
 
 HysteresisSeries hysteresisOf(const AxisRecord& record, const AxisTwinParams& params, const FitOptions& o) {
   const std::vector<AxisRecord> one{record};
-  const Shooting sh = predictionOf(one, params, o, 12);
+  // The loop's shape under the drift the record had: without following it, a drifting CCM's segments
+  // start from whatever stretch makes up for the drift, and the model rings the cable mode there.
+  const Shooting sh = predictionOf(one, params, o, 20, o.follow_drift);
   const auto sim = sh.simulateRecord(0);
   const double n = transmissionRatio(params);
   HysteresisSeries h;

@@ -161,7 +161,8 @@ SimulatedChannels simulateOpenLoop(const AxisRecord& record, const AxisTwinParam
 // The hysteresis of the transmission in a record: per sample, the joint displacement, the joint
 // velocity, the transmission error (proximal angle / n - joint angle, referred to the joint) measured,
 // and the same simulated with params (the segmented simulation of predictRecord), plus the CCM
-// friction torque the model puts at the proximal pulley.
+// friction torque the model puts at the proximal pulley. Unlike predictRecord it follows the CCM's drift
+// (options.follow_drift) segment by segment, so the loop is the model's under the drift the record had.
 struct HysteresisSeries {
   std::vector<double> t_s;
   std::vector<double> joint_angle_rad;
