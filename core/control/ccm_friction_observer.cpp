@@ -1,5 +1,7 @@
 #include "control/ccm_friction_observer.hpp"
 
+#include "common/bouc_wen.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -58,11 +60,7 @@ void CcmFrictionObserver::reset() noexcept {
 }
 
 double CcmFrictionObserver::etaRate(double eta, double w) const noexcept {
-  const double ae = std::abs(eta);
-  // n = 1, the common case, without pow() (as the twin's plant).
-  const double an1 = m_.bw_n == 1.0 ? 1.0 : std::pow(ae, m_.bw_n - 1.0);
-  const double an = m_.bw_n == 1.0 ? ae : an1 * ae;
-  return m_.bw_rho_per_rad * (w - m_.bw_sigma * std::abs(w) * an1 * eta + (m_.bw_sigma - 1.0) * w * an);
+  return boucWenRate(w, eta, m_.bw_rho_per_rad, m_.bw_sigma, m_.bw_n);  // the twin's law (common/bouc_wen.hpp)
 }
 
 double CcmFrictionObserver::update(double proximal_angle_rad, double dt_s) noexcept {

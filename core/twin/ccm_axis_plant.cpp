@@ -1,5 +1,7 @@
 #include "twin/ccm_axis_plant.hpp"
 
+#include "common/bouc_wen.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -65,13 +67,8 @@ CcmAxisPlant::Vec CcmAxisPlant::derivative(const Vec& s, const PlantInput& u, bo
   const double dT = t[0] - t[1];
   const double friction = frictionTorqueNm(x, u);
 
-  // Bouc-Wen (Eq. 5); n = 1 is the common case and avoids pow().
   const double wp = x.proximal_velocity_rad_s;
-  const double eta = x.bw_eta;
-  const double ae = std::abs(eta);
-  const double an1 = c.bw_n == 1.0 ? 1.0 : std::pow(ae, c.bw_n - 1.0);
-  const double an = c.bw_n == 1.0 ? ae : an1 * ae;
-  const double deta = c.bw_rho_per_rad * (wp - c.bw_sigma * std::abs(wp) * an1 * eta + (c.bw_sigma - 1.0) * wp * an);
+  const double deta = boucWenRate(wp, x.bw_eta, c.bw_rho_per_rad, c.bw_sigma, c.bw_n);  // Eq. 5
 
   Vec d{};
   d[kPhiP] = wp;
