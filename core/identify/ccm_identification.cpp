@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 
+#include "twin/axis_twin.hpp"
 #include "twin/ccm_axis_plant.hpp"
 #include "twin/twin_params_file.hpp"
 
@@ -38,24 +39,6 @@ struct Segment {
   std::size_t begin = 0, end = 0;  // samples [begin, end)
 };
 
-// Substeps per period and the command delay in substeps, as the twin's AxisTwin resolves them.
-struct Stepping {
-  int n_sub = 4;
-  double h_s = 2.5e-4;
-  std::size_t delay_sub = 2;
-};
-
-Stepping steppingFor(const AxisTwinParams& p, double period_s) {
-  Stepping s;
-  const int per_cycle = std::max(1, p.substeps_per_cycle);
-  const double max_step_s = 1e-3 / per_cycle;
-  s.n_sub = std::max(per_cycle, static_cast<int>(std::ceil(period_s / max_step_s - 1e-9)));
-  s.h_s = period_s / s.n_sub;
-  s.delay_sub =
-      static_cast<std::size_t>(std::llround(std::clamp(p.drive.command_delay_s, 0.0, DriveParams::kMaxDelayS) / s.h_s));
-  return s;
-}
-
 // Outputs of a simulated segment, one per sample.
 struct SegmentOutputs {
   double* joint_angle_rad = nullptr;
@@ -69,13 +52,13 @@ struct SegmentOutputs {
 // (the state before that sample's command acts). The samples before the segment supply the delayed
 // commands at its start.
 void simulateSegment(const CcmAxisPlant& plant, const AxisRecord& rec, const Segment& seg, const PlantState& x0,
-                     const Stepping& st, const SegmentOutputs& out, double friction_scale = 1.0,
+                     const TwinStepping& st, const SegmentOutputs& out, double friction_scale = 1.0,
                      double offset_change_Nm = 0.0) {
   PlantState x = x0;
   PlantInput u;
   u.offset_T0_Nm = plant.params().ccm.offset_T0_Nm + offset_change_Nm;
   u.friction_scale = friction_scale;
-  const auto n_sub = static_cast<std::size_t>(st.n_sub);
+  const auto n_sub = static_cast<std::size_t>(st.substeps);
   for (std::size_t k = seg.begin; k < seg.end; ++k) {
     const std::size_t i = k - seg.begin;
     out.joint_angle_rad[i] = x.joint_angle_rad;
@@ -85,15 +68,15 @@ void simulateSegment(const CcmAxisPlant& plant, const AxisRecord& rec, const Seg
     if (k + 1 == seg.end) break;
     for (std::size_t j = 0; j < n_sub; ++j) {
       const std::size_t now = k * n_sub + j;
-      if (now >= st.delay_sub) {
-        const std::size_t src = (now - st.delay_sub) / n_sub;
+      if (now >= st.delay_substeps) {
+        const std::size_t src = (now - st.delay_substeps) / n_sub;
         u.torque_cmd_Nm = rec.torque_cmd_Nm[src];
         u.speed_limit_motor_rad_s = rec.speed_limit_motor_rad_s[src];
       } else {
         u.torque_cmd_Nm = 0.0;
         u.speed_limit_motor_rad_s = 0.0;
       }
-      plant.step(x, u, st.h_s);
+      plant.step(x, u, st.step_s);
     }
   }
 }
@@ -268,7 +251,7 @@ class Shooting {
     const CcmAxisPlant plant(p);
     SegmentOutputs out{r, r + n, c.torque ? r + 2 * n : nullptr, nullptr};
     simulateSegment(plant, rec, s, plantStateOf(state, transmissionRatio(p), initialTorque(s)),
-                    steppingFor(p, rec.period_s), out, drift_ ? std::exp(state[5]) : 1.0, drift_ ? state[6] : 0.0);
+                    twinSteppingFor(p, rec.period_s), out, drift_ ? std::exp(state[5]) : 1.0, drift_ ? state[6] : 0.0);
     const std::size_t m = residualCount(s);
     r[m - 2] = state[5] / kDriftScaleSd;
     r[m - 1] = state[6] / kDriftOffsetSdNm;
@@ -287,7 +270,7 @@ class Shooting {
     const AxisRecord& rec = records_[r];
     const AxisTwinParams p = params();
     const CcmAxisPlant plant(p);
-    const Stepping st = steppingFor(p, rec.period_s);
+    const TwinStepping st = twinSteppingFor(p, rec.period_s);
     Simulated sim;
     sim.joint.assign(rec.size(), std::nan(""));
     sim.proximal = sim.joint;
@@ -775,7 +758,7 @@ SimulatedChannels simulateOpenLoop(const AxisRecord& record, const AxisTwinParam
   c.actuator_torque_Nm.resize(n);
   c.friction_torque_Nm.resize(n);
   const CcmAxisPlant plant(params);
-  simulateSegment(plant, record, Segment{0, begin, end}, x0, steppingFor(params, record.period_s),
+  simulateSegment(plant, record, Segment{0, begin, end}, x0, twinSteppingFor(params, record.period_s),
                   SegmentOutputs{c.joint_angle_rad.data(), c.proximal_angle_rad.data(), c.actuator_torque_Nm.data(),
                                  c.friction_torque_Nm.data()});
   return c;

@@ -19,6 +19,17 @@ std::optional<std::string> validateForRate(const AxisTwinParams& p, double contr
   return std::nullopt;
 }
 
+TwinStepping twinSteppingFor(const AxisTwinParams& p, double period_s) noexcept {
+  TwinStepping s;
+  const int per_cycle = std::max(1, p.substeps_per_cycle);
+  const double max_step_s = 1e-3 / per_cycle;
+  s.substeps = std::max(per_cycle, static_cast<int>(std::ceil(period_s / max_step_s - 1e-9)));
+  s.step_s = period_s / s.substeps;
+  s.delay_substeps = static_cast<std::uint64_t>(
+      std::llround(std::clamp(p.drive.command_delay_s, 0.0, DriveParams::kMaxDelayS) / s.step_s));
+  return s;
+}
+
 AxisTwin::AxisTwin(const AxisTwinParams& p, std::uint64_t seed) noexcept
     : plant_(p),
       rng_(seed),
@@ -57,18 +68,12 @@ void AxisTwin::advance(const AxisCommand& cmd, double dt_s) noexcept {
   proximal_vibration_rad_ = ou(proximal_vibration_rad_, p.encoder.proximal_noise_rad, p.encoder.vibration_tau_s, 0.0);
 
   history_[cycle_ % kHistory] = cmd;
-  // substeps_per_cycle per period, and never a step longer than the one it gives at 1 kHz (250 us by
-  // default, where RK4 resolves the cable mode): a slower loop (100 Hz: 10 ms) is integrated in as
-  // many steps as its period needs, so the twin is stable at every rate the engine accepts.
-  const int per_cycle = std::max(1, p.substeps_per_cycle);
-  const double max_step_s = 1e-3 / per_cycle;
-  const int n = std::max(per_cycle, static_cast<int>(std::ceil(dt_s / max_step_s - 1e-9)));
-  const double h = dt_s / n;
-  const auto n_sub = static_cast<std::uint64_t>(n);
-  const auto max_delay_sub = (kHistory - 1) * n_sub;
-  const auto delay_sub = std::min(
-      max_delay_sub,
-      static_cast<std::uint64_t>(std::llround(std::clamp(p.drive.command_delay_s, 0.0, DriveParams::kMaxDelayS) / h)));
+  // A slower loop (100 Hz: 10 ms) is integrated in as many steps as its period needs, so the twin is
+  // stable at every rate the engine accepts (twinSteppingFor).
+  const TwinStepping st = twinSteppingFor(p, dt_s);
+  const double h = st.step_s;
+  const auto n_sub = static_cast<std::uint64_t>(st.substeps);
+  const auto delay_sub = std::min((kHistory - 1) * n_sub, st.delay_substeps);
 
   PlantInput u;
   u.load_torque_Nm = cmd.load_torque_Nm;               // the load acts at once: it is physics, not a command

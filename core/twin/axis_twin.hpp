@@ -30,6 +30,17 @@ struct AxisMeasurement {
 // The per-axis seed a trial seed expands to (each axis has its own random stream).
 std::uint64_t axisSeed(std::uint64_t trial_seed, Joint j) noexcept;
 
+// How a control period of period_s is integrated: substeps of step_s (substeps_per_cycle per period,
+// and never a step longer than the one it gives at 1 kHz: 250 us by default, where RK4 resolves the
+// cable mode), and the command delay resolved to whole substeps. The twin and every simulation that
+// must reproduce it (identify/) step alike through this.
+struct TwinStepping {
+  int substeps = 4;
+  double step_s = 2.5e-4;
+  std::uint64_t delay_substeps = 2;
+};
+TwinStepping twinSteppingFor(const AxisTwinParams& p, double period_s) noexcept;
+
 class AxisTwin;
 // Why these parameters cannot run at this control rate (the command delay must fit the twin's
 // fixed command history), or nothing.
