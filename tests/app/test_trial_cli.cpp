@@ -9,21 +9,10 @@
 
 #include "common/units.hpp"
 
-#include "trial_cli.hpp"
+#include "cli_run.hpp"
 
 namespace rrf::cli {
 namespace {
-
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = runTrialCli(args, out, err);
-  return {code, out.str(), err.str()};
-}
 
 TEST(TrialCli, PaperJsonHasOneRowPerControllerInTable3Terms) {
   const CliRun r = run({"paper", "--trials", "3", "--duration", "8", "--format", "json"});

@@ -8,21 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "trial_cli.hpp"
+#include "cli_run.hpp"
 
 namespace rrf::cli {
 namespace {
-
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = runTrialCli(args, out, err);
-  return {code, out.str(), err.str()};
-}
 
 double firstRmseDeg(const std::string& json_text) {
   const auto j = nlohmann::json::parse(json_text);

@@ -6,22 +6,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "trial_cli.hpp"
+#include "cli_run.hpp"
 #include "twin/twin_params_file.hpp"
 
 namespace rrf::cli {
 namespace {
-
-struct CliRun {
-  int code;
-  std::string out, err;
-};
-
-CliRun run(const std::vector<std::string>& args) {
-  std::ostringstream out, err;
-  const int code = runTrialCli(args, out, err);
-  return {code, out.str(), err.str()};
-}
 
 std::filesystem::path tempPath(const std::string& name) {
   return std::filesystem::temp_directory_path() / ("rrf-identify-" + std::to_string(::getpid()) + "-" + name);
