@@ -5,14 +5,12 @@
 
 namespace rrf {
 
-TwinRigIo::TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double period_s,
-                     const GroundContactParams& ground)
-    : period_s_(period_s) {
+TwinRigIo::TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double period_s) : period_s_(period_s) {
   for (Joint j : kAllJoints) {
     if (auto why = validateForRate(params.axis(j), 1.0 / period_s))
       throw std::invalid_argument(std::string(jointName(j)) + ": " + *why);
     axes_[jointIndex(j)] = std::make_unique<AxisTwin>(params.axis(j), axisSeed(seed, j));
-    ground_[jointIndex(j)] = GroundContact(ground);
+    shoe_[jointIndex(j)] = ShoeModel(params.axis(j).shoe);
     ratio_[jointIndex(j)] = rrf::transmissionRatio(params.axis(j));
     motor_per_joint_[jointIndex(j)] = params.axis(j).drive.gear_ratio * ratio_[jointIndex(j)];
   }
@@ -55,7 +53,7 @@ void TwinRigIo::write(const RigCommand& cmd) noexcept {
   for (Joint j : kAllJoints) {
     const std::size_t i = jointIndex(j);
     const PlantState& x = axes_[i]->truth();
-    last_load_Nm_[i] = ground_[i].loadTorqueNm(cmd.ground_contact, x.joint_angle_rad, x.joint_velocity_rad_s);
+    last_load_Nm_[i] = shoe_[i].loadTorqueNm(cmd.ground_contact, x.joint_angle_rad, x.joint_velocity_rad_s);
     axes_[i]->advance(AxisCommand{cmd.axes[i].torque_cmd_Nm, cmd.axes[i].speed_limit_motor_rad_s, last_load_Nm_[i]},
                       period_s_);
   }

@@ -1,13 +1,14 @@
 #pragma once
-// The digital twin as the engine's rig: two AxisTwins, the ground/shoe under the foot, and fault
-// injection for tests (armed from any thread through atomics, acted on in the cycle).
+// The digital twin as the engine's rig: two AxisTwins, the shoe under each joint (ShoeModel, from each
+// axis's AxisTwinParams::shoe, as the simulated drives build theirs), and fault injection for tests
+// (armed from any thread through atomics, acted on in the cycle).
 #include <atomic>
 #include <cstdint>
 #include <memory>
 
 #include "engine/rig_io.hpp"
 #include "twin/axis_twin.hpp"
-#include "twin/ground_contact.hpp"
+#include "twin/shoe_model.hpp"
 
 namespace rrf {
 
@@ -20,7 +21,7 @@ enum class InjectedFault : std::uint32_t {
 
 class TwinRigIo final : public RigIo {
  public:
-  TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double period_s, const GroundContactParams& ground = {});
+  TwinRigIo(const RigTwinParams& params, std::uint64_t seed, double period_s);
 
   void read(RigReading& out) noexcept override;
   void write(const RigCommand& cmd) noexcept override;
@@ -33,10 +34,14 @@ class TwinRigIo final : public RigIo {
   // The twin's true state (only for tests and offline metrics; not thread-safe against a running loop).
   const AxisTwin& axis(Joint j) const noexcept { return *axes_[jointIndex(j)]; }
   double lastLoadTorqueNm(Joint j) const noexcept { return last_load_Nm_[jointIndex(j)]; }
+  // The shoe's state (touchdowns counted, current softening factor); the CCM wear is axis(j).wearScale()
+  // and axis(j).proximalTravelRad(). A resumed run passes these back as ShoeParams::initial_cycles and
+  // CcmWearParams::initial_travel_rad. Same thread rules as axis().
+  const ShoeModel& shoe(Joint j) const noexcept { return shoe_[jointIndex(j)]; }
 
  private:
   std::array<std::unique_ptr<AxisTwin>, kJointCount> axes_;
-  std::array<GroundContact, kJointCount> ground_;
+  std::array<ShoeModel, kJointCount> shoe_;
   std::array<double, kJointCount> ratio_{};
   std::array<double, kJointCount> motor_per_joint_{};
   std::array<double, kJointCount> last_load_Nm_{};

@@ -35,6 +35,7 @@ AxisTwin::AxisTwin(const AxisTwinParams& p, std::uint64_t seed) noexcept
       rng_(seed),
       joint_enc_(p.encoder.joint_counts_per_rev, p.initial_angle_rad),
       proximal_enc_(p.encoder.proximal_counts_per_rev, p.initial_angle_rad * transmissionRatio(p)),
+      travel_rad_(p.wear.initial_travel_rad),
       offset_T0_Nm_(p.ccm.offset_T0_Nm) {
   x_.joint_angle_rad = p.initial_angle_rad;
   x_.proximal_angle_rad = p.initial_angle_rad * transmissionRatio(p);
@@ -76,8 +77,10 @@ void AxisTwin::advance(const AxisCommand& cmd, double dt_s) noexcept {
   const auto delay_sub = std::min((kHistory - 1) * n_sub, st.delay_substeps);
 
   PlantInput u;
-  u.load_torque_Nm = cmd.load_torque_Nm;               // the load acts at once: it is physics, not a command
-  u.friction_scale = std::max(0.1, 1.0 + scale_dev_);  // friction never vanishes or reverses
+  u.load_torque_Nm = cmd.load_torque_Nm;  // the load acts at once: it is physics, not a command
+  // Friction never vanishes or reverses; the wear scale is held over the period, as the drift is (1
+  // exactly when wear is off, so the product changes nothing then).
+  u.friction_scale = std::max(0.1, 1.0 + scale_dev_) * wearScale();
   u.offset_T0_Nm = offset_T0_Nm_;
   speed_limited_ = false;
   for (std::uint64_t j = 0; j < n_sub; ++j) {
@@ -87,7 +90,9 @@ void AxisTwin::advance(const AxisCommand& cmd, double dt_s) noexcept {
     const AxisCommand acting = now >= delay_sub ? history_[((now - delay_sub) / n_sub) % kHistory] : AxisCommand{};
     u.torque_cmd_Nm = acting.torque_cmd_Nm;
     u.speed_limit_motor_rad_s = acting.speed_limit_motor_rad_s;
+    const double phi_p_before = x_.proximal_angle_rad;
     speed_limited_ = plant_.step(x_, u, h) || speed_limited_;
+    travel_rad_ += std::abs(x_.proximal_angle_rad - phi_p_before);
   }
   ++cycle_;
 }

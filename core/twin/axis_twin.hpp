@@ -59,7 +59,17 @@ class AxisTwin {
   // The drive model's speed limiter cut the torque in some substep of the last advance().
   bool speedLimited() const noexcept { return speed_limited_; }
   const CcmAxisPlant& plant() const noexcept { return plant_; }
+  // The drift's friction scale (without wear).
   double frictionScale() const noexcept { return 1.0 + scale_dev_; }
+  // The CCM wear (CcmWearParams): the proximal pulley's accumulated travel, initial_travel_rad + the sum of
+  // |phi_p(t + h) - phi_p(t)| over every integration substep so far, and the wear's friction factor
+  // 1 + friction_rise_per_krad * travel / 1000 rad, which the next advance() applies on top of the drift.
+  double proximalTravelRad() const noexcept { return travel_rad_; }
+  double wearScale() const noexcept { return wearScaleFor(plant_.params().wear, travel_rad_); }
+  static double wearScaleFor(const CcmWearParams& w, double travel_rad) noexcept {
+    if (w.friction_rise_per_krad == 0.0) return 1.0;
+    return 1.0 + w.friction_rise_per_krad * travel_rad / 1000.0;
+  }
   double offsetT0Nm() const noexcept { return offset_T0_Nm_; }
 
  private:
@@ -72,6 +82,7 @@ class AxisTwin {
   double joint_vibration_rad_ = 0.0;
   double proximal_vibration_rad_ = 0.0;
   bool speed_limited_ = false;
+  double travel_rad_ = 0.0;
   // The last commands, one per control period, for the transport delay; fixed size, so advance() never
   // allocates. 64 periods cover the longest delay (20 ms) down to a 3.2 kHz control rate; above that
   // the delay is capped at what the history holds.

@@ -75,6 +75,31 @@ struct DriftParams {
   double initial_scale_sd = 0.05;
 };
 
+// The shoe (and foot tissue) under this joint in the contact phase (shoe_model.hpp has the law): ankle =
+// sole and heel under the foot, MTP = the sole bending at the toe joint. With deflection
+// d = phi - phi_touchdown and softening factor s(N) after N touchdowns,
+//   tau_l = s(N) (k d + k3 d^3 + c phi'),   s(N) = 1 - loss (1 - exp(-N / softening_cycles)).
+// SYNTHETIC: no measured shoe data behind any value; the defaults (linear 150 N m/rad, 1.5 N m s/rad, no
+// cubic term, no softening) are the former ground contact exactly (docs/digital-twin.md, "Shoe model and
+// CCM wear").
+struct ShoeParams {
+  double stiffness_Nm_per_rad = 150.0;       // k: 10 N m of plantarflexion moment deflects the joint 3.8 deg
+  double cubic_stiffness_Nm_per_rad3 = 0.0;  // k3 >= 0: the sole stiffens as it is bent further
+  double damping_Nm_s_per_rad = 1.5;         // c
+  double softening_loss_fraction = 0.0;      // share of k, k3, c lost after infinitely many cycles, [0, 1)
+  double softening_cycles = 1000.0;          // touchdowns over which 63 % of that loss happens
+  std::uint64_t initial_cycles = 0;          // touchdowns the shoe has already had (a resumed run's shoe)
+};
+
+// Slow wear of the CCM pair (SYNTHETIC, off by default): the friction scale the drift multiplies
+// (kappa_phi, kappa_eta, nu_c terms of Eq. 4) grows in proportion to the proximal pulley's accumulated
+// travel, integral of |phi_p'| dt, a proxy for how much the cables have rubbed in their conduits:
+//   w = 1 + friction_rise_per_krad * (initial_travel_rad + travel) / 1000 rad.
+struct CcmWearParams {
+  double friction_rise_per_krad = 0.0;  // fraction of the friction added per 1000 rad of proximal travel
+  double initial_travel_rad = 0.0;      // travel the cables have already seen (a resumed run's CCM)
+};
+
 struct AxisTwinParams {
   DriveParams drive;
   ActuatorParams actuator;
@@ -82,6 +107,8 @@ struct AxisTwinParams {
   JointSideParams joint;
   EncoderParams encoder;
   DriftParams drift;
+  ShoeParams shoe;
+  CcmWearParams wear;
   int substeps_per_cycle = 4;  // RK4 substeps per control period, at least; steps never exceed 1 ms / this
   double initial_angle_rad = 0.0;
 };

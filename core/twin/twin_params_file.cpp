@@ -1,6 +1,7 @@
 #include "twin/twin_params_file.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -56,17 +57,27 @@ const std::vector<Field>& fields() {
       {"drift", "offset_sd_Nm", [](AxisTwinParams& p) -> double& { return p.drift.offset_sd_Nm; }},
       {"drift", "offset_tau_s", [](AxisTwinParams& p) -> double& { return p.drift.offset_tau_s; }},
       {"drift", "initial_scale_sd", [](AxisTwinParams& p) -> double& { return p.drift.initial_scale_sd; }},
+      {"shoe", "stiffness_Nm_per_rad", [](AxisTwinParams& p) -> double& { return p.shoe.stiffness_Nm_per_rad; }},
+      {"shoe", "cubic_stiffness_Nm_per_rad3",
+       [](AxisTwinParams& p) -> double& { return p.shoe.cubic_stiffness_Nm_per_rad3; }},
+      {"shoe", "damping_Nm_s_per_rad", [](AxisTwinParams& p) -> double& { return p.shoe.damping_Nm_s_per_rad; }},
+      {"shoe", "softening_loss_fraction", [](AxisTwinParams& p) -> double& { return p.shoe.softening_loss_fraction; }},
+      {"shoe", "softening_cycles", [](AxisTwinParams& p) -> double& { return p.shoe.softening_cycles; }},
+      {"wear", "friction_rise_per_krad", [](AxisTwinParams& p) -> double& { return p.wear.friction_rise_per_krad; }},
+      {"wear", "initial_travel_rad", [](AxisTwinParams& p) -> double& { return p.wear.initial_travel_rad; }},
   };
   return f;
 }
 
 // Integer-valued settings are kept out of the double table.
 constexpr const char* kSubstepsKey = "substeps_per_cycle";
+constexpr const char* kShoeCyclesKey = "initial_cycles";  // in "shoe": a count of touchdowns
 
 json axisToJson(AxisTwinParams p) {
   json j = json::object();
   for (const auto& f : fields()) j[f.group][f.key] = f.ref(p);
   j["integration"][kSubstepsKey] = p.substeps_per_cycle;
+  j["shoe"][kShoeCyclesKey] = p.shoe.initial_cycles;
   return j;
 }
 
@@ -81,6 +92,12 @@ void axisFromJson(const json& j, AxisTwinParams& p, const std::string& where) {
       if (g.key() == "integration" && k.key() == kSubstepsKey) {
         if (!k->is_number_integer()) throw TwinParamsError(kwhere + ": expected a whole number");
         p.substeps_per_cycle = k->get<int>();
+        continue;
+      }
+      if (g.key() == "shoe" && k.key() == kShoeCyclesKey) {
+        if (!k->is_number_unsigned())  // JSON's non-negative whole numbers only
+          throw TwinParamsError(kwhere + ": expected a whole number of touchdowns >= 0");
+        p.shoe.initial_cycles = k->get<std::uint64_t>();
         continue;
       }
       bool found = false;
@@ -145,6 +162,18 @@ std::optional<std::string> validate(const AxisTwinParams& p) {
   if (!nonneg(p.drift.friction_scale_sd) || !nonneg(p.drift.offset_sd_Nm) || !nonneg(p.drift.initial_scale_sd) ||
       !pos(p.drift.friction_tau_s) || !pos(p.drift.offset_tau_s))
     return "drift SDs must be >= 0 and time constants > 0";
+  // The shoe and the CCM wear are synthetic; the bounds keep them physical (a spring that never pulls
+  // the wrong way, a loss that leaves some stiffness) and name the key that breaks them.
+  if (!nonneg(p.shoe.stiffness_Nm_per_rad)) return "shoe.stiffness_Nm_per_rad must be >= 0";
+  if (!nonneg(p.shoe.cubic_stiffness_Nm_per_rad3))
+    return "shoe.cubic_stiffness_Nm_per_rad3 must be >= 0 (a stiffening sole)";
+  if (!nonneg(p.shoe.damping_Nm_s_per_rad)) return "shoe.damping_Nm_s_per_rad must be >= 0";
+  if (!(std::isfinite(p.shoe.softening_loss_fraction) && p.shoe.softening_loss_fraction >= 0.0 &&
+        p.shoe.softening_loss_fraction < 1.0))
+    return "shoe.softening_loss_fraction must be within [0, 1)";
+  if (!pos(p.shoe.softening_cycles)) return "shoe.softening_cycles must be > 0";
+  if (!nonneg(p.wear.friction_rise_per_krad)) return "wear.friction_rise_per_krad must be >= 0";
+  if (!nonneg(p.wear.initial_travel_rad)) return "wear.initial_travel_rad must be >= 0";
   if (p.substeps_per_cycle < 1 || p.substeps_per_cycle > 100)
     return "integration.substeps_per_cycle must be within 1..100";
   return std::nullopt;

@@ -148,7 +148,7 @@ BuiltRig makeRig(const RigSpec& spec) {
       if (!spec.drive_config_path.empty())
         throw RigSetupError("a drive configuration file needs a CAN rig (virtual or socketcan)");
       try {
-        out.io = std::make_unique<TwinRigIo>(spec.twin, spec.seed, period_s, spec.ground);
+        out.io = std::make_unique<TwinRigIo>(spec.twin, spec.seed, period_s);
       } catch (const std::exception& e) {
         throw RigSetupError(std::string("digital twin: ") + e.what());
       }
@@ -160,7 +160,6 @@ BuiltRig makeRig(const RigSpec& spec) {
       cfg.twin = spec.twin;
       cfg.seed = spec.seed;
       cfg.period_s = period_s;
-      cfg.ground = spec.ground;
       const VirtualRigOptions& vo = spec.virtual_rig;
       cfg.extra_endpoints = vo.extra_endpoints;
       cfg.rx_capacity = vo.rx_capacity;

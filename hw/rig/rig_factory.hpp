@@ -17,7 +17,6 @@
 #include "rig/can_rig.hpp"
 #include "rig/traffic_tap.hpp"
 #include "simdrive/sim_cia402_drive.hpp"
-#include "twin/ground_contact.hpp"
 #include "twin/twin_params.hpp"
 
 namespace rrf::hw {
@@ -60,10 +59,9 @@ struct VirtualRigOptions {
 struct RigSpec {
   RigKind kind = RigKind::Twin;
   std::string iface = "can0";  // SocketCan
-  RigTwinParams twin{};        // Twin, VirtualCan
+  RigTwinParams twin{};        // Twin, VirtualCan (with each axis's shoe and CCM wear)
   std::uint64_t seed = 1;
   double rate_hz = 1000.0;
-  GroundContactParams ground{};
   std::string can_log_path;          // empty: no traffic log (CAN rigs only)
   MasterTimeouts timeouts{};         // CAN rigs
   double bring_up_timeout_s = 20.0;  // CAN rigs: configure() gives up after this long

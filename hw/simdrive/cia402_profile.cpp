@@ -177,7 +177,7 @@ PdoDefaults cia402PdoDefaults(bool all_enabled) noexcept {
 }
 
 Cia402TorqueProfile::Cia402TorqueProfile(const Cia402ProfileConfig& config, AxisTwin& twin)
-    : config_(config), twin_(&twin), ground_(config.ground) {
+    : config_(config), twin_(&twin), shoe_(twin.plant().params().shoe) {
   if (config.rated_torque_mNm == 0) throw std::invalid_argument("CiA 402 profile: rated torque 0x6076 is 0");
   const AxisTwinParams& p = twin.plant().params();
   scaling_.rated_torque_mNm = static_cast<double>(config.rated_torque_mNm);
@@ -381,7 +381,7 @@ void Cia402TorqueProfile::stepPhysics(double dt_s) noexcept {
       powered ? SimDriveScaling::radSFromRpm(static_cast<double>(od().raw(od::kMaxMotorSpeed))) : kNoSpeedLimit;
   const PlantState& x = twin_->truth();
   cmd.load_torque_Nm =
-      ground_.loadTorqueNm(ground_contact_.load(std::memory_order_relaxed), x.joint_angle_rad, x.joint_velocity_rad_s);
+      shoe_.loadTorqueNm(ground_contact_.load(std::memory_order_relaxed), x.joint_angle_rad, x.joint_velocity_rad_s);
   twin_->advance(cmd, dt_s);
   last_cmd_ = cmd;
   // The speed limiter is an internal limit whenever the twin's drive model let it cap the torque during

@@ -25,7 +25,7 @@
 
 #include "simdrive/canopen_slave.hpp"
 #include "twin/axis_twin.hpp"
-#include "twin/ground_contact.hpp"
+#include "twin/shoe_model.hpp"
 
 namespace rrf::hw::simdrive {
 
@@ -86,7 +86,6 @@ struct Cia402ProfileConfig {
   std::uint32_t max_motor_speed_rpm = 6000;         // 0x607F, 0x6080 defaults
   std::uint32_t torque_slope_permille_s = 1000000;  // 0x6087 default
   std::uint32_t cycle_period_us = 1000;             // 0x60C2 default, as {value, exponent}
-  GroundContactParams ground{};
 };
 
 // The PDOs of a CiA 402 drive from the factory: RPDO1 = controlword, TPDO1 = statusword, the others
@@ -121,6 +120,8 @@ class Cia402TorqueProfile final : public SlaveProfile {
   const SimDriveScaling& scaling() const noexcept { return scaling_; }
   double torqueDemandPermille() const noexcept { return demand_permille_; }
   const AxisCommand& lastCommand() const noexcept { return last_cmd_; }
+  // The shoe under the joint, built from the twin's AxisTwinParams::shoe as TwinRigIo builds its own.
+  const ShoeModel& shoe() const noexcept { return shoe_; }
   // The communication period: 0x1006 in us when set, else 0x60C2; 1 ms when neither gives one.
   double periodS() const noexcept;
 
@@ -150,7 +151,7 @@ class Cia402TorqueProfile final : public SlaveProfile {
   CanopenSlave* slave_ = nullptr;
   AxisTwin* twin_;
   SimDriveScaling scaling_;
-  GroundContact ground_;
+  ShoeModel shoe_;
 
   DriveState fsa_ = DriveState::NotReadyToSwitchOn;
   std::uint16_t last_controlword_ = 0;

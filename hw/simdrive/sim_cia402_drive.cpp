@@ -37,7 +37,6 @@ Cia402ProfileConfig profileConfigFor(const SimDriveConfig& config) {
   p.max_motor_speed_rpm = id.max_motor_speed_rpm;
   p.torque_slope_permille_s = id.torque_slope_permille_s;
   p.cycle_period_us = id.cycle_period_us;
-  p.ground = config.ground;
   return p;
 }
 

@@ -27,7 +27,6 @@
 #include "simdrive/cia402_profile.hpp"
 #include "simdrive/object_dictionary.hpp"
 #include "twin/axis_twin.hpp"
-#include "twin/ground_contact.hpp"
 
 namespace rrf::hw::simdrive {
 
@@ -60,7 +59,6 @@ struct DriveIdentity {
 struct SimDriveConfig {
   NodeId node_id = 1;
   DriveIdentity identity{};  // 0x1000, 0x1018, 0x6502, 0x6076, defaults of the limits, 0x60C2
-  GroundContactParams ground{};
   SimDriveQuirks quirks{};
 };
 
@@ -108,6 +106,8 @@ class SimCia402Drive final : public InProcessPeer {
 
   // --- the ground/shoe under the foot (any thread; applied at the next physics step) ---
   void setGroundContact(bool in_contact) noexcept { profile_.setGroundContact(in_contact); }
+  // The shoe's state (service thread): its parameters are the twin's AxisTwinParams::shoe.
+  const ShoeModel& shoe() const noexcept { return profile_.shoe(); }
 
   // --- fault injection (any thread; acted on in service) ---
   // Over-current: EMCY 0x2310, error register bits 0+1, fault reaction -> Fault (one event).

@@ -30,7 +30,6 @@ VirtualCanRig::VirtualCanRig(const VirtualCanRigConfig& config) : config_(config
     dc.quirks.jitter_seed = config.quirks.jitter_seed + i;
     dc.identity.serial = static_cast<std::uint32_t>(1 + i);
     dc.identity.cycle_period_us = static_cast<std::uint32_t>(std::llround(config.period_s * 1e6));
-    dc.ground = config.ground;
     // The same twin TwinRigIo would build for this axis: same parameters, same per-axis seed.
     drives_[i] = std::make_unique<SimCia402Drive>(hub_->endpoint(1 + i), dc,
                                                   std::make_unique<AxisTwin>(p, axisSeed(config.seed, j)));

@@ -5,7 +5,7 @@
 // a traffic logger, a fault-injecting test). Each drive runs an AxisTwin built exactly as TwinRigIo
 // builds its axes (same RigTwinParams, same per-axis seed axisSeed(seed, joint)), so the CAN path and
 // the in-process twin see the same plant and the same noise; the ground/shoe contact is forwarded to
-// both drives.
+// both drives, whose shoes are each axis's AxisTwinParams::shoe.
 //
 // The one place that builds a rig from it is hw::makeRig (rig/rig_factory.hpp, RigKind::VirtualCan);
 // the wiring to the master's CanRigIo lives beside it (rig/virtual_can_attach.hpp), so the simulated
@@ -21,7 +21,6 @@
 #include "can/in_process_peer.hpp"
 #include "can/virtual_can_bus.hpp"
 #include "simdrive/sim_cia402_drive.hpp"
-#include "twin/ground_contact.hpp"
 #include "twin/twin_params.hpp"
 
 namespace rrf::hw::simdrive {
@@ -29,8 +28,7 @@ namespace rrf::hw::simdrive {
 struct VirtualCanRigConfig {
   RigTwinParams twin{};
   std::uint64_t seed = 1;
-  double period_s = 1e-3;  // the engine's cycle; the drives' default 0x60C2 and the hub's tick
-  GroundContactParams ground{};
+  double period_s = 1e-3;                       // the engine's cycle; the drives' default 0x60C2 and the hub's tick
   std::array<NodeId, kJointCount> nodes{2, 3};  // ankle, MTP
   // 0x6502 of both drives (tests clear the torque bits to get a drive that cannot do torque mode).
   std::uint32_t supported_modes = canopen::kSupportsCyclicSyncTorque | canopen::kSupportsProfileTorque;

@@ -165,5 +165,51 @@ TEST(VirtualCanRig, RefusesParametersTheTwinCannotRun) {
   EXPECT_THROW(VirtualCanRig{cfg}, std::invalid_argument);
 }
 
+// The simulated drives build their shoes and CCM wear from the twin's parameters, as TwinRigIo does:
+// same touchdown count (initial_cycles carried over), same softening factor, the wear law on their twins.
+TEST(VirtualCanRig, DrivesTakeTheirShoeAndWearFromTheTwinParameters) {
+  VirtualCanRigConfig cfg;
+  cfg.twin = quietRig();
+  for (Joint j : kAllJoints) {
+    AxisTwinParams& a = cfg.twin.axis(j);
+    a.shoe.softening_loss_fraction = 0.3;
+    a.shoe.softening_cycles = 4.0;
+    a.shoe.initial_cycles = 9;
+    a.wear.friction_rise_per_krad = 0.01;
+    a.wear.initial_travel_rad = 500.0;
+  }
+  BuiltRig built = viaFactory(cfg);
+  cia402::CanRigIo* io = built.can;
+  VirtualCanRig* vr = built.virtual_rig;
+  ASSERT_TRUE(vr);
+  TwinRigIo twin(cfg.twin, cfg.seed, cfg.period_s);
+  for (Joint j : kAllJoints) {
+    EXPECT_EQ(vr->drive(j).shoe().cycles(), 9u) << jointName(j);
+    EXPECT_EQ(vr->drive(j).shoe().stiffnessFactor(), twin.shoe(j).stiffnessFactor()) << jointName(j);
+    EXPECT_DOUBLE_EQ(vr->drive(j).twin().wearScale(), 1.005) << jointName(j);
+  }
+  bringUp(*io, *vr);
+  RigReading r, rt;
+  for (int contact = 0; contact < 3; ++contact)
+    for (int k = 0; k < 40; ++k) {
+      const RigCommand c = command(true, 0.5, k < 20);
+      io->read(r);
+      io->write(c);
+      twin.read(rt);
+      twin.write(c);
+    }
+  for (Joint j : kAllJoints) {
+    const ShoeModel& s = vr->drive(j).shoe();
+    EXPECT_EQ(s.cycles(), 12u) << jointName(j);
+    EXPECT_EQ(s.touchdownsThisRun(), 3u) << jointName(j);
+    EXPECT_EQ(s.cycles(), twin.shoe(j).cycles()) << jointName(j);
+    EXPECT_EQ(s.stiffnessFactor(), twin.shoe(j).stiffnessFactor()) << jointName(j);
+    EXPECT_EQ(s.stiffnessFactor(), shoeSofteningFactor(cfg.twin.axis(j).shoe, 12.0)) << jointName(j);
+    const AxisTwin& t = vr->drive(j).twin();
+    EXPECT_GT(t.proximalTravelRad(), 500.0) << jointName(j);
+    EXPECT_EQ(t.wearScale(), AxisTwin::wearScaleFor(cfg.twin.axis(j).wear, t.proximalTravelRad())) << jointName(j);
+  }
+}
+
 }  // namespace
 }  // namespace rrf::hw::simdrive
