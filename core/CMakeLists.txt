@@ -7,6 +7,7 @@ file(GLOB_RECURSE RRF_CORE_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/twin/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/metrics/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/trial/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/footwear/*.cpp
      ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp)
 
 configure_file(common/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/common/version.hpp @ONLY)

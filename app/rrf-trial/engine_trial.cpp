@@ -25,7 +25,7 @@ class CountSink final : public SampleSink {
 
 }  // namespace
 
-EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store) {
+EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store, RecordingFilter* filter) {
   EngineConfig c = engineConfigFor(spec.trial);
 
   hw::RigSpec rig_spec;
@@ -57,7 +57,7 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
   if (store) recorder.emplace(*store);
   hub.addSink(&metrics);
   hub.addSink(&counts);
-  if (recorder) hub.addSink(&*recorder);
+  if (recorder && filter == nullptr) hub.addSink(&*recorder);
   // Advances the engine by n cycles: runs them (simulated time) or waits for them (real time).
   const auto advance = [&](std::uint64_t n) {
     if (!realtime) {
@@ -102,13 +102,15 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
   // Drives in real time must see the master's cycles at once after their bring-up (their RPDO deadline).
   if (realtime) engine.startThread();
   if (recorder) out.id = recorder->begin(buildTrialMeta(engine.acceptedConfig(), ctx));
+  SampleSink* filtered = filter ? &filter->attach(recorder ? &*recorder : nullptr, out.id) : nullptr;
+  if (filtered) hub.addSink(filtered);
 
   TrialSequenceHooks hooks;
   hooks.advance = advance;
   hooks.pump = pump;
   hooks.realtime = realtime;
   // The workspace failed: stop the trial (the recorder says why, below).
-  hooks.should_stop = [&] { return recorder && recorder->stopRequested(); };
+  hooks.should_stop = [&] { return (recorder && recorder->stopRequested()) || (filter && filter->shouldStop()); };
   TrialSequenceResult seq;
   try {
     seq = runTrialSequence(engine, static_cast<std::uint64_t>(std::llround(spec.trial.duration_s * c.rate_hz)), hooks);
@@ -120,6 +122,10 @@ EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store
     thread_stopper.on = false;
   }
   pump();
+  if (filter) {
+    hub.removeSink(filtered);
+    filter->finish();
+  }
   if (recorder) {
     out.recorder = recorder->finish();
     hub.removeSink(&*recorder);

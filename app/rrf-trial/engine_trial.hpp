@@ -51,10 +51,24 @@ struct EngineTrialOutcome {
   std::vector<std::string> eds_report;   // --drive-config with EDS files: each drive against its EDS
 };
 
+// Stands between the hub and the recorder (a durability run: the cycle figures and the choice of the
+// cycles whose raw samples are kept, footwear/durability_recorder.hpp).
+class RecordingFilter {
+ public:
+  virtual ~RecordingFilter() = default;
+  // Called once the trial is begun in the workspace (recorder null without one): the sink the hub feeds
+  // instead of the recorder.
+  virtual SampleSink& attach(TrialRecorder* recorder, TrialId trial) = 0;
+  // After the engine stopped and the hub was pumped for the last time, before the recorder finishes.
+  virtual void finish() = 0;
+  // Asked between chunks of running cycles: true ends the trial there.
+  virtual bool shouldStop() { return false; }
+};
+
 // Throws std::invalid_argument for a configuration the engine refuses, TrialStoreError when the
 // workspace refuses the trial, hw::RigSetupError when the rig cannot be built or its drives do not come
 // up (with every drive's reason); a write failure during the trial stops it and is reported in
 // outcome.recorder (state Failed, error). store may be null: the trial is run and measured, not saved.
-EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store);
+EngineTrialOutcome runEngineTrial(const EngineTrialSpec& spec, TrialStore* store, RecordingFilter* filter = nullptr);
 
 }  // namespace rrf::cli

@@ -16,8 +16,10 @@
 #include "common/units.hpp"
 #include "common/version.hpp"
 #include "control/paper_presets.hpp"
+#include "durability_command.hpp"
 #include "engine/io_fault.hpp"
 #include "engine_trial.hpp"
+#include "footwear/durability_protocol.hpp"
 #include "identify_command.hpp"
 #include "reference/contact_torque.hpp"
 #include "reference/excitation_reference.hpp"
@@ -663,7 +665,42 @@ int workspaceCommand(const std::string& command, const WorkspaceOptions& o, std:
   return 0;
 }
 
-int runCommand(const CommandLine& cl, std::ostream& out, std::ostream& err) {
+// The engine trial the trial options of a durability run describe (one arm, the first seed).
+EngineTrialSpec durabilitySegmentSpec(const std::vector<std::string>& trial_args) {
+  std::vector<std::string> args{"run"};
+  args.insert(args.end(), trial_args.begin(), trial_args.end());
+  std::ostringstream quiet_out, errors;
+  const ParseResult parsed = parseCommandLine(args, quiet_out, errors);
+  if (parsed.exit_code) {
+    // reportUsageError's first line, "rrf-trial run: <what>", without its prefix.
+    std::string msg = errors.str();
+    msg = msg.substr(0, msg.find('\n'));
+    const std::string prefix = "rrf-trial run: ";
+    if (msg.rfind(prefix, 0) == 0) msg = msg.substr(prefix.size());
+    throw UsageError(msg);
+  }
+  const TrialOptions& o = parsed.command_line.trial;
+  if (o.ablation) throw UsageError("--ablation: a durability run drives one controller");
+  if (o.trials) throw UsageError("--trials: a durability run is one run (its segments are its trials)");
+  if (o.duration_s) throw UsageError("--duration: the protocol says how long the run lasts");
+  const Plan p = makePlan(parsed.command_line);
+  EngineTrialSpec spec;
+  spec.trial = trialConfig(p, p.arms.front(), p.first_seed);
+  spec.context = p.context;
+  spec.rig = p.bus;
+  spec.iface = p.iface;
+  spec.can_log = p.can_log;
+  spec.drive_config = p.drive_config;
+  spec.master_timeouts = p.master_timeouts;
+  return spec;
+}
+
+int runCommand(const CommandLine& cl, const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  if (cl.command == "durability")
+    return durabilityCommand(cl.durability, cl.trial.workspace.value_or(""),
+                             std::vector<std::string>(args.begin() + 1, args.end()), durabilitySegmentSpec, out, err);
+  if (cl.command == "durability-list") return durabilityListCommand(cl.durability_workspace, out);
+  if (cl.command == "durability-report") return durabilityReportCommand(cl.durability, cl.durability_workspace, out);
   if (cl.command == "list" || cl.command == "show" || cl.command == "compare" || cl.command == "export" ||
       cl.command == "golden")
     return workspaceCommand(cl.command, cl.workspace, out);
@@ -687,11 +724,14 @@ int runTrialCli(const std::vector<std::string>& args, std::ostream& out, std::os
   if (parsed.exit_code) return *parsed.exit_code;
   const CommandLine& cl = parsed.command_line;
   try {
-    return runCommand(cl, out, err);
+    return runCommand(cl, args, out, err);
   } catch (const UsageError& e) {
     return reportUsageError(err, cl.command, e.what());
   } catch (const ProfileError& e) {
     err << "rrf-trial: profile: " << e.what() << "\n";
+    return 1;
+  } catch (const DurabilityProtocolError& e) {
+    err << "rrf-trial: durability protocol: " << e.what() << "\n";
     return 1;
   } catch (const TwinParamsError& e) {
     err << "rrf-trial: twin parameters: " << e.what() << "\n";

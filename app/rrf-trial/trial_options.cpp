@@ -447,7 +447,10 @@ void defineIdentifyCommand(CLI::App& app, IdentifyOptions& o) {
                      ->group("Workspace commands");
   id->add_option("--workspace", o.workspace, "the SQLite workspace holding the trials")->type_name("FILE")->required();
   id->add_option_function<std::vector<std::string>>(
-        "ID", [&o](const std::vector<std::string>& v) { for (const auto& s : v) o.ids.push_back(*toTrialId(s)); },
+        "ID",
+        [&o](const std::vector<std::string>& v) {
+          for (const auto& s : v) o.ids.push_back(*toTrialId(s));
+        },
         "the trials to fit (excitation trials in position mode)")
       ->type_name("")
       ->check(check(trialIdProblem))
@@ -475,6 +478,40 @@ void defineIdentifyCommand(CLI::App& app, IdentifyOptions& o) {
   id->add_flag("--quiet", o.quiet, "no line per iteration");
 }
 
+void defineDurabilityCommands(CLI::App& app, CommandLine& cl) {
+  const std::string group = "Footwear durability";
+  CLI::App* d = app.add_subcommand("durability",
+                                   "run a footwear durability protocol (thousands of gait cycles, hybrid mode) with\n"
+                                   "per-cycle shoe figures, trends and CCM health, or resume one")
+                    ->group(group);
+  DurabilityOptions& o = cl.durability;
+  addText(*d, "--protocol", o.protocol, "FILE", "the protocol file (JSON, docs/footwear.md) of a new run");
+  d->add_option_function<std::string>(
+       "--resume", [&o](const std::string& v) { o.resume = static_cast<std::int64_t>(*toWhole(v)); },
+       "continue run RUN from its last stored cycle (after a pause, a stop or a crash)")
+      ->type_name("RUN")
+      ->check(check([](const std::string& v) { return wholeProblem(v, 1, 1ull << 62); }));
+  d->add_flag("--through-pauses", o.through_pauses, "note the planned pauses without waiting (unattended)");
+  addWhole(*d, "--stop-after-cycles", o.stop_after_cycles, 1, 1ull << 40, "N",
+           "stop (as an operator would) after N more cycles; resume later");
+  d->add_flag("--quiet", o.quiet, "no progress lines");
+  defineRun(*d, cl.trial);
+
+  CLI::App* list = app.add_subcommand("durability-list", "list the durability runs of a workspace")->group(group);
+  list->add_option("--workspace", cl.durability_workspace, "the workspace")->type_name("FILE")->required();
+  CLI::App* rep =
+      app.add_subcommand("durability-report", "write a run's footwear report (HTML) and per-cycle table (CSV)")
+          ->group(group);
+  rep->add_option("--workspace", cl.durability_workspace, "the workspace")->type_name("FILE")->required();
+  rep->add_option_function<std::string>(
+         "--run", [&o](const std::string& v) { o.run = static_cast<std::int64_t>(*toWhole(v)); }, "the run")
+      ->type_name("RUN")
+      ->check(check([](const std::string& v) { return wholeProblem(v, 1, 1ull << 62); }))
+      ->required();
+  addText(*rep, "--csv", o.csv, "OUT.csv", "the per-cycle table");
+  addText(*rep, "--html", o.html, "OUT.html", "the footwear report");
+}
+
 void defineCommands(CLI::App& app, CommandLine& cl) {
   const std::string trials = "Trials";
   CLI::App* paper = app.add_subcommand("paper",
@@ -492,6 +529,7 @@ void defineCommands(CLI::App& app, CommandLine& cl) {
 
   defineWorkspaceCommands(app, cl);
   defineIdentifyCommand(app, cl.identify);
+  defineDurabilityCommands(app, cl);
 
   CLI::App* replay = app.add_subcommand("can-replay", "decode a candump -L log frame by frame (NMT, SDO, PDO, EMCY...)")
                          ->group("The CAN path");

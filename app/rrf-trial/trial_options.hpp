@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "control/adaptive_controller.hpp"
+#include "durability_command.hpp"
 #include "rig/rig_factory.hpp"
 #include "trial/sim_trial.hpp"
 #include "trial/store/trial_store.hpp"
@@ -86,10 +87,12 @@ struct CommandLine {
   std::string command;  // the subcommand
   TrialOptions trial;
   WorkspaceOptions workspace;
-  std::vector<std::string> files;   // can-replay: the log
-  bool replay_summary = false;      // can-replay --format summary
-  std::optional<std::string> twin;  // twin-params --twin
-  IdentifyOptions identify;         // identify
+  std::vector<std::string> files;    // can-replay: the log
+  bool replay_summary = false;       // can-replay --format summary
+  std::optional<std::string> twin;   // twin-params --twin
+  IdentifyOptions identify;          // identify
+  DurabilityOptions durability;      // durability, durability-list, durability-report
+  std::string durability_workspace;  // durability-list, durability-report
 };
 
 struct ParseResult {

@@ -342,8 +342,7 @@ TEST(TrialCli, UsageErrorsNameTheSubcommandAndTheOptionAndExit2) {
       {{"list", "--workspace", "w.rrf", "3"}, "rrf-trial list: unexpected argument '3'", "rrf-trial list --help"},
       {{"fly"},
        "rrf-trial: unknown command 'fly' (expected paper, run, twin-params, list, show, compare, export, golden, "
-       "identify or "
-       "can-replay)",
+       "identify, durability, durability-list, durability-report or can-replay)",
        "rrf-trial --help"},
       {{"--fly"}, "rrf-trial: '--fly' is not an option of rrf-trial", "rrf-trial --help"},
       {{}, "rrf-trial: no command given (expected paper, run,", "rrf-trial --help"},

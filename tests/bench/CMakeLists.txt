@@ -32,3 +32,10 @@ add_executable(rrf-bench-identify bench_identify.cpp ${CMAKE_CURRENT_SOURCE_DIR}
 target_include_directories(rrf-bench-identify PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../identify)
 target_link_libraries(rrf-bench-identify PRIVATE rrf::identify benchmark::benchmark)
 rrf_set_warnings(rrf-bench-identify)
+
+# Durability: a simulated 8-hour footwear run through `rrf-trial durability` (engine, per-cycle figures,
+# rules, raw-sample selection, the workspace); prints the speed-up over real time and VmRSS over the run.
+add_executable(rrf-bench-durability bench_durability.cpp)
+target_link_libraries(rrf-bench-durability PRIVATE rrf_trial_cli)
+target_compile_definitions(rrf-bench-durability PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
+rrf_set_warnings(rrf-bench-durability)

@@ -1,8 +1,10 @@
 #include "trial/store/sqlite_db.hpp"
 
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstring>
+#include <ctime>
 
 namespace rrf::store_detail {
 namespace {
@@ -287,6 +289,18 @@ Transaction::~Transaction() {
 void Transaction::commit() {
   Stmt(db_, "COMMIT").run(what_);
   done_ = true;
+}
+
+std::string utcNow() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t secs = std::chrono::system_clock::to_time_t(now);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&secs, &tm);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
 }
 
 }  // namespace rrf::store_detail

@@ -18,6 +18,9 @@ namespace rrf::store_detail {
 // Maps an SQLite result code to the store's error kind.
 TrialStoreError::Kind kindOf(int sqlite_code) noexcept;
 
+// Now, as the store writes timestamps: ISO 8601 UTC with milliseconds, "2025-01-31T14:05:09.123Z".
+std::string utcNow();
+
 // "SQLITE_FULL", "SQLITE_IOERR_WRITE", ... (the symbolic name of a result code).
 std::string codeName(int sqlite_code);
 

@@ -35,18 +35,6 @@ std::string_view trialStatusName(TrialStatus s) noexcept {
 
 namespace {
 
-std::string utcNow() {
-  const auto now = std::chrono::system_clock::now();
-  const std::time_t secs = std::chrono::system_clock::to_time_t(now);
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-  std::tm tm{};
-  gmtime_r(&secs, &tm);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
-                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
-  return buf;
-}
-
 std::string trialName(TrialId id) { return "trial " + std::to_string(id.value); }
 
 TrialStatus parseStatus(const Db& db, const std::string& s) {
@@ -74,6 +62,8 @@ bool knownTripCause(std::int64_t v) noexcept {
 }
 
 constexpr const char* kDiedReason = "no end was recorded: the process ended during the trial";
+constexpr const char* kRunDiedReason =
+    "the process running it ended without closing it (a crash or a power cut); resume it from its last complete cycle";
 
 // Sorted, without duplicates (the order tags read back in).
 std::vector<std::string> normalisedTags(const std::vector<std::string>& tags) {
@@ -121,7 +111,7 @@ struct TrialStore::Impl {
       } catch (...) {  // what was committed stays; the rest is lost, as after a crash
       }
       try {
-        const std::string now = utcNow();
+        const std::string now = store_detail::utcNow();
         Stmt st(*db,
                 "UPDATE trials SET status = 'incomplete', ended_utc = ?1, outcome = 'incomplete', outcome_reason = "
                 "'the workspace was closed while the trial recorded' WHERE id = ?2 AND status = 'recording'");
@@ -286,6 +276,9 @@ TrialStore TrialStore::open(const std::filesystem::path& file, const TrialStoreO
               "UPDATE trials SET status = 'incomplete', outcome = 'incomplete', outcome_reason = ?1 "
               "WHERE status = 'recording'");
     died.bind(1, std::string_view(kDiedReason)).run("marking unfinished trials");
+    // So were durability runs still running (durability_log.hpp): they can be resumed.
+    Stmt runs(db, "UPDATE durability_runs SET status = 'interrupted', status_reason = ?1 WHERE status = 'running'");
+    runs.bind(1, std::string_view(kRunDiedReason)).run("marking interrupted durability runs");
     tx.commit();
   }
   if (!create) journal_wal();
@@ -307,7 +300,7 @@ TrialId TrialStore::beginTrial(const TrialMeta& m) {
   const Db& db = *impl_->db;
   if (!(m.rate_hz > 0.0) || !std::isfinite(m.rate_hz))
     db.fail(Kind::InvalidArgument, "beginning a trial: rate_hz must be a positive number");
-  const std::string started = m.started_utc.empty() ? utcNow() : m.started_utc;
+  const std::string started = m.started_utc.empty() ? store_detail::utcNow() : m.started_utc;
   const std::string version = m.software_version.empty() ? std::string(kVersion) : m.software_version;
   const std::vector<std::string> tags = normalisedTags(m.tags);
 
@@ -397,7 +390,7 @@ void TrialStore::finishTrial(TrialId id, const TrialEnd& end) {
                                                ": a finished trial needs an outcome (completed, stopped, e-stop, "
                                                "trip or quit; abandonTrial records 'incomplete')");
   impl_->pump(id, rec, true);
-  const std::string now = utcNow();
+  const std::string now = store_detail::utcNow();
   Stmt st(*impl_->db,
           "UPDATE trials SET status = 'complete', ended_utc = ?1, outcome = ?2, outcome_trip_cause = ?3, "
           "outcome_reason = ?4 WHERE id = ?5");
@@ -414,7 +407,7 @@ void TrialStore::abandonTrial(TrialId id, std::string_view why) {
   std::lock_guard lock(impl_->mutex);
   impl_->recording(id);
   impl_->recordings.erase(id.value);  // first: the recording ends even when the update below fails
-  const std::string now = utcNow();
+  const std::string now = store_detail::utcNow();
   Stmt st(*impl_->db,
           "UPDATE trials SET status = 'incomplete', ended_utc = ?1, outcome = 'incomplete', outcome_reason = ?2 "
           "WHERE id = ?3");

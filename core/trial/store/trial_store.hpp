@@ -127,7 +127,7 @@ class TrialStore {
  public:
   // The workspace schema this build writes (PRAGMA user_version) and the application_id that marks
   // an RRF workspace ("RRFW").
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
   static constexpr std::int32_t kApplicationId = 0x52524657;
 
   // Opens the workspace, creating it when the file is missing (or empty). Throws TrialStoreError.

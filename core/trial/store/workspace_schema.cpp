@@ -15,9 +15,10 @@ using Kind = TrialStoreError::Kind;
 // PRAGMA arguments cannot be bound: the header values are literals below, checked here against the
 // constants the rest of the store uses.
 static_assert(TrialStore::kApplicationId == 1381123671, "update the PRAGMA application_id literals");
-static_assert(TrialStore::kSchemaVersion == 2, "add a migration step and update the schema literals");
+static_assert(TrialStore::kSchemaVersion == 3, "add a migration step and update the schema literals");
 
-// The current schema (version 2), as a new workspace gets it.
+// The current schema (version 3), as a new workspace gets it: version 2's tables, then the durability
+// runs' (kDurabilityTables, which the 2 -> 3 step adds).
 //
 // STRICT tables: SQLite enforces the column types. The event doubles are ANY, not REAL, so SQLite
 // keeps them as IEEE doubles bit for bit (a REAL column stores an integral value such as -0.0 as the
@@ -26,7 +27,7 @@ static_assert(TrialStore::kSchemaVersion == 2, "add a migration step and update 
 //
 // The outcome columns (trial_outcome.hpp) come last, as version 1 -> 2 adds them, so that a migrated
 // workspace has exactly a new one's columns. outcome is NULL while a trial records.
-constexpr const char* kSchemaV2 = R"sql(
+constexpr const char* kSchemaV3Trials = R"sql(
 CREATE TABLE trials (
   id INTEGER PRIMARY KEY,
   started_utc TEXT NOT NULL,
@@ -81,8 +82,87 @@ CREATE TABLE events (
   trip_limit_si ANY
 ) STRICT;
 CREATE INDEX events_by_trial ON events (trial_id, id);
+)sql";
+
+// Durability runs (core/trial/store/durability_log.hpp): a run is a series of trials (its segments:
+// one per start, pause or resume) with one row of figures per gait cycle and per joint, and its
+// notices (pauses, detections, maintenance warnings). The per-joint columns are the fields of
+// footwear/cycle_fields.hpp, in that order (a test checks them). A segment's trial may be deleted
+// without losing the run's figures (ON DELETE SET NULL).
+constexpr const char* kDurabilityTables = R"sql(
+CREATE TABLE durability_runs (
+  id INTEGER PRIMARY KEY,
+  run_uid TEXT NOT NULL UNIQUE,
+  name TEXT NOT NULL,
+  footwear_id TEXT NOT NULL,
+  operator TEXT NOT NULL,
+  created_utc TEXT NOT NULL,
+  updated_utc TEXT NOT NULL,
+  status TEXT NOT NULL CHECK (status IN ('running', 'paused', 'completed', 'stopped', 'failed', 'interrupted')),
+  status_reason TEXT NOT NULL,
+  planned_cycles INTEGER NOT NULL,
+  stride_s REAL NOT NULL,
+  protocol_json TEXT NOT NULL,
+  setup_json TEXT NOT NULL
+) STRICT;
+CREATE TABLE durability_segments (
+  run_id INTEGER NOT NULL REFERENCES durability_runs (id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL,
+  trial_id INTEGER REFERENCES trials (id) ON DELETE SET NULL,
+  first_cycle INTEGER NOT NULL,
+  started_utc TEXT NOT NULL,
+  PRIMARY KEY (run_id, seq)
+) STRICT;
+CREATE TABLE durability_cycles (
+  run_id INTEGER NOT NULL REFERENCES durability_runs (id) ON DELETE CASCADE,
+  cycle INTEGER NOT NULL,
+  segment INTEGER NOT NULL,
+  start_s REAL NOT NULL,
+  end_s REAL NOT NULL,
+  samples INTEGER NOT NULL,
+  complete INTEGER NOT NULL,
+  flags INTEGER NOT NULL,
+  raw_kept INTEGER NOT NULL,
+  PRIMARY KEY (run_id, cycle)
+) STRICT, WITHOUT ROWID;
+CREATE TABLE durability_cycle_joints (
+  run_id INTEGER NOT NULL,
+  cycle INTEGER NOT NULL,
+  joint INTEGER NOT NULL,
+  present INTEGER NOT NULL,
+  angle_max_rad REAL,
+  angle_min_rad REAL,
+  torque_max_Nm REAL,
+  torque_min_Nm REAL,
+  contact_duration_s REAL,
+  swing_angle_rmse_rad REAL,
+  contact_angle_rmse_rad REAL,
+  contact_torque_rmse_Nm REAL,
+  swing_command_rms_Nm REAL,
+  contact_command_rms_Nm REAL,
+  energy_loop_J REAL,
+  bending_stiffness_Nm_per_rad REAL,
+  stiffness_fit_r2 REAL,
+  speed_limited_samples INTEGER NOT NULL,
+  PRIMARY KEY (run_id, cycle, joint),
+  FOREIGN KEY (run_id, cycle) REFERENCES durability_cycles (run_id, cycle) ON DELETE CASCADE
+) STRICT, WITHOUT ROWID;
+CREATE TABLE durability_notices (
+  id INTEGER PRIMARY KEY,
+  run_id INTEGER NOT NULL REFERENCES durability_runs (id) ON DELETE CASCADE,
+  cycle INTEGER NOT NULL,
+  utc TEXT NOT NULL,
+  kind TEXT NOT NULL CHECK (kind IN ('start', 'pause', 'resume', 'stop', 'end', 'detection', 'maintenance',
+                                     'operator', 'reidentification', 'interrupted', 'failure')),
+  text TEXT NOT NULL,
+  data_json TEXT NOT NULL
+) STRICT;
+CREATE INDEX durability_notices_by_run ON durability_notices (run_id, id);
+)sql";
+
+constexpr const char* kSchemaHeader = R"sql(
 PRAGMA application_id = 1381123671;
-PRAGMA user_version = 2;
+PRAGMA user_version = 3;
 )sql";
 
 // Version 0 -> 1. Version 0 was the prototype recorder's layout: trials without the provenance
@@ -216,9 +296,18 @@ void migrate1to2(const Db& db) {
   }
 }
 
+// Version 2 -> 3: the durability runs' tables. It shares kDurabilityTables with the current schema;
+// a later version that changes those tables must give this step a frozen copy of them.
+void migrate2to3(const Db& db) {
+  const char* what = "migrating the workspace from schema 2 to 3";
+  db.script(kDurabilityTables, what);
+  db.script("PRAGMA user_version = 3;", what);
+}
+
 // kMigrationSteps[v] upgrades version v to v + 1.
 using MigrationStep = void (*)(const Db&);
-constexpr std::array<MigrationStep, TrialStore::kSchemaVersion> kMigrationSteps{&migrate0to1, &migrate1to2};
+constexpr std::array<MigrationStep, TrialStore::kSchemaVersion> kMigrationSteps{&migrate0to1, &migrate1to2,
+                                                                                &migrate2to3};
 
 std::int64_t pragmaInt(const Db& db, const char* sql, const char* what) {
   Stmt st(db, sql);
@@ -270,7 +359,9 @@ void checkHeader(const Db& db, const WorkspaceHeader& h) {
 }
 
 void createSchema(const Db& db) {
-  db.script(kSchemaV2, "creating the workspace schema");
+  db.script(kSchemaV3Trials, "creating the workspace schema");
+  db.script(kDurabilityTables, "creating the workspace schema");
+  db.script(kSchemaHeader, "creating the workspace schema");
   const WorkspaceHeader h = readHeader(db);
   if (h.application_id != TrialStore::kApplicationId || h.schema_version != TrialStore::kSchemaVersion)
     db.fail(Kind::Sql, "creating the workspace schema: the header did not read back");
