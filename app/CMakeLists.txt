@@ -9,7 +9,8 @@ add_library(rrf_trial_cli STATIC
   rrf-trial/engine_trial.cpp
   rrf-trial/workspace_commands.cpp
   rrf-trial/identify_command.cpp
-  rrf-trial/durability_command.cpp)
+  rrf-trial/durability_command.cpp
+  rrf-trial/ccm_check.cpp)
 target_include_directories(rrf_trial_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rrf-trial)
 target_link_libraries(rrf_trial_cli PUBLIC rrf::core rrf::hw rrf::identify PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(rrf_trial_cli PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")

@@ -1,6 +1,7 @@
 #include "durability_command.hpp"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "ccm_check.hpp"
 #include "footwear/durability_protocol.hpp"
 #include "footwear/durability_recorder.hpp"
 #include "footwear/durability_report.hpp"
@@ -95,39 +97,6 @@ std::vector<std::string> setupArgs(const std::vector<std::string>& args) {
   return out;
 }
 
-// What the raw samples of a run will take on disk, before it starts (docs/footwear.md "Storage").
-struct DiskEstimate {
-  std::uint64_t raw_cycles = 0;
-  double bytes = 0.0;
-};
-
-// One sample of both joints as a batch stores it (core/trial/store/sample_batch_codec.hpp: 41 words).
-constexpr double kBytesPerSample = 328.0;
-// One cycle's figures: two joint rows and the cycle row, with SQLite's overhead (measured on a
-// 10,000-cycle run: docs/footwear.md).
-constexpr double kBytesPerCycleFigures = 400.0;
-// Flagged cycles cannot be known in advance: the estimate allows for 1 % of the cycles.
-constexpr double kFlaggedShare = 0.01;
-
-DiskEstimate estimateDisk(const DurabilityProtocol& p, std::uint64_t from, std::uint64_t to, double stride_s,
-                          double rate_hz) {
-  DiskEstimate e;
-  const std::uint64_t n = to > from ? to - from : 0;
-  if (p.raw.full) {
-    e.raw_cycles = n;
-  } else {
-    for (std::uint64_t k = from; k < std::min(to, p.raw.first_cycles); ++k) ++e.raw_cycles;
-    if (p.raw.every_cycles > 0) e.raw_cycles += n / p.raw.every_cycles;
-    e.raw_cycles += std::min<std::uint64_t>(n, p.raw.last_cycles);
-    if (p.raw.flagged) e.raw_cycles += static_cast<std::uint64_t>(std::ceil(kFlaggedShare * static_cast<double>(n)));
-    e.raw_cycles = std::min(e.raw_cycles, n);
-  }
-  const double ramp = static_cast<double>(p.ramp_in_cycles) * stride_s * rate_hz;  // per segment, at least one
-  e.bytes = (static_cast<double>(e.raw_cycles) * stride_s * rate_hz + ramp) * kBytesPerSample +
-            static_cast<double>(n) * kBytesPerCycleFigures;
-  return e;
-}
-
 std::string megabytes(double bytes) {
   std::ostringstream s;
   s.setf(std::ios::fixed);
@@ -178,13 +147,17 @@ class SegmentFilter final : public RecordingFilter {
 // record: touchdowns counted exactly, travel estimated as the reference's own travel per cycle
 // (transmission ratio x the sum of |d phi_ref| at the control rate) times the cycles. docs/footwear.md
 // states this and its effect.
-void continueTwinWear(EngineTrialSpec& seg, std::uint64_t cycles_before, double stride_s, double rate_hz) {
-  if (cycles_before == 0) return;
+struct TwinWear {
+  std::array<std::uint64_t, kJointCount> touchdowns{};
+  std::array<double, kJointCount> travel_rad{};
+};
+
+TwinWear twinWearAfter(const EngineTrialSpec& gait, std::uint64_t cycles_before, double stride_s, double rate_hz) {
+  TwinWear w;
   for (Joint j : kAllJoints) {
-    const auto& setup = seg.trial.joints[jointIndex(j)];
-    AxisTwinParams& a = seg.trial.twin.axis(j);
-    a.shoe.initial_cycles += cycles_before;
-    if (!setup || !setup->reference || a.wear.friction_rise_per_krad == 0.0) continue;
+    const auto& setup = gait.trial.joints[jointIndex(j)];
+    w.touchdowns[jointIndex(j)] = cycles_before;
+    if (!setup || !setup->reference || cycles_before == 0) continue;
     const auto n = static_cast<std::size_t>(std::llround(stride_s * rate_hz));
     double travel = 0.0, prev = setup->reference->at(0.0).angle_rad;
     for (std::size_t i = 1; i <= n; ++i) {
@@ -192,8 +165,87 @@ void continueTwinWear(EngineTrialSpec& seg, std::uint64_t cycles_before, double 
       travel += std::abs(x - prev);
       prev = x;
     }
-    a.wear.initial_travel_rad += transmissionRatio(a) * travel * static_cast<double>(cycles_before);
+    w.travel_rad[jointIndex(j)] =
+        transmissionRatio(gait.trial.twin.axis(j)) * travel * static_cast<double>(cycles_before);
   }
+  return w;
+}
+
+// Any trial of the run (a gait segment or a CCM check's excitation) runs on the twin worn so far.
+void applyTwinWear(EngineTrialSpec& spec, const TwinWear& w) {
+  for (Joint j : kAllJoints) {
+    AxisTwinParams& a = spec.trial.twin.axis(j);
+    a.shoe.initial_cycles += w.touchdowns[jointIndex(j)];
+    a.wear.initial_travel_rad += w.travel_rad[jointIndex(j)];
+  }
+}
+
+// A CCM check already stored at this cycle (a resumed run does not repeat it).
+bool checkedAt(const DurabilityLog& log, std::int64_t run, std::uint64_t cycle) {
+  for (const DurabilityNotice& n : log.notices(run))
+    if (n.kind == NoticeKind::Reidentification && n.cycle == cycle) return true;
+  return false;
+}
+
+int ccmCheck(const DurabilityProtocol& protocol, const std::vector<std::string>& setup, const std::string& workspace,
+             const SegmentSpecFor& spec_for, TrialStore& store, DurabilityLog& log, std::int64_t run,
+             std::uint64_t done, const TwinWear& wear, hw::RigKind rig, std::ostream& out, std::ostream& err) {
+  std::vector<CcmCheckJoint> check;
+  try {
+    check = runCcmCheck(
+        protocol, setup, workspace, spec_for,
+        [&](EngineTrialSpec& s) {
+          if (rig != hw::RigKind::SocketCan) applyTwinWear(s, wear);
+        },
+        store, "CCM check of durability run " + std::to_string(run) + " at cycle " + std::to_string(done));
+  } catch (const std::exception& e) {
+    const std::string why = std::string("the CCM check at cycle ") + std::to_string(done) + " failed: " + e.what();
+    log.setStatus(run, RunStatus::Failed, why);
+    log.addNotice(run, DurabilityNotice{done, {}, NoticeKind::Failure, why, "{}"});
+    err << "rrf-trial: durability run " << run << ": " << why << "\n";
+    return 1;
+  }
+  // The first check of the run is the reference.
+  std::vector<CcmCheckJoint> first;
+  for (const DurabilityNotice& n : log.notices(run))
+    if (n.kind == NoticeKind::Reidentification) {
+      first = ccmCheckFromJson(n.data_json);
+      break;
+    }
+  std::ostringstream text;
+  text.precision(4);
+  text << "CCM check at cycle " << done << ":";
+  std::vector<std::string> warnings;
+  for (const CcmCheckJoint& c : check) {
+    text << " " << jointName(c.joint) << " kappa_eta " << c.kappa_eta_Nm << " +- " << c.kappa_eta_se_Nm << " N m, nu_c "
+         << c.nu_c_Nm_s_per_rad << " +- " << c.nu_c_se_Nm_s_per_rad << " N m s/rad (trial #" << c.trial.value << ")";
+    for (const CcmCheckJoint& f : first) {
+      if (f.joint != c.joint || f.kappa_eta_Nm <= 0.0 || f.nu_c_Nm_s_per_rad <= 0.0) continue;
+      const double rise_k = c.kappa_eta_Nm / f.kappa_eta_Nm - 1.0;
+      const double rise_n = c.nu_c_Nm_s_per_rad / f.nu_c_Nm_s_per_rad - 1.0;
+      text << " [" << (rise_k >= 0 ? "+" : "") << 100.0 * rise_k << " %, " << (rise_n >= 0 ? "+" : "") << 100.0 * rise_n
+           << " % over the first check]";
+      // The warning follows kappa_eta, the friction's best-determined parameter (docs/identification.md);
+      // nu_c is reported beside it, its standard error is several times larger.
+      if (rise_k > protocol.maintenance.friction_rise) {
+        std::ostringstream w;
+        w.precision(3);
+        w << "CCM maintenance due (" << jointName(c.joint) << "): friction (kappa_eta) up " << 100.0 * rise_k
+          << " % since the first check (" << f.kappa_eta_Nm << " -> " << c.kappa_eta_Nm << " N m; nu_c "
+          << f.nu_c_Nm_s_per_rad << " -> " << c.nu_c_Nm_s_per_rad << " N m s/rad; limit "
+          << 100.0 * protocol.maintenance.friction_rise << " %)";
+        warnings.push_back(w.str());
+      }
+    }
+  }
+  const std::string evidence = ccmCheckJson(check);
+  log.addNotice(run, DurabilityNotice{done, {}, NoticeKind::Reidentification, text.str(), evidence});
+  out << "  " << text.str() << "\n";
+  for (const std::string& w : warnings) {
+    log.addNotice(run, DurabilityNotice{done, {}, NoticeKind::Maintenance, w, evidence});
+    out << "  cycle " << done << ": " << w << "\n";
+  }
+  return 0;
 }
 
 std::string resumeHint(const std::string& workspace, std::int64_t run) {
@@ -263,7 +315,7 @@ int durabilityCommand(const DurabilityOptions& o, const std::string& workspace, 
     log.addNotice(run_id, DurabilityNotice{0, {}, NoticeKind::Start, "started: " + protocol.name, "{}"});
   }
   const std::uint64_t done0 = log.cyclesDone(run_id);
-  const DiskEstimate disk = estimateDisk(protocol, done0, planned, stride, rate);
+  const DurabilityDiskEstimate disk = durabilityDiskEstimate(protocol, done0, planned, stride, rate);
   std::error_code ec;
   const auto space = std::filesystem::space(std::filesystem::absolute(workspace).parent_path(), ec);
   out << "durability run " << run_id << " \"" << protocol.name << "\": " << done0 << " of " << planned
@@ -290,8 +342,17 @@ int durabilityCommand(const DurabilityOptions& o, const std::string& workspace, 
       out << "durability run " << run_id << " completed: " << done << " cycles\n";
       return 0;
     }
-    const auto pause = o.through_pauses ? std::nullopt : protocol.nextPause(done, planned);
-    const std::uint64_t seg_end = pause ? pause->first : planned;
+    const std::uint64_t segments_before = log.segments(run_id).size();
+    if (protocol.reidentify_every_cycles > 0 && done % protocol.reidentify_every_cycles == 0 &&
+        !checkedAt(log, run_id, done)) {
+      const int rc = ccmCheck(protocol, setup, workspace, spec_for, store, log, run_id, done,
+                              twinWearAfter(spec, done + segments_before * protocol.ramp_in_cycles, stride, rate),
+                              spec.rig, out, err);
+      if (rc != 0) return rc;
+    }
+    const std::uint64_t seg_end = protocol.segmentEnd(done, planned, !o.through_pauses);
+    auto pause = o.through_pauses ? std::nullopt : protocol.nextPause(done, planned);
+    if (pause && pause->first != seg_end) pause.reset();  // this segment ends at a CCM check
     DurabilitySegmentPlan plan;
     plan.run = run_id;
     plan.first_cycle = done;
@@ -306,10 +367,9 @@ int durabilityCommand(const DurabilityOptions& o, const std::string& workspace, 
     seg.trial.duration_s = static_cast<double>(protocol.ramp_in_cycles + (seg_end - done)) * stride + 1.0 / rate;
     seg.trial.steady_start_s =
         std::min(seg.trial.duration_s / 2.0, static_cast<double>(protocol.ramp_in_cycles) * stride);
-    const std::uint64_t segments_before = log.segments(run_id).size();
     seg.trial.seed = first_seed + segments_before;
     if (spec.rig != hw::RigKind::SocketCan)
-      continueTwinWear(seg, done + segments_before * protocol.ramp_in_cycles, stride, rate);
+      applyTwinWear(seg, twinWearAfter(spec, done + segments_before * protocol.ramp_in_cycles, stride, rate));
     seg.context.tags.push_back("durability");
     seg.context.notes = (seg.context.notes.empty() ? "" : seg.context.notes + "; ") + "durability run " +
                         std::to_string(run_id) + " (" + protocol.name + "), from cycle " + std::to_string(done);

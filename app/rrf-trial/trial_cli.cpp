@@ -682,7 +682,8 @@ EngineTrialSpec durabilitySegmentSpec(const std::vector<std::string>& trial_args
   const TrialOptions& o = parsed.command_line.trial;
   if (o.ablation) throw UsageError("--ablation: a durability run drives one controller");
   if (o.trials) throw UsageError("--trials: a durability run is one run (its segments are its trials)");
-  if (o.duration_s) throw UsageError("--duration: the protocol says how long the run lasts");
+  // A run's excitation trials (its CCM checks) have their own length; its gait segments take the protocol's.
+  if (o.duration_s && !o.reference) throw UsageError("--duration: the protocol says how long the run lasts");
   const Plan p = makePlan(parsed.command_line);
   EngineTrialSpec spec;
   spec.trial = trialConfig(p, p.arms.front(), p.first_seed);

@@ -1,5 +1,6 @@
 #include "footwear/durability_protocol.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -124,6 +125,14 @@ std::optional<std::pair<std::uint64_t, std::string>> DurabilityProtocol::nextPau
   return best;
 }
 
+std::uint64_t DurabilityProtocol::segmentEnd(std::uint64_t done, std::uint64_t end, bool with_pauses) const {
+  std::uint64_t e = end;
+  if (with_pauses)
+    if (const auto p = nextPause(done, end)) e = std::min(e, p->first);
+  if (reidentify_every_cycles > 0) e = std::min(e, (done / reidentify_every_cycles + 1) * reidentify_every_cycles);
+  return e;
+}
+
 bool DurabilityProtocol::keepsRaw(std::uint64_t cycle) const noexcept {
   if (raw.full) return true;
   if (cycle < raw.first_cycles) return true;
@@ -140,7 +149,8 @@ DurabilityProtocol parseDurabilityProtocol(const std::string& json_text, const s
   }
   onlyKeys(j,
            {"format", "version", "name", "profile", "controller", "contact_torque_Nm", "cycles", "duration_s",
-            "ramp_in_cycles", "pauses", "raw_samples", "trends", "maintenance", "reidentify_every_cycles", "note"},
+            "ramp_in_cycles", "pauses", "raw_samples", "trends", "maintenance", "reidentify_every_cycles",
+            "reidentify_excitation_s", "reidentify_max_iterations", "note"},
            where, "");
   if (text(j, "format", where, "") != kFormat) fail(where, "format", std::string("must be \"") + kFormat + "\"");
   if (whole(j, "version", 1, 1000, where, "", 0) != DurabilityProtocol::kFormatVersion)
@@ -246,6 +256,9 @@ DurabilityProtocol parseDurabilityProtocol(const std::string& json_text, const s
         whole(m, "baseline_cycles", 1, 1'000'000, where, "maintenance", p.maintenance_baseline_cycles);
   }
   p.reidentify_every_cycles = whole(j, "reidentify_every_cycles", 0, kMaxCycles, where, "", 0);
+  p.reidentify_excitation_s = number(j, "reidentify_excitation_s", 2.0, 600.0, where, "", p.reidentify_excitation_s);
+  p.reidentify_max_iterations = static_cast<int>(whole(j, "reidentify_max_iterations", 1, 1000, where, "",
+                                                       static_cast<std::uint64_t>(p.reidentify_max_iterations)));
   return p;
 }
 
@@ -311,7 +324,40 @@ std::string durabilityProtocolJson(const DurabilityProtocol& p) {
                       {"friction_rise", p.maintenance.friction_rise},
                       {"baseline_cycles", p.maintenance_baseline_cycles}};
   j["reidentify_every_cycles"] = p.reidentify_every_cycles;
+  j["reidentify_excitation_s"] = p.reidentify_excitation_s;
+  j["reidentify_max_iterations"] = p.reidentify_max_iterations;
   return j.dump(2);
+}
+
+namespace {
+
+// One sample of both joints as a batch stores it (core/trial/store/sample_batch_codec.hpp: 41 words).
+constexpr double kBytesPerSample = 328.0;
+// One cycle's figures: two joint rows and the cycle row, with SQLite's overhead (measured on a
+// 10,000-cycle run: docs/footwear.md).
+constexpr double kBytesPerCycleFigures = 400.0;
+// Flagged cycles cannot be known in advance: the estimate allows for 1 % of the cycles.
+constexpr double kFlaggedShare = 0.01;
+
+}  // namespace
+
+DurabilityDiskEstimate durabilityDiskEstimate(const DurabilityProtocol& p, std::uint64_t from, std::uint64_t to,
+                                              double stride_s, double rate_hz) {
+  DurabilityDiskEstimate e;
+  const std::uint64_t n = to > from ? to - from : 0;
+  if (p.raw.full) {
+    e.raw_cycles = n;
+  } else {
+    for (std::uint64_t k = from; k < std::min(to, p.raw.first_cycles); ++k) ++e.raw_cycles;
+    if (p.raw.every_cycles > 0) e.raw_cycles += n / p.raw.every_cycles;
+    e.raw_cycles += std::min<std::uint64_t>(n, p.raw.last_cycles);
+    if (p.raw.flagged) e.raw_cycles += static_cast<std::uint64_t>(std::ceil(kFlaggedShare * static_cast<double>(n)));
+    e.raw_cycles = std::min(e.raw_cycles, n);
+  }
+  const double ramp = static_cast<double>(p.ramp_in_cycles) * stride_s * rate_hz;  // per segment, at least one
+  e.bytes = (static_cast<double>(e.raw_cycles) * stride_s * rate_hz + ramp) * kBytesPerSample +
+            static_cast<double>(n) * kBytesPerCycleFigures;
+  return e;
 }
 
 }  // namespace rrf

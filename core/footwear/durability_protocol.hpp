@@ -62,12 +62,20 @@ struct DurabilityProtocol {
   std::vector<TrendRule> trends;  // default: kDefaultTrendRules
   MaintenanceLimits maintenance;
   std::uint64_t maintenance_baseline_cycles = 100;
-  std::uint64_t reidentify_every_cycles = 0;  // 0: no re-identification of the CCM
+  // The CCM health check (docs/footwear.md "CCM health"): before the first cycle and every this many
+  // cycles, a chirp of reidentify_excitation_s per joint, unloaded, and a fit of the CCM's friction to
+  // it with at most reidentify_max_iterations iterations. 0: no check.
+  std::uint64_t reidentify_every_cycles = 0;
+  double reidentify_excitation_s = 20.0;
+  int reidentify_max_iterations = 20;
 
   // The cycles the run lasts given the stride (duration_s / stride when the protocol gives a time).
   std::uint64_t plannedCycles(double stride_s) const;
   // The next planned pause strictly after `done` cycles and before `end`, with its prompt; nothing if none.
   std::optional<std::pair<std::uint64_t, std::string>> nextPause(std::uint64_t done, std::uint64_t end) const;
+  // The cycle the segment starting after `done` cycles must end at: the next pause, the next CCM check
+  // or the end.
+  std::uint64_t segmentEnd(std::uint64_t done, std::uint64_t end, bool with_pauses) const;
   // Keep the raw samples of cycle k (besides the last ones and the flagged ones)?
   bool keepsRaw(std::uint64_t cycle) const noexcept;
 };
@@ -80,6 +88,17 @@ std::vector<TrendRule> defaultTrendRules();
 DurabilityProtocol parseDurabilityProtocol(const std::string& json_text, const std::string& where,
                                            const std::filesystem::path& base_dir = {});
 DurabilityProtocol loadDurabilityProtocol(const std::filesystem::path& file);
+
+// What the cycles [from, to) of a run will take on disk, before they run (docs/footwear.md "Storage"):
+// the raw cycles the protocol keeps (first + planned/K + last, plus 1 % of the cycles for flagged ones)
+// x samples per cycle x 328 bytes, one segment's ramp-in, plus 400 bytes of figures per cycle.
+// rrf-trial durability and the workbench both show it and refuse a run that does not fit.
+struct DurabilityDiskEstimate {
+  std::uint64_t raw_cycles = 0;
+  double bytes = 0.0;
+};
+DurabilityDiskEstimate durabilityDiskEstimate(const DurabilityProtocol& p, std::uint64_t from, std::uint64_t to,
+                                              double stride_s, double rate_hz);
 std::string durabilityProtocolJson(const DurabilityProtocol& p);  // what parse reads back (paths as given)
 
 }  // namespace rrf

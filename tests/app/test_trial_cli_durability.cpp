@@ -11,8 +11,10 @@
 #include <sstream>
 #include <thread>
 
+#include "ccm_check.hpp"
 #include "cli_run.hpp"
 #include "trial/store/durability_log.hpp"
+#include "twin/twin_params_file.hpp"
 
 namespace rrf::cli {
 namespace {
@@ -273,6 +275,65 @@ TEST(TrialCliDurability, TheShippedProtocolReadsAndPlansItsCycles) {
   EXPECT_NE(r.out.find("\"Running shoe, 10,000 cycles, inspection every 2,000\": 0 of 10000 cycles done"),
             std::string::npos)
       << r.out;
+}
+
+}  // namespace
+}  // namespace rrf::cli
+
+namespace rrf::cli {
+namespace {
+
+// The CCM health check: a twin whose cables wear fast (friction +2 per 1000 rad of proximal travel,
+// about +6.6 % per 5 ankle cycles and +1.9 % at the MTP, whose pulley travels less). Checks at cycles 0
+// and 30: the ankle's kappa_eta is re-identified about 40 % higher (the wear law gives 1 + 2 x 32 cycles x
+// 6.18 rad / 1000 = 1.40; the 5 s excitations' fit is good to a few %), past the 25 % limit: a warning;
+// the MTP's about 12 %: none.
+TEST(TrialCliDurability, TheCcmCheckReidentifiesTheFrictionAndWarnsWhenItRises) {
+  Ws ws("ccm.rrfw");
+  RigTwinParams twin = loadTwinParamsFile(resource("twin/durability-twin.json"));
+  for (AxisTwinParams* a : {&twin.ankle, &twin.mtp}) a->wear.friction_rise_per_krad = 2.0;
+  const auto twin_file = tempPath("wear-twin.json");
+  std::ofstream(twin_file) << twinParamsToJson(twin);
+  const auto file = tempPath("ccm.json");
+  std::ofstream(file) << R"({"format": "rrf-durability-protocol", "version": 1, "name": "ccm",
+    "profile": {"file": ")"
+                      << resource("profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv") << R"(",
+                "map": "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms",
+                "mtp_file": ")"
+                      << resource("profiles/synthetic_mtp_running_3p5ms.csv") << R"(",
+                "mtp_map": "pct=pct_gait_cycle,mtp=mtp_deg,contact=contact", "stride_s": 0.864},
+    "controller": "pid", "cycles": 40, "ramp_in_cycles": 1,
+    "reidentify_every_cycles": 30, "reidentify_excitation_s": 5, "reidentify_max_iterations": 12})";
+  const CliRun r =
+      run({"durability", "--protocol", file.string(), "--workspace", ws.file.string(), "--twin", twin_file.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  TrialStore store = TrialStore::open(ws.file);
+  DurabilityLog log = DurabilityLog::open(ws.file);
+  std::vector<DurabilityNotice> checks, warnings;
+  for (const auto& n : log.notices(1)) {
+    if (n.kind == NoticeKind::Reidentification) checks.push_back(n);
+    if (n.kind == NoticeKind::Maintenance) warnings.push_back(n);
+  }
+  ASSERT_EQ(checks.size(), 2u) << r.out;
+  EXPECT_EQ(checks[0].cycle, 0u);
+  EXPECT_EQ(checks[1].cycle, 30u);
+  const auto first = ccmCheckFromJson(checks[0].data_json), second = ccmCheckFromJson(checks[1].data_json);
+  ASSERT_EQ(first.size(), 2u);
+  ASSERT_EQ(second.size(), 2u);
+  const double ankle_rise = second[0].kappa_eta_Nm / first[0].kappa_eta_Nm - 1.0;
+  const double mtp_rise = second[1].kappa_eta_Nm / first[1].kappa_eta_Nm - 1.0;
+  EXPECT_NEAR(ankle_rise, 0.40, 0.12) << r.out;
+  EXPECT_NEAR(mtp_rise, 0.12, 0.10) << r.out;
+  ASSERT_EQ(warnings.size(), 1u) << r.out;
+  EXPECT_NE(warnings[0].text.find("CCM maintenance due (ankle): friction (kappa_eta) up"), std::string::npos)
+      << warnings[0].text;
+  // Each check's excitations are trials of the workspace, tagged.
+  const TrialMeta m = store.meta(first[0].trial);
+  EXPECT_NE(std::find(m.tags.begin(), m.tags.end(), "ccm-check"), m.tags.end());
+  EXPECT_EQ(m.mode, "position");
+  EXPECT_EQ(log.cyclesDone(1), 40u);
+  std::filesystem::remove(twin_file);
+  std::filesystem::remove(file);
 }
 
 }  // namespace
