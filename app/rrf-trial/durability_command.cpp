@@ -436,18 +436,20 @@ int durabilityListCommand(const std::string& workspace, std::ostream& out) {
 }
 
 int durabilityReportCommand(const DurabilityOptions& o, const std::string& workspace, std::ostream& out) {
-  if (!o.run) throw UsageError("give --run RUN (durability-list shows the runs)");
+  if (o.runs.empty()) throw UsageError("give --run RUN (durability-list shows the runs)");
   if (!o.csv && !o.html) throw UsageError("give --csv OUT and/or --html OUT");
+  if (o.csv && o.runs.size() != 1) throw UsageError("--csv writes one run's per-cycle table: give one --run");
   TrialStore store = openExistingWorkspace(workspace);
   DurabilityLog log = DurabilityLog::open(workspace);
-  const DurabilityReportData data = loadDurabilityReport(log, *o.run);
+  std::vector<DurabilityReportData> data;
+  for (std::int64_t r : o.runs) data.push_back(loadDurabilityReport(log, r, &store));
   if (o.csv) {
-    writeDurabilityCsvFile(*o.csv, data);
-    out << "wrote " << *o.csv << " (" << data.cycles.size() << " cycles)\n";
+    writeDurabilityCsvFile(*o.csv, data.front());
+    out << "wrote " << *o.csv << " (" << data.front().cycles.size() << " cycles)\n";
   }
   if (o.html) {
-    writeDurabilityHtmlFile(*o.html, {data});
-    out << "wrote " << *o.html << "\n";
+    writeDurabilityHtmlFile(*o.html, data);
+    out << "wrote " << *o.html << " (" << data.size() << " run(s))\n";
   }
   return 0;
 }

@@ -18,7 +18,7 @@ namespace rrf::cli {
 struct DurabilityOptions {
   std::optional<std::string> protocol;             // a new run
   std::optional<std::int64_t> resume;              // continue this run
-  std::optional<std::int64_t> run;                 // durability-report
+  std::vector<std::int64_t> runs;                  // durability-report (one or more)
   bool through_pauses = false;                     // planned pauses are noted, not waited for (unattended runs)
   std::optional<std::uint64_t> stop_after_cycles;  // stop as an operator would after this many cycles (this invocation)
   std::optional<std::string> csv, html;            // durability-report

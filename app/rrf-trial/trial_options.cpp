@@ -503,9 +503,14 @@ void defineDurabilityCommands(CLI::App& app, CommandLine& cl) {
       app.add_subcommand("durability-report", "write a run's footwear report (HTML) and per-cycle table (CSV)")
           ->group(group);
   rep->add_option("--workspace", cl.durability_workspace, "the workspace")->type_name("FILE")->required();
-  rep->add_option_function<std::string>(
-         "--run", [&o](const std::string& v) { o.run = static_cast<std::int64_t>(*toWhole(v)); }, "the run")
+  rep->add_option_function<std::vector<std::string>>(
+         "--run",
+         [&o](const std::vector<std::string>& v) {
+           for (const auto& s : v) o.runs.push_back(static_cast<std::int64_t>(*toWhole(s)));
+         },
+         "the run (repeatable: the HTML report compares the shoes of several runs)")
       ->type_name("RUN")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->check(check([](const std::string& v) { return wholeProblem(v, 1, 1ull << 62); }))
       ->required();
   addText(*rep, "--csv", o.csv, "OUT.csv", "the per-cycle table");

@@ -158,6 +158,21 @@ TEST(TrialCliDurability, WritesTheReportAndThePerCycleTable) {
   EXPECT_NE(h.str().find("Footwear shoe &lt;B&gt;"), std::string::npos) << "escaped";
   EXPECT_NE(h.str().find("<svg"), std::string::npos);
   EXPECT_NE(h.str().find("bending stiffness"), std::string::npos);
+  // Two shoes side by side; the per-cycle table is one run's.
+  ASSERT_EQ(run({"durability", "--protocol", protocol, "--workspace", ws.file.string(), "--footwear", "shoe-C"}).code,
+            0);
+  const CliRun both =
+      run({"durability-report", "--workspace", ws.file.string(), "--run", "1", "--run", "2", "--html", html.string()});
+  ASSERT_EQ(both.code, 0) << both.err;
+  std::stringstream h2;
+  h2 << std::ifstream(html).rdbuf();
+  EXPECT_NE(h2.str().find("<h2>Across shoes</h2>"), std::string::npos);
+  EXPECT_NE(h2.str().find("shoe-C"), std::string::npos);
+  EXPECT_NE(h2.str().find("controller, mode</th><td class=l>pid, hybrid"), std::string::npos);
+  const CliRun two_csv =
+      run({"durability-report", "--workspace", ws.file.string(), "--run", "1", "--run", "2", "--csv", csv.string()});
+  EXPECT_EQ(two_csv.code, 2);
+  EXPECT_NE(two_csv.err.find("--csv writes one run's per-cycle table: give one --run"), std::string::npos);
   std::filesystem::remove(csv);
   std::filesystem::remove(html);
 }
