@@ -9,7 +9,8 @@ file(GLOB_RECURSE RRF_WIDGETS_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/plot/*.hpp
      ${CMAKE_CURRENT_SOURCE_DIR}/panels/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/panels/*.hpp
      ${CMAKE_CURRENT_SOURCE_DIR}/trials/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/trials/*.hpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/window/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/window/*.hpp)
+     ${CMAKE_CURRENT_SOURCE_DIR}/window/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/window/*.hpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/durability/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/durability/*.hpp)
 add_library(rrf_widgets STATIC ${RRF_WIDGETS_SOURCES})
 add_library(rrf::widgets ALIAS rrf_widgets)
 target_include_directories(rrf_widgets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -200,6 +200,7 @@ void DurabilityRecorder::onCycle(const CycleMetrics& m) {
   }
   last_ = m;
   batch_.push_back(sc);
+  if (observer_) observer_(sc);
 }
 
 void DurabilityRecorder::leaveWindow() {

@@ -71,6 +71,9 @@ class DurabilityRecorder final : public SampleSink {
   const CycleTrendMonitor& trends() const noexcept { return *trends_; }
   const CycleTrendMonitor& maintenance() const noexcept { return *maintenance_; }
   std::uint64_t rawCyclesKept() const noexcept { return raw_kept_; }
+  // Called with every counted cycle as it is measured (before it is stored), on the hub's thread: a
+  // live view appends it to its own series instead of reading the log.
+  void setCycleObserver(std::function<void(const StoredCycle&)> observer) { observer_ = std::move(observer); }
   // A log write failed: the message (the run stops; what was stored stays).
   const std::string& logError() const noexcept { return log_error_; }
 
@@ -101,6 +104,7 @@ class DurabilityRecorder final : public SampleSink {
   bool first_of_segment_ = true;
   std::string log_error_;
   double batch_started_wall_s_ = 0.0;
+  std::function<void(const StoredCycle&)> observer_;
 };
 
 }  // namespace rrf

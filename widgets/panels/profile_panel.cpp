@@ -501,6 +501,46 @@ bool ProfilePanel::loadFile(const QString& path, const QString& mapping_spec, do
   return true;
 }
 
+bool ProfilePanel::loadFiles(const QString& path, const QString& mapping_spec, const QString& mtp_path,
+                             const QString& mtp_mapping_spec, double stride_s) {
+  if (mtp_path.isEmpty()) return loadFile(path, mapping_spec, stride_s);
+  Selection s;
+  QStringList parts;
+  std::string hashes;
+  auto take = [&](const QString& file, const QString& spec, bool mtp_only) {
+    ColumnMapping m;
+    try {
+      m = parseColumnMapping(spec.toStdString());
+    } catch (const std::invalid_argument& e) {
+      showError(
+          tr("Profile not loaded: the mapping '%1' is not understood: %2").arg(spec, QString::fromStdString(e.what())));
+      return false;
+    }
+    QString error;
+    auto p = loadProfile(file, m, stride_s, error);
+    if (!p) {
+      showError(error);
+      return false;
+    }
+    for (Joint j : kAllJoints)
+      if (p->hasJoint(j) && (!mtp_only || j == Joint::Mtp))
+        s.joints[jointIndex(j)] = JointSelection{p->joint(j), p->periodS()};
+    parts << describeProfile(*p, m);
+    hashes += (hashes.empty() ? "" : " ") + fileHash(file);
+    return true;
+  };
+  if (!path.isEmpty() && !take(path, mapping_spec, false)) return false;
+  if (!take(mtp_path, mtp_mapping_spec, true)) return false;
+  s.description = parts.join(QStringLiteral("; "));
+  s.hash = hashes.find(' ') == std::string::npos ? hashes : profileHashOfBytes(hashes);
+  csv_selection_ = s;
+  const int csv_index = source_->findData(kCsvItem);
+  source_->setItemText(csv_index,
+                       tr("CSV files: %1 + %2").arg(QFileInfo(path).fileName(), QFileInfo(mtp_path).fileName()));
+  select(std::move(s), csv_index);
+  return true;
+}
+
 void ProfilePanel::select(Selection s, int source_index) {
   selection_ = std::move(s);
   source_->setCurrentIndex(source_index);

@@ -72,6 +72,12 @@ class ProfilePanel : public QWidget {
   // not contradict it); a time file ignores it. 0 leaves the spec as it is. An empty spec reads the
   // native columns.
   bool loadFile(const QString& path, const QString& mapping_spec, double stride_s);
+  // A profile in two files, as rrf-trial's --profile/--map and --mtp-profile/--mtp-map (a durability
+  // protocol's "profile"): every joint of `path`, the MTP from mtp_path when it is given. Loaded as
+  // loadFile loads one (the same messages, the selection kept on a failure); the hash of the pair is the
+  // hash of the two files' hashes.
+  bool loadFiles(const QString& path, const QString& mapping_spec, const QString& mtp_path,
+                 const QString& mtp_mapping_spec, double stride_s);
   // Sends the selection to the engine for each joint it has. False with lastError() set on refusal.
   bool useSelected();
 

@@ -62,6 +62,7 @@ TrialRecording::~TrialRecording() {
   hub_.removeSink(gate_.get());
   // Still recording: the workbench is going away during the trial (without stopForQuit).
   if (recorder_ && phase_ == Phase::Recording) {
+    if (attached_ != nullptr) attached_->finish();
     TrialEnd end = tracker_.conclude(TrialOutcome::Quit);
     if (tracker_.firstTrip()) end.reason = describeTrip(*tracker_.firstTrip()).toStdString();
     (void)recorder_->finish(end);
@@ -127,8 +128,15 @@ void TrialRecording::beginTrial(double) {
       Engine* engine = &engine_;
       recorder_->setOnFailure([engine](const RecorderStatus&) { (void)engine->stop(); });
     }
-    const TrialContext context = context_ ? context_() : TrialContext{};
+    TrialContext context = context_ ? context_() : TrialContext{};
+    if (filter_ != nullptr) filter_->amendContext(context);
     current_ = recorder_->begin(buildTrialMeta(engine_.acceptedConfig(), context));
+    sink_ = recorder_.get();
+    attached_ = nullptr;
+    if (filter_ != nullptr) {
+      sink_ = &filter_->attach(*recorder_, *current_);
+      attached_ = filter_;
+    }
     tracker_.reset();
     completing_ = false;
     phase_ = Phase::Recording;
@@ -140,12 +148,15 @@ void TrialRecording::beginTrial(double) {
   }
 }
 
-void TrialRecording::forwardSamples(const EngineSample* s, std::size_t n) { recorder_->onSamples(s, n); }
+void TrialRecording::forwardSamples(const EngineSample* s, std::size_t n) { sink_->onSamples(s, n); }
 
-void TrialRecording::forwardEvents(const EngineEvent* e, std::size_t n) { recorder_->onEvents(e, n); }
+void TrialRecording::forwardEvents(const EngineEvent* e, std::size_t n) { sink_->onEvents(e, n); }
 
 void TrialRecording::endTrial() {
   if (phase_ == Phase::Recording) {
+    if (attached_ != nullptr) attached_->finish();
+    attached_ = nullptr;
+    sink_ = recorder_.get();
     const RecorderStatus st = recorder_->finish(concludeTrial());
     last_end_ = st.end;
     finished_ = current_;

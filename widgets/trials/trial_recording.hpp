@@ -41,6 +41,19 @@ namespace rrf::gui {
 class TrialRecording : public QObject {
   Q_OBJECT
  public:
+  // Stands between the gate and the recorder for the trials begun while it is set (a durability
+  // segment: durability/durability_segment.hpp). Called on the pumping thread.
+  class Filter {
+   public:
+    virtual ~Filter() = default;
+    // Before the trial's record is built: what the filter adds to it (tags, notes).
+    virtual void amendContext(TrialContext&) {}
+    // The trial is begun: the sink that gets its samples and events instead of the recorder.
+    virtual SampleSink& attach(TrialRecorder& recorder, TrialId trial) = 0;
+    // The engine left the trial and its last sample went through the sink; before the recorder finishes.
+    virtual void finish() = 0;
+  };
+
   // Attaches its gate to the hub (detached in the destructor, which finishes a trial still recording).
   TrialRecording(Engine& engine, SampleHub& hub, Workspace& workspace, QObject* parent = nullptr);
   ~TrialRecording() override;
@@ -50,6 +63,8 @@ class TrialRecording : public QObject {
   // Off: trials run unrecorded.
   void setEnabled(bool on) noexcept { enabled_ = on; }
   bool isEnabled() const noexcept { return enabled_; }
+  // The filter of the next trials (null: none). Not while a trial records.
+  void setFilter(Filter* filter) noexcept { filter_ = filter; }
 
   // GUI thread, after each pump: emits what happened (started, finished, failed) since the last poll.
   void poll();
@@ -102,6 +117,9 @@ class TrialRecording : public QObject {
   std::unique_ptr<Gate> gate_;
   std::function<TrialContext()> context_;
   bool enabled_ = true;
+  Filter* filter_ = nullptr;
+  Filter* attached_ = nullptr;  // the filter of the trial recording
+  SampleSink* sink_ = nullptr;  // where the trial's samples go: the recorder or the filter's sink
   Phase phase_ = Phase::Waiting;
   std::shared_ptr<TrialStore> store_;  // the store the recorder writes (kept alive with it)
   std::unique_ptr<TrialRecorder> recorder_;

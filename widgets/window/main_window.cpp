@@ -34,6 +34,7 @@
 #include <QToolButton>
 
 #include "common/version.hpp"
+#include "durability/durability_view.hpp"
 #include "engine/param_change.hpp"
 #include "panels/control_panel.hpp"
 #include "panels/gains_panel.hpp"
@@ -122,6 +123,7 @@ MainWindow::MainWindow(WorkbenchSession& session, const QString& resources_dir, 
   recording_->setContextProvider([this] { return trialContext(); });
   buildPlots();
   buildDocks(resources_dir);
+  buildDurabilityTab(resources_dir);
   buildToolBar();
   buildMenus();
   rigChanged();
@@ -276,6 +278,25 @@ void MainWindow::buildDocks(const QString& resources_dir) {
                                    .arg(QString::fromUtf8(jointName(j).data(), static_cast<int>(jointName(j).size()))));
       }
     }
+  });
+}
+
+void MainWindow::buildDurabilityTab(const QString& resources_dir) {
+  // Durability runs beside Live and Trials; the docks (Operate, the Profile panel it loads protocols'
+  // profiles into) stay, and the E-STOP is in the menu bar's corner as always.
+  DurabilityView::Hooks hooks;
+  hooks.profile = profile_;
+  hooks.control = control_;
+  hooks.context = [this] { return trialContext(); };
+  hooks.gains_set_name = [this] { return gains_->gainSetName(); };
+  hooks.resources_dir = resources_dir;
+  durability_ = new DurabilityView(session_, workspace_, *recording_, hooks, tabs_);
+  tabs_->addTab(durability_, tr("Durability"));
+  connect(durability_, &DurabilityView::attention, this, [this](const QString& text, bool) {
+    events_->addItem(tr("durability: %1").arg(text));
+    events_->scrollToBottom();
+    statusBar()->showMessage(tr("Durability: %1").arg(QString(text).replace(QLatin1Char('\n'), QLatin1Char(' '))),
+                             60000);
   });
 }
 
@@ -629,6 +650,7 @@ void MainWindow::frame() {
   ++frames_;
   session_.pump();
   recording_->poll();
+  durability_->refresh();
   for (auto* p : plots_) p->refresh();
   control_->refresh();
   status_->refresh();

@@ -33,6 +33,7 @@ class QTabWidget;
 namespace rrf::gui {
 
 class ControlPanel;
+class DurabilityView;
 class EStopGuard;
 class GainsPanel;
 class LivePlot;
@@ -95,6 +96,8 @@ class MainWindow : public QMainWindow {
   bool trialActive() const;
   TrialInfoPanel* trialInfoPanel() const { return trial_info_; }
   TrialsView* trialsView() const { return trials_; }
+  // The Durability tab (durability/durability_view.hpp).
+  DurabilityView* durabilityView() const { return durability_; }
   Workspace& workspace() { return workspace_; }
   TrialRecording& recording() { return *recording_; }
   QTabWidget* centralTabs() const { return tabs_; }
@@ -107,6 +110,7 @@ class MainWindow : public QMainWindow {
  private:
   void buildPlots();
   void buildDocks(const QString& resources_dir);
+  void buildDurabilityTab(const QString& resources_dir);
   void buildToolBar();
   void buildMenus();
   void switchRig(int rig_index);  // asks for the interface of a SocketCAN rig, then switchRigTo
@@ -132,6 +136,7 @@ class MainWindow : public QMainWindow {
   QTabWidget* tabs_ = nullptr;
   TrialInfoPanel* trial_info_ = nullptr;
   TrialsView* trials_ = nullptr;
+  DurabilityView* durability_ = nullptr;
   QString workspace_message_;
   std::vector<QDockWidget*> hidden_docks_;  // while the Trials tab is shown
   std::array<LivePlot*, 5> plots_{};
