@@ -336,8 +336,9 @@ constexpr double kBytesPerSample = 328.0;
 // One cycle's figures: two joint rows and the cycle row, with SQLite's overhead (measured on a
 // 10,000-cycle run: docs/footwear.md).
 constexpr double kBytesPerCycleFigures = 400.0;
-// Flagged cycles cannot be known in advance: the estimate allows for 1 % of the cycles.
-constexpr double kFlaggedShare = 0.01;
+// Flagged cycles cannot be known in advance: the estimate allows for 3 % of the cycles (the simulated
+// 8-hour run of rrf-bench-durability, whose shoe softens by 20 %, flags 2.5 %).
+constexpr double kFlaggedShare = 0.03;
 
 }  // namespace
 

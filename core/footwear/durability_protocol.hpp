@@ -90,7 +90,7 @@ DurabilityProtocol parseDurabilityProtocol(const std::string& json_text, const s
 DurabilityProtocol loadDurabilityProtocol(const std::filesystem::path& file);
 
 // What the cycles [from, to) of a run will take on disk, before they run (docs/footwear.md "Storage"):
-// the raw cycles the protocol keeps (first + planned/K + last, plus 1 % of the cycles for flagged ones)
+// the raw cycles the protocol keeps (first + planned/K + last, plus 3 % of the cycles for flagged ones)
 // x samples per cycle x 328 bytes, one segment's ramp-in, plus 400 bytes of figures per cycle.
 // rrf-trial durability and the workbench both show it and refuse a run that does not fit.
 struct DurabilityDiskEstimate {

@@ -15,8 +15,9 @@ double wallSeconds() {
 
 const char* jointWord(Joint j) { return j == Joint::Ankle ? "ankle" : "MTP"; }
 
-// How far outside its baseline a shoe figure must be to flag its cycle an outlier (its raw samples are
-// then kept): 5 baseline SDs, and at least 5 % of the baseline (a very steady baseline's SD is tiny).
+// How far from its rule's current level a shoe figure must be to flag its cycle an outlier (its raw
+// samples are then kept): 5 baseline SDs, and at least 5 % of the level (a very steady baseline's SD is
+// tiny).
 constexpr double kOutlierSds = 5.0;
 constexpr double kOutlierMinFraction = 0.05;
 
@@ -152,9 +153,12 @@ void DurabilityRecorder::onCycle(const CycleMetrics& m) {
     const TrendRule& rule = trends_->rules()[r];
     const TrendState st = trends_->state(r);
     if (st.baseline_n < rule.baseline_cycles) continue;
+    // Against the rule's current level (the window's mean), not the baseline: a shoe that has softened
+    // by 20 % is a trend, not every one of its cycles an outlier (which would keep every cycle's samples).
     const double x = cycleQuantityValue(m.joints[jointIndex(rule.joint)], rule.quantity);
-    const double tol = std::max(kOutlierSds * st.baseline_sd, kOutlierMinFraction * std::abs(st.baseline_mean));
-    if (std::isfinite(x) && std::abs(x - st.baseline_mean) > tol) sc.flags |= kCycleOutlier;
+    const double centre = std::isfinite(st.level) ? st.level : st.baseline_mean;
+    const double tol = std::max(kOutlierSds * st.baseline_sd, kOutlierMinFraction * std::abs(centre));
+    if (std::isfinite(x) && std::abs(x - centre) > tol) sc.flags |= kCycleOutlier;
   }
   for (const TrendDetection& d : trends_->add(m)) {
     sc.flags |= kCycleDetection;
