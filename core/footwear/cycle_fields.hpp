@@ -15,7 +15,7 @@ struct CycleField {
   double JointCycleMetrics::*member;
 };
 
-inline constexpr std::array<CycleField, 13> kCycleFields{{
+inline constexpr std::array<CycleField, 14> kCycleFields{{
     {"angle_max_rad", "rad", "peak angle", &JointCycleMetrics::angle_max_rad},
     {"angle_min_rad", "rad", "lowest angle", &JointCycleMetrics::angle_min_rad},
     {"torque_max_Nm", "N m", "peak torque", &JointCycleMetrics::torque_max_Nm},
@@ -29,6 +29,7 @@ inline constexpr std::array<CycleField, 13> kCycleFields{{
     {"energy_loop_J", "J", "energy dissipated", &JointCycleMetrics::energy_loop_J},
     {"bending_stiffness_Nm_per_rad", "N m/rad", "bending stiffness", &JointCycleMetrics::bending_stiffness_Nm_per_rad},
     {"stiffness_fit_r2", "1", "stiffness fit r^2", &JointCycleMetrics::stiffness_fit_r2},
+    {"dynamic_stiffness_Nm_per_rad", "N m/rad", "dynamic stiffness", &JointCycleMetrics::dynamic_stiffness_Nm_per_rad},
 }};
 
 }  // namespace rrf

@@ -4,15 +4,56 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Dense>
+
 namespace rrf {
 namespace {
 
 // A sample at trial time k x period belongs to cycle k even when the product and the sample's time
 // were rounded differently (t_s is cycle x period in double, the boundary k x period_s too).
 constexpr double kCycleEpsilon = 1e-9;
-// Below this many samples on the bending branch, or a peak deflection below this, the slope is noise.
+// Below this many samples in a fit, or a peak deflection below this, the stiffness is noise.
 constexpr std::size_t kMinFitSamples = 10;
 constexpr double kMinPeakDeflectionRad = 1e-4;  // 0.006 deg, well under the encoders' noise
+// Smallest LDLT pivot of the bending fit's correlation matrix (1 for independent regressors, 0 for
+// dependent ones) that still separates k from the inertia: a condition number of some 1e6.
+constexpr double kMinFitPivot = 1e-6;
+// Savitzky-Golay differentiator of the measured angle for the bending stiffness's d' and d'': a cubic
+// over 2 x 25 + 1 samples (51 ms at 1 kHz). Shorter windows pass so much of the encoder noise (0.05 deg,
+// quantised) into d'' that the fit's inertia term is attenuated (errors in a regressor) and k with it:
+// on the twin without CCM friction k / k_true is 0.74, 0.90, 0.97, 0.99 for half-windows 10, 15, 20, 25
+// samples. The window spans under half a period of the shoe's ~7.6 Hz mode; what the cubic attenuates
+// of that mode's d'' the fitted m takes up. Windows are centred and lie inside the contact phase, so no
+// derivative straddles touchdown or toe-off, where the shoe's torque steps.
+constexpr int kSgHalfWindow = 25;
+constexpr int kSgWindow = 2 * kSgHalfWindow + 1;
+
+struct SgCoefficients {
+  std::array<double, kSgWindow> first{};   // d/dt at the window's centre, per unit sample period
+  std::array<double, kSgWindow> second{};  // d^2/dt^2 at the centre, per unit sample period squared
+};
+
+// Least-squares cubic through the window, differentiated at its centre: rows 1 and 2 (x 2) of
+// (V^T V)^-1 V^T, V the Vandermonde matrix of offsets -h..h. Fixed-size: no allocation.
+const SgCoefficients& sgCoefficients() {
+  static const SgCoefficients c = [] {
+    Eigen::Matrix<double, kSgWindow, 4> v;
+    for (int i = 0; i < kSgWindow; ++i) {
+      const double x = static_cast<double>(i - kSgHalfWindow);
+      v(i, 0) = 1.0, v(i, 1) = x, v(i, 2) = x * x, v(i, 3) = x * x * x;
+    }
+    const Eigen::Matrix4d vtv = v.transpose() * v;
+    const Eigen::Matrix<double, 4, kSgWindow> p = vtv.inverse() * v.transpose();
+    SgCoefficients out;
+    for (int i = 0; i < kSgWindow; ++i) {
+      out.first[static_cast<std::size_t>(i)] = p(1, i);
+      out.second[static_cast<std::size_t>(i)] = 2.0 * p(2, i);
+    }
+    return out;
+  }();
+  return c;
+}
+
 // Room beyond ceil(period x rate) for a rate that is a little off or a boundary rounded the other way.
 constexpr std::size_t kBufferMargin = 64;
 
@@ -70,16 +111,10 @@ double rmsOf(double sum_sq, std::size_t n) noexcept {
 }
 
 // Least-squares slope of torque against angle over the loading branch of the first contact phase
-// (docs/footwear.md, "Per-cycle figures"). Two passes over the branch: centred sums, so the fit does
-// not lose digits to the offset of the angle at touchdown.
-void fitBendingStiffness(const Record* r, std::size_t n, std::size_t j, const CycleMetricsOptions& o,
-                         JointCycleMetrics& m) noexcept {
-  std::size_t i0 = 0;
-  while (i0 < n && !r[i0].axes[j].contact) ++i0;
-  if (i0 == n) return;
-  std::size_t i1 = i0;
-  while (i1 < n && r[i1].axes[j].contact) ++i1;
-  const double touchdown_rad = r[i0].axes[j].angle_rad;
+// [i0, i1) (docs/footwear.md, "Per-cycle figures"): the dynamic stiffness of the strike. Two passes over
+// the branch: centred sums, so the fit does not lose digits to the offset of the angle at touchdown.
+void fitDynamicStiffness(const Record* r, std::size_t i0, std::size_t i1, std::size_t j, double touchdown_rad,
+                         const CycleMetricsOptions& o, JointCycleMetrics& m) noexcept {
   std::size_t ipeak = i0;
   double peak_rad = 0.0;
   for (std::size_t i = i0; i < i1; ++i) {
@@ -89,7 +124,6 @@ void fitBendingStiffness(const Record* r, std::size_t n, std::size_t j, const Cy
       ipeak = i;
     }
   }
-  if (std::abs(peak_rad) < kMinPeakDeflectionRad) return;
   // Deflection measured along the peak's direction: the same window for a shoe bent either way.
   const double sign = peak_rad > 0.0 ? 1.0 : -1.0;
   const double lo = o.bending_from * std::abs(peak_rad), hi = o.bending_to * std::abs(peak_rad);
@@ -107,17 +141,92 @@ void fitBendingStiffness(const Record* r, std::size_t n, std::size_t j, const Cy
   }
   if (count < kMinFitSamples) return;
   const double mx = sx / static_cast<double>(count), my = sy / static_cast<double>(count);
-  double sxx = 0.0, sxy = 0.0, syy = 0.0;
+  double sxx = 0.0, sxy = 0.0;
   for (std::size_t i = i0; i <= ipeak; ++i) {
     if (!inWindow(i)) continue;
     const double dx = r[i].axes[j].angle_rad - touchdown_rad - mx, dy = r[i].axes[j].torque_Nm - my;
     sxx += dx * dx;
     sxy += dx * dy;
-    syy += dy * dy;
   }
   if (!(sxx > 0.0)) return;
-  m.bending_stiffness_Nm_per_rad = sxy / sxx;
-  m.stiffness_fit_r2 = syy > 0.0 ? sxy * sxy / (sxx * syy) : JointCycleMetrics::kNaN;
+  m.dynamic_stiffness_Nm_per_rad = sxy / sxx;
+}
+
+// The shoe's stiffness: torque = k d + c d' + m d'' + b by least squares over the first contact phase's
+// samples whose Savitzky-Golay window lies inside it (docs/footwear.md). The torque at the joint holds the
+// joint side's inertia and damping besides the shoe's k d; fitting m and c takes them out of k. Centred
+// sums (three passes: means, cross products, residual), the regressors scaled to unit norm before the
+// 3 x 3 solve, since d, d' and d'' differ by orders of magnitude.
+void fitBendingStiffness(const Record* r, std::size_t i0, std::size_t i1, std::size_t j, double touchdown_rad,
+                         const CycleMetricsOptions& o, JointCycleMetrics& m) noexcept {
+  const auto h = static_cast<std::size_t>(kSgHalfWindow);
+  if (i1 - i0 < 2 * h + kMinFitSamples) return;
+  const SgCoefficients& sg = sgCoefficients();
+  const double rate = o.rate_hz, rate2 = o.rate_hz * o.rate_hz;
+  const auto regressors = [&](std::size_t i) {
+    Eigen::Vector3d x;
+    double v = 0.0, a = 0.0;
+    for (std::size_t q = 0; q < static_cast<std::size_t>(kSgWindow); ++q) {
+      const double phi = r[i - h + q].axes[j].angle_rad - touchdown_rad;
+      v += sg.first[q] * phi;
+      a += sg.second[q] * phi;
+    }
+    x << r[i].axes[j].angle_rad - touchdown_rad, v * rate, a * rate2;
+    return x;
+  };
+  const std::size_t first = i0 + h, last = i1 - h;  // fitted samples [first, last)
+  const double count = static_cast<double>(last - first);
+  Eigen::Vector3d mean_x = Eigen::Vector3d::Zero();
+  double mean_y = 0.0;
+  for (std::size_t i = first; i < last; ++i) {
+    mean_x += regressors(i);
+    mean_y += r[i].axes[j].torque_Nm;
+  }
+  mean_x /= count;
+  mean_y /= count;
+  Eigen::Matrix3d sxx = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d sxy = Eigen::Vector3d::Zero();
+  double syy = 0.0;
+  for (std::size_t i = first; i < last; ++i) {
+    const Eigen::Vector3d dx = regressors(i) - mean_x;
+    const double dy = r[i].axes[j].torque_Nm - mean_y;
+    sxx.noalias() += dx * dx.transpose();
+    sxy += dx * dy;
+    syy += dy * dy;
+  }
+  const Eigen::Vector3d norm = sxx.diagonal().cwiseSqrt();
+  if (!(norm.minCoeff() > 0.0) || !(syy > 0.0)) return;
+  const Eigen::Vector3d inv = norm.cwiseInverse();
+  const Eigen::Matrix3d scaled = inv.asDiagonal() * sxx * inv.asDiagonal();
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(scaled);
+  // The scaled matrix is the regressors' correlation matrix: a pivot near 0 is a deflection whose d,
+  // d' and d'' are (nearly) dependent, as for a pure sinusoid (d'' = -w^2 d), and k is not identifiable.
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > kMinFitPivot)) return;
+  const Eigen::Vector3d beta = inv.cwiseProduct(ldlt.solve(inv.cwiseProduct(sxy)));
+  if (!beta.allFinite()) return;
+  double ss_res = 0.0;
+  for (std::size_t i = first; i < last; ++i) {
+    const double e = r[i].axes[j].torque_Nm - mean_y - beta.dot(regressors(i) - mean_x);
+    ss_res += e * e;
+  }
+  m.bending_stiffness_Nm_per_rad = beta(0);
+  m.stiffness_fit_r2 = 1.0 - ss_res / syy;
+}
+
+// Both stiffnesses over the cycle's first contact phase; none when it bends less than the floor.
+void fitStiffnesses(const Record* r, std::size_t n, std::size_t j, const CycleMetricsOptions& o,
+                    JointCycleMetrics& m) noexcept {
+  std::size_t i0 = 0;
+  while (i0 < n && !r[i0].axes[j].contact) ++i0;
+  if (i0 == n) return;
+  std::size_t i1 = i0;
+  while (i1 < n && r[i1].axes[j].contact) ++i1;
+  const double touchdown_rad = r[i0].axes[j].angle_rad;
+  double peak_rad = 0.0;
+  for (std::size_t i = i0; i < i1; ++i) peak_rad = std::max(peak_rad, std::abs(r[i].axes[j].angle_rad - touchdown_rad));
+  if (peak_rad < kMinPeakDeflectionRad) return;
+  fitDynamicStiffness(r, i0, i1, j, touchdown_rad, o, m);
+  fitBendingStiffness(r, i0, i1, j, touchdown_rad, o, m);
 }
 
 JointCycleMetrics measureJoint(const Record* r, std::size_t n, std::size_t j, const CycleMetricsOptions& o) noexcept {
@@ -166,7 +275,7 @@ JointCycleMetrics measureJoint(const Record* r, std::size_t n, std::size_t j, co
   m.swing_command_rms_Nm = rmsOf(swing_cmd_sq, n_swing);
   m.contact_command_rms_Nm = rmsOf(contact_cmd_sq, n_contact);
   if (have_energy) m.energy_loop_J = energy_J;
-  fitBendingStiffness(r, n, j, o, m);
+  fitStiffnesses(r, n, j, o, m);
   return m;
 }
 
@@ -229,6 +338,7 @@ CycleMetricsSink::CycleMetricsSink(const CycleMetricsOptions& options,
                                    std::function<void(const CycleMetrics&)> on_cycle)
     : impl_(std::make_unique<Impl>()) {
   validateOptions(options);
+  sgCoefficients();  // built here, not on the hub's thread
   impl_->options = options;
   impl_->on_cycle = std::move(on_cycle);
   impl_->first_cycle = firstReportedCycle(options);

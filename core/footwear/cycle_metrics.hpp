@@ -29,15 +29,18 @@ struct JointCycleMetrics {
   double angle_min_rad = kNaN;
   double torque_max_Nm = kNaN;  // joint torque (AxisSample::joint_torque_est_Nm, referred to the joint)
   double torque_min_Nm = kNaN;
-  double contact_duration_s = 0.0;             // time with the reference's contact flag set
-  double swing_angle_rmse_rad = kNaN;          // joint angle - reference, swing samples
-  double contact_angle_rmse_rad = kNaN;        // the same over contact samples (torque mode there: informative)
-  double contact_torque_rmse_Nm = kNaN;        // joint torque - torque reference, contact samples
-  double swing_command_rms_Nm = kNaN;          // torque_cmd_Nm, swing samples
-  double contact_command_rms_Nm = kNaN;        // torque_cmd_Nm, contact samples
-  double energy_loop_J = kNaN;                 // closed integral of torque d(angle) over the contact phase
-  double bending_stiffness_Nm_per_rad = kNaN;  // slope of torque vs angle over the bending part of contact
-  double stiffness_fit_r2 = kNaN;              // coefficient of determination of that slope's fit
+  double contact_duration_s = 0.0;       // time with the reference's contact flag set
+  double swing_angle_rmse_rad = kNaN;    // joint angle - reference, swing samples
+  double contact_angle_rmse_rad = kNaN;  // the same over contact samples (torque mode there: informative)
+  double contact_torque_rmse_Nm = kNaN;  // joint torque - torque reference, contact samples
+  double swing_command_rms_Nm = kNaN;    // torque_cmd_Nm, swing samples
+  double contact_command_rms_Nm = kNaN;  // torque_cmd_Nm, contact samples
+  double energy_loop_J = kNaN;           // closed integral of torque d(angle) over the contact phase
+  // The shoe's own stiffness: k of torque = k d + c d' + m d'' + b fitted over the first contact phase,
+  // the joint side's inertia (m) and damping (c) taken out of the torque.
+  double bending_stiffness_Nm_per_rad = kNaN;
+  double stiffness_fit_r2 = kNaN;              // coefficient of determination of that fit
+  double dynamic_stiffness_Nm_per_rad = kNaN;  // slope of torque vs angle over the bending part of contact
   std::uint32_t speed_limited_samples = 0;
 };
 
@@ -55,8 +58,8 @@ struct CycleMetricsOptions {
   double rate_hz = 1000.0;        // control rate: sizes the per-cycle buffers
   double start_s = 0.0;           // cycles that start before this trial time are not reported (ramp-in)
   std::uint64_t first_index = 0;  // index of the first reported cycle (a resumed run continues)
-  // The bending part of the contact phase, as fractions of the cycle's peak deflection from the angle
-  // at touchdown (docs/footwear.md): the loading branch between these fractions.
+  // The bending part of the contact phase for the dynamic stiffness, as fractions of the cycle's peak
+  // deflection from the angle at touchdown (docs/footwear.md): the loading branch between these fractions.
   double bending_from = 0.2;
   double bending_to = 0.8;
 };

@@ -143,6 +143,7 @@ CREATE TABLE durability_cycle_joints (
   energy_loop_J REAL,
   bending_stiffness_Nm_per_rad REAL,
   stiffness_fit_r2 REAL,
+  dynamic_stiffness_Nm_per_rad REAL,
   speed_limited_samples INTEGER NOT NULL,
   PRIMARY KEY (run_id, cycle, joint),
   FOREIGN KEY (run_id, cycle) REFERENCES durability_cycles (run_id, cycle) ON DELETE CASCADE

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <numbers>
 #include <random>
@@ -134,8 +135,11 @@ TEST(CycleMetrics, LinearShoeStiffnessIsRecoveredBentEitherWay) {
     for (const CycleMetrics& m : cycles) {
       const JointCycleMetrics& j = m.joints[kMtp];
       // Exact up to rounding: every sample of the branch lies on tau = 150 d.
-      EXPECT_NEAR(j.bending_stiffness_Nm_per_rad, 150.0, 1e-9);
-      EXPECT_NEAR(j.stiffness_fit_r2, 1.0, 1e-12);
+      EXPECT_NEAR(j.dynamic_stiffness_Nm_per_rad, 150.0, 1e-9);
+      // A pure sinusoid has d'' = -w^2 d (and so has its Savitzky-Golay d''): k and the inertia cannot be
+      // told apart, and the shoe's stiffness is not reported (ShoeWithInertia... below identifies it).
+      EXPECT_TRUE(std::isnan(j.bending_stiffness_Nm_per_rad));
+      EXPECT_TRUE(std::isnan(j.stiffness_fit_r2));
       // Peaks: the toe swings 0.3 rad above the touchdown angle 0.2 rad; the shoe is bent by +-0.05 rad.
       EXPECT_NEAR(j.angle_max_rad, 0.5, 1e-4);  // the swing's top falls between samples
       EXPECT_NEAR(j.angle_min_rad, 0.2 - 0.05, 1e-5);
@@ -165,9 +169,7 @@ TEST(CycleMetrics, DampingLowersTheLoadingSlopeByTheViscousTorque) {
   }
   const double s = (sxy - sx * sy / n) / (sxx - sx * sx / n);
   EXPECT_LT(s, 0.0);
-  EXPECT_NEAR(j.bending_stiffness_Nm_per_rad, k + c * w * s, 1e-3);
-  EXPECT_LT(j.stiffness_fit_r2, 1.0);
-  EXPECT_GT(j.stiffness_fit_r2, 0.99);
+  EXPECT_NEAR(j.dynamic_stiffness_Nm_per_rad, k + c * w * s, 1e-3);
 }
 
 TEST(CycleMetrics, StiffeningShoeSlopeIsTheMeanTangentStiffnessOverTheWindow) {
@@ -190,14 +192,92 @@ TEST(CycleMetrics, StiffeningShoeSlopeIsTheMeanTangentStiffnessOverTheWindow) {
     const JointCycleMetrics& j = cycles[0].joints[kMtp];
     const double m = 0.05, h = 0.03;
     const double expected = k1 + k3 * (3.0 * m * m + 0.6 * h * h);
-    EXPECT_NEAR(j.bending_stiffness_Nm_per_rad, expected, 2e-3 * expected);
-    EXPECT_GT(j.bending_stiffness_Nm_per_rad, k1 + 3.0 * k3 * 0.02 * 0.02);
-    EXPECT_LT(j.bending_stiffness_Nm_per_rad, k1 + 3.0 * k3 * 0.08 * 0.08);
-    EXPECT_GT(j.stiffness_fit_r2, 0.98);
+    EXPECT_NEAR(j.dynamic_stiffness_Nm_per_rad, expected, 2e-3 * expected);
+    EXPECT_GT(j.dynamic_stiffness_Nm_per_rad, k1 + 3.0 * k3 * 0.02 * 0.02);
+    EXPECT_LT(j.dynamic_stiffness_Nm_per_rad, k1 + 3.0 * k3 * 0.08 * 0.08);
+    // The fit over the whole contact phase: a linear k for a cubic shoe, between the tangent
+    // stiffnesses at 0 and at the peak (100 and 250 N m/rad).
+    EXPECT_GT(j.bending_stiffness_Nm_per_rad, k1);
+    EXPECT_LT(j.bending_stiffness_Nm_per_rad, k1 + 3.0 * k3 * 0.1 * 0.1);
+    EXPECT_GT(j.stiffness_fit_r2, 0.95);
     EXPECT_LT(j.stiffness_fit_r2, 1.0);
     // A stiffening shoe returns what it took along the same path: no loop.
     EXPECT_NEAR(j.energy_loop_J, 0.0, 1e-12);
   }
+}
+
+// A strike as the rig's joint makes it: a slow loading and unloading (a cosine bump over the contact
+// phase) with the joint side ringing on the shoe at 7.6 Hz and decaying; the torque at the joint is the
+// shoe's k d + c d' plus the joint side's m d'' (m = 0.083 kg m^2, the MTP's J + n^2 J_p on the twin).
+std::vector<EngineSample> ringingStrike(double k, double c, double m, double amplitude_rad, std::size_t samples) {
+  const double wl = 2.0 * kPi / 0.3, wr = 2.0 * kPi * 7.6, decay = 1.0 / 0.08, ring = 0.3 * amplitude_rad;
+  const auto d = [=](double t) {
+    return 0.5 * amplitude_rad * (1.0 - std::cos(wl * t)) + ring * std::exp(-decay * t) * std::sin(wr * t);
+  };
+  const auto v = [=](double t) {
+    return 0.5 * amplitude_rad * wl * std::sin(wl * t) +
+           ring * std::exp(-decay * t) * (wr * std::cos(wr * t) - decay * std::sin(wr * t));
+  };
+  const auto a = [=](double t) {
+    return 0.5 * amplitude_rad * wl * wl * std::cos(wl * t) +
+           ring * std::exp(-decay * t) *
+               ((decay * decay - wr * wr) * std::sin(wr * t) - 2.0 * decay * wr * std::cos(wr * t));
+  };
+  ShoeStream s;
+  s.deflection_rad = d;
+  s.deflection_rate_rad_s = v;
+  s.torque_Nm = [](double, double) { return 0.0; };  // set below from the time, with d''
+  auto out = makeStream(s, samples);
+  for (EngineSample& x : out) {
+    AxisSample& ax = x.axes[kMtp];
+    if (!ax.in_contact) continue;
+    const double t = x.t_s - std::floor(x.t_s / s.period_s + 1e-9) * s.period_s;
+    ax.joint_torque_est_Nm = k * d(t) + c * v(t) + m * a(t);
+  }
+  return out;
+}
+
+TEST(CycleMetrics, ShoeWithInertiaStiffnessIsTheShoesNotTheStrikes) {
+  // Noise-free: what is left is the cubic Savitzky-Golay's error on the 7.6 Hz ringing's d' and d''
+  // (it attenuates them, and the fitted m and c take most of that up): measured 152.5 N m/rad (+1.7 %)
+  // for either sign; tolerance 3 %. The dynamic stiffness of the same strike is far from k (the ringing's m d'' on the
+  // loading branch).
+  const double k = 150.0, c = 1.5, m = 0.083;
+  for (double amplitude : {-0.04, 0.04}) {
+    SCOPED_TRACE("A = " + std::to_string(amplitude));
+    const auto cycles = runSink(ringingStrike(k, c, m, amplitude, 1000), options());
+    ASSERT_EQ(cycles.size(), 2u);
+    for (const CycleMetrics& cm : cycles) {
+      const JointCycleMetrics& j = cm.joints[kMtp];
+      std::printf("noise-free: k %.3f r2 %.6f dynamic %.2f N m/rad\n", j.bending_stiffness_Nm_per_rad,
+                  j.stiffness_fit_r2, j.dynamic_stiffness_Nm_per_rad);
+      EXPECT_NEAR(j.bending_stiffness_Nm_per_rad, k, 0.03 * k);
+      EXPECT_GT(j.stiffness_fit_r2, 0.999);
+      EXPECT_GT(std::abs(j.dynamic_stiffness_Nm_per_rad - k), 0.1 * k);
+    }
+  }
+  // The twin's encoder: 0.05 deg of white noise, then whole counts of a 20000-count encoder. The
+  // noise on d (SD 8.7e-4 rad against a 0.04 rad bend) and on the filtered d'' lowers k a little
+  // (errors in the regressors): over 20 cycles measured a mean of 148.9 N m/rad (-0.7 %); bounds 3 % on
+  // the mean, 8 % on each cycle.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> noise(0.0, 8.7266e-4);
+  const double count_rad = 2.0 * kPi / 20000.0;
+  auto noisy = ringingStrike(k, c, m, -0.04, 10000);
+  for (EngineSample& x : noisy) {
+    double& phi = x.axes[kMtp].joint_angle_rad;
+    phi = std::floor((phi + noise(rng)) / count_rad) * count_rad;
+  }
+  const auto cycles = runSink(noisy, options());
+  ASSERT_EQ(cycles.size(), 20u);
+  double sum = 0.0;
+  for (const CycleMetrics& cm : cycles) {
+    const double kf = cm.joints[kMtp].bending_stiffness_Nm_per_rad;
+    EXPECT_NEAR(kf, k, 0.08 * k) << "cycle " << cm.index;
+    sum += kf;
+  }
+  std::printf("noisy encoder: mean k %.2f N m/rad over %zu cycles\n", sum / 20.0, cycles.size());
+  EXPECT_NEAR(sum / 20.0, k, 0.03 * k);
 }
 
 TEST(CycleMetrics, TooLittleDeflectionOrTooFewSamplesGiveNoStiffness) {
@@ -206,6 +286,7 @@ TEST(CycleMetrics, TooLittleDeflectionOrTooFewSamplesGiveNoStiffness) {
   ASSERT_EQ(cycles.size(), 1u);
   EXPECT_TRUE(std::isnan(cycles[0].joints[kMtp].bending_stiffness_Nm_per_rad));
   EXPECT_TRUE(std::isnan(cycles[0].joints[kMtp].stiffness_fit_r2));
+  EXPECT_TRUE(std::isnan(cycles[0].joints[kMtp].dynamic_stiffness_Nm_per_rad));
   EXPECT_FALSE(std::isnan(cycles[0].joints[kMtp].energy_loop_J));
   // A 20 ms contact phase bends for 5 ms: 2 samples on the branch (0.2..0.8 of the peak), fewer than 10.
   ShoeStream s = sinusoidalShoe(150.0, 0.0, 0.05);
@@ -214,6 +295,8 @@ TEST(CycleMetrics, TooLittleDeflectionOrTooFewSamplesGiveNoStiffness) {
   s.deflection_rad = [=](double t) { return 0.05 * std::sin(w * t); };
   cycles = runSink(makeStream(s, 500), options());
   ASSERT_EQ(cycles.size(), 1u);
+  EXPECT_TRUE(std::isnan(cycles[0].joints[kMtp].dynamic_stiffness_Nm_per_rad));
+  // 21 contact samples hold no 51-sample window with 10 fitted samples.
   EXPECT_TRUE(std::isnan(cycles[0].joints[kMtp].bending_stiffness_Nm_per_rad));
 }
 
@@ -322,7 +405,7 @@ TEST(CycleMetrics, GapsAndStopsMarkACycleIncomplete) {
   EXPECT_FALSE(cycles[1].complete);
   EXPECT_EQ(cycles[1].samples, 490u);
   EXPECT_TRUE(cycles[1].joints[kMtp].present);  // still measured, with what it has
-  EXPECT_FALSE(std::isnan(cycles[1].joints[kMtp].bending_stiffness_Nm_per_rad));
+  EXPECT_FALSE(std::isnan(cycles[1].joints[kMtp].dynamic_stiffness_Nm_per_rad));
   EXPECT_TRUE(cycles[2].complete);
   EXPECT_FALSE(cycles[3].complete);
   EXPECT_EQ(cycles[3].samples, 499u);
@@ -348,7 +431,7 @@ TEST(CycleMetrics, SinkDoesNotAllocateAfterConstruction) {
   sink.finish();
   EXPECT_EQ(count.count(), 0u);
   EXPECT_EQ(n, 10u);
-  EXPECT_NEAR(got[9].joints[kMtp].bending_stiffness_Nm_per_rad, got[0].joints[kMtp].bending_stiffness_Nm_per_rad, 1e-9);
+  EXPECT_NEAR(got[9].joints[kMtp].dynamic_stiffness_Nm_per_rad, got[0].joints[kMtp].dynamic_stiffness_Nm_per_rad, 1e-9);
 }
 
 bool same(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
@@ -363,13 +446,13 @@ void expectSameMetrics(const CycleMetrics& a, const CycleMetrics& b) {
     const JointCycleMetrics &x = a.joints[j], &y = b.joints[j];
     EXPECT_EQ(x.present, y.present);
     EXPECT_EQ(x.speed_limited_samples, y.speed_limited_samples);
-    for (auto f :
-         {&JointCycleMetrics::angle_max_rad, &JointCycleMetrics::angle_min_rad, &JointCycleMetrics::torque_max_Nm,
-          &JointCycleMetrics::torque_min_Nm, &JointCycleMetrics::contact_duration_s,
-          &JointCycleMetrics::swing_angle_rmse_rad, &JointCycleMetrics::contact_angle_rmse_rad,
-          &JointCycleMetrics::contact_torque_rmse_Nm, &JointCycleMetrics::swing_command_rms_Nm,
-          &JointCycleMetrics::contact_command_rms_Nm, &JointCycleMetrics::energy_loop_J,
-          &JointCycleMetrics::bending_stiffness_Nm_per_rad, &JointCycleMetrics::stiffness_fit_r2})
+    for (auto f : {&JointCycleMetrics::angle_max_rad, &JointCycleMetrics::angle_min_rad,
+                   &JointCycleMetrics::torque_max_Nm, &JointCycleMetrics::torque_min_Nm,
+                   &JointCycleMetrics::contact_duration_s, &JointCycleMetrics::swing_angle_rmse_rad,
+                   &JointCycleMetrics::contact_angle_rmse_rad, &JointCycleMetrics::contact_torque_rmse_Nm,
+                   &JointCycleMetrics::swing_command_rms_Nm, &JointCycleMetrics::contact_command_rms_Nm,
+                   &JointCycleMetrics::energy_loop_J, &JointCycleMetrics::bending_stiffness_Nm_per_rad,
+                   &JointCycleMetrics::stiffness_fit_r2, &JointCycleMetrics::dynamic_stiffness_Nm_per_rad})
       EXPECT_TRUE(same(x.*f, y.*f)) << x.*f << " vs " << y.*f;
   }
 }
