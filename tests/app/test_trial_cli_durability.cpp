@@ -5,15 +5,20 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
 #include "ccm_check.hpp"
 #include "cli_run.hpp"
+#include "footwear/cycle_trends.hpp"
 #include "trial/store/durability_log.hpp"
+#include "twin/shoe_model.hpp"
 #include "twin/twin_params_file.hpp"
 
 namespace rrf::cli {
@@ -347,6 +352,67 @@ TEST(TrialCliDurability, TheCcmCheckReidentifiesTheFrictionAndWarnsWhenItRises) 
   EXPECT_NE(std::find(m.tags.begin(), m.tags.end(), "ccm-check"), m.tags.end());
   EXPECT_EQ(m.mode, "position");
   EXPECT_EQ(log.cyclesDone(1), 40u);
+  std::filesystem::remove(twin_file);
+  std::filesystem::remove(file);
+}
+
+}  // namespace
+}  // namespace rrf::cli
+
+namespace rrf::cli {
+namespace {
+
+// The detection of a softening shoe, end to end: a twin whose MTP shoe loses 30 % of its stiffness with
+// a 300-touchdown scale. The cycle the rule should name is what the same rule names on the shoe's true
+// stiffness, cycle by cycle (s(N) k, N = the touchdowns up to that cycle: the 2 ramp-in cycles and this
+// one). The measured one may differ by the noise of the fitted stiffness (about 2 % per cycle: the
+// window's mean moves by 0.3 %, at the crossing's 0.06 % per cycle about 5 cycles) and by its departure
+// from proportionality at 5 N m (under 1.5 % of the change, docs/footwear.md: about 10 cycles here):
+// within 30 cycles.
+TEST(TrialCliDurability, ASofteningShoeIsDetectedAtTheCycleItsTrueStiffnessSays) {
+  Ws ws("soften.rrfw");
+  RigTwinParams twin;
+  twin.mtp.shoe.softening_loss_fraction = 0.3;
+  twin.mtp.shoe.softening_cycles = 300.0;
+  const auto twin_file = tempPath("soft-twin.json");
+  std::ofstream(twin_file) << twinParamsToJson(twin);
+  const auto file = tempPath("soften.json");
+  std::ofstream(file) << R"({"format": "rrf-durability-protocol", "version": 1, "name": "soften",
+    "profile": {"file": ")"
+                      << resource("profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv") << R"(",
+                "map": "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms",
+                "mtp_file": ")"
+                      << resource("profiles/synthetic_mtp_running_3p5ms.csv") << R"(",
+                "mtp_map": "pct=pct_gait_cycle,mtp=mtp_deg,contact=contact", "stride_s": 0.864},
+    "controller": "pid", "cycles": 500, "ramp_in_cycles": 2,
+    "trends": [{"quantity": "bending_stiffness", "joint": "mtp", "limit_fraction": 0.10}]})";
+  const CliRun r =
+      run({"durability", "--protocol", file.string(), "--workspace", ws.file.string(), "--twin", twin_file.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+
+  // What the rule names on the true stiffness.
+  CycleTrendMonitor truth({TrendRule{CycleQuantity::BendingStiffness, Joint::Mtp, 0.10}});
+  std::optional<std::uint64_t> expected;
+  for (std::uint64_t k = 0; k < 500 && !expected; ++k) {
+    CycleMetrics m;
+    m.index = k;
+    m.joints[jointIndex(Joint::Mtp)].present = 1;
+    m.joints[jointIndex(Joint::Mtp)].bending_stiffness_Nm_per_rad =
+        twin.mtp.shoe.stiffness_Nm_per_rad * shoeSofteningFactor(twin.mtp.shoe, static_cast<double>(k + 2 + 1));
+    for (const TrendDetection& d : truth.add(m)) expected = d.cycle;
+  }
+  ASSERT_TRUE(expected.has_value());
+
+  TrialStore store = TrialStore::open(ws.file);
+  DurabilityLog log = DurabilityLog::open(ws.file);
+  std::optional<std::uint64_t> named;
+  for (const auto& n : log.notices(1))
+    if (n.kind == NoticeKind::Detection && n.text.find("MTP bending stiffness down") != std::string::npos)
+      named = nlohmann::json::parse(n.data_json).at("cycle").get<std::uint64_t>();
+  ASSERT_TRUE(named.has_value()) << r.out;
+  std::printf("softening shoe: the true stiffness names cycle %llu, the measured one %llu\n",
+              static_cast<unsigned long long>(*expected), static_cast<unsigned long long>(*named));
+  EXPECT_NEAR(static_cast<double>(*named), static_cast<double>(*expected), 30.0) << r.out;
   std::filesystem::remove(twin_file);
   std::filesystem::remove(file);
 }
