@@ -563,14 +563,6 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
   return 0;
 }
 
-ComparisonOptions comparisonOptions(const WorkspaceOptions& o) {
-  ComparisonOptions c;
-  if (o.group_by) c.group_by = *o.group_by;
-  c.baseline = o.baseline;
-  c.steady_start_s = o.steady_start_s;
-  return c;
-}
-
 // Decodes a candump -L log (ours, or any candump -L of this rig's bus) frame by frame for offline
 // diagnosis: one line per frame (time, interface, raw frame, meaning), then counts per kind, and the
 // malformed lines with file:line:column. Exit 1 when the file cannot be read or has malformed lines.
@@ -595,74 +587,6 @@ int canReplay(const std::string& file, bool summary, std::ostream& out, std::ost
   for (const auto& e : r.errors) err << "rrf-trial: can-replay: " << e << "\n";
   if (r.bad_lines > r.errors.size()) err << "rrf-trial: can-replay: ... " << r.bad_lines << " malformed lines in all\n";
   return r.bad_lines == 0 ? 0 : 1;
-}
-
-int workspaceCommand(const std::string& command, const WorkspaceOptions& o, std::ostream& out) {
-  const std::vector<TrialId>& ids = o.ids;
-  const auto need_ids = [&](std::size_t min, std::size_t max, const char* what) {
-    if (ids.size() < min || ids.size() > max) throw UsageError("'" + command + "' needs " + what);
-  };
-  if (command == "list") {
-    TrialStore store = openExistingWorkspace(o.workspace);
-    listTrials(store, o.format, out);
-    return 0;
-  }
-  if (command == "show") {
-    need_ids(1, 1, "one trial id");
-    TrialStore store = openExistingWorkspace(o.workspace);
-    showTrial(store, ids[0], o.format, out);
-    return 0;
-  }
-  if (command == "golden") {
-    if (o.clear) {
-      need_ids(0, 0, "no trial id with --clear");
-      TrialStore store = openExistingWorkspace(o.workspace);
-      clearGoldenTrial(store);
-      out << "no golden trial in " << o.workspace << "\n";
-      return 0;
-    }
-    need_ids(1, 1, "one trial id (or --clear)");
-    TrialStore store = openExistingWorkspace(o.workspace);
-    setGoldenTrial(store, ids[0]);
-    out << "trial #" << ids[0].value << " is the golden baseline of " << o.workspace << "\n";
-    return 0;
-  }
-  if (command == "compare") {
-    need_ids(1, 100000, "at least one trial id");
-    const ComparisonOptions c = comparisonOptions(o);
-    const ExportUnit unit = o.units.value_or("deg") == "deg" ? ExportUnit::Degrees : ExportUnit::Si;
-    TrialStore store = openExistingWorkspace(o.workspace);
-    const TrialComparison cmp = compareTrials(store, ids, c);
-    if (o.format == TableFormat::Json)
-      writeComparisonJson(out, cmp);
-    else if (o.format == TableFormat::Csv)
-      writeComparisonCsv(out, cmp, unit);
-    else
-      writeComparisonText(cmp, out);
-    return 0;
-  }
-  // export
-  if (o.csv.has_value() == o.report.has_value())
-    throw UsageError("'export' needs either --csv OUT or --report OUT.html");
-  if (o.csv) {
-    need_ids(1, 1, "one trial id with --csv");
-    const ExportUnit unit = o.units == "deg" ? ExportUnit::Degrees : ExportUnit::Si;
-    TrialStore store = openExistingWorkspace(o.workspace);
-    exportTrialCsv(store, ids[0], *o.csv, unit);
-    out << "wrote " << *o.csv << " (trial #" << ids[0].value << ", " << store.loadSamples(ids[0]).size()
-        << " samples)\n";
-    return 0;
-  }
-  need_ids(1, 100000, "at least one trial id with --report");
-  const ComparisonOptions c = comparisonOptions(o);
-  TrialStore store = openExistingWorkspace(o.workspace);
-  const TrialComparison cmp = compareTrials(store, ids, c);
-  HtmlReportOptions h;
-  h.workspace = o.workspace;
-  h.gait_cycles = reportCycles(store, cmp);
-  writeHtmlReportFile(*o.report, cmp, h);
-  out << "wrote " << *o.report << " (" << ids.size() << " trial(s))\n";
-  return 0;
 }
 
 // The engine trial the trial options of a durability run describe (one arm, the first seed).
@@ -703,8 +627,8 @@ int runCommand(const CommandLine& cl, const std::vector<std::string>& args, std:
   if (cl.command == "durability-list") return durabilityListCommand(cl.durability_workspace, out);
   if (cl.command == "durability-report") return durabilityReportCommand(cl.durability, cl.durability_workspace, out);
   if (cl.command == "list" || cl.command == "show" || cl.command == "compare" || cl.command == "export" ||
-      cl.command == "golden")
-    return workspaceCommand(cl.command, cl.workspace, out);
+      cl.command == "golden" || cl.command == "verify")
+    return workspaceCommand(cl.command, cl.workspace, out, err);  // workspace_commands.cpp
   if (cl.command == "identify") return identifyCommand(cl.identify, out, err);
   if (cl.command == "can-replay") {
     if (cl.files.size() != 1) throw UsageError("'can-replay' needs one candump -L log file");

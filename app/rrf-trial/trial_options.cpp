@@ -438,6 +438,13 @@ void defineWorkspaceCommands(CLI::App& app, CommandLine& cl) {
   addWorkspaceFile(*golden, o);
   addTrialIds(*golden, o, "the trial");
   golden->add_flag("--clear", o.clear, "no golden trial any more");
+
+  CLI::App* verify = app.add_subcommand("verify",
+                                        "check the whole workspace: SQLite's integrity check, every sample batch's\n"
+                                        "checksum and decoding, every trial's batches complete; exit 1 when damaged")
+                         ->group(group);
+  addWorkspaceFile(*verify, o);
+  addTableFormat(*verify, o, false);
 }
 
 void defineIdentifyCommand(CLI::App& app, IdentifyOptions& o) {

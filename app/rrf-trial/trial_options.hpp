@@ -56,7 +56,7 @@ struct TrialOptions {
   std::optional<double> friction_comp_gain;   // g in [0, 1]
 };
 
-// list, show, compare, export, golden.
+// list, show, compare, export, golden, verify.
 struct WorkspaceOptions {
   std::string workspace;
   std::vector<TrialId> ids;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <iomanip>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -10,6 +12,7 @@
 #include "common/units.hpp"
 #include "trial/trial_metadata.hpp"
 #include "trial/trial_metrics_sink.hpp"
+#include "trial_options.hpp"
 
 namespace rrf::cli {
 
@@ -53,6 +56,12 @@ std::string pad(const std::string& s, std::size_t width) {
   for (char ch : s)
     if ((static_cast<unsigned char>(ch) & 0xC0u) != 0x80u) ++cols;
   return cols >= width ? s + " " : s + std::string(width - cols, ' ');
+}
+
+json damagedJson(const DamagedBatch& d) {
+  const auto v = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  return {{"trial", d.trial.value},    {"seq", d.seq},         {"first_t_s", v(d.first_t_s)},
+          {"last_t_s", v(d.last_t_s)}, {"problem", d.problem}, {"message", d.describe()}};
 }
 
 json summaryJson(const TrialSummary& t) {
@@ -127,8 +136,9 @@ void listTrials(const TrialStore& store, TableFormat format, std::ostream& out) 
   }
 }
 
-void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ostream& out) {
-  const LoadedTrial t = loadTrial(store, id);
+bool showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ostream& out) {
+  std::vector<DamagedBatch> damaged;
+  const LoadedTrial t = loadTrial(store, id, damaged);
   const TrialMetrics m = computeTrialMetrics(t.samples, t.meta);
   // The figures beyond Table 3 (command, estimates at their bounds), with the bounds the trial ran with.
   const StoredTrialConfig stored = parseStoredTrialConfig(t.meta.config_json);
@@ -168,11 +178,19 @@ void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ost
     j["metrics"] = joints;
     j["speed_limited_fraction"] =
         std::isfinite(m.speed_limited_fraction) ? json(m.speed_limited_fraction) : json(nullptr);
+    json bad = json::array();
+    for (const DamagedBatch& d : damaged) bad.push_back(damagedJson(d));
+    j["damaged_batches"] = bad;
     out << j.dump(2) << "\n";
-    return;
+    return damaged.empty();
   }
   const TrialSummary& s = t.summary;
   out << "Trial #" << s.id.value << " (" << trialStatusName(s.status) << ") in " << store.file().string() << "\n";
+  // First, so that nobody reads the figures below without knowing what they leave out.
+  for (const DamagedBatch& d : damaged) out << "  DAMAGED      " << d.describe() << "\n";
+  if (!damaged.empty())
+    out << "               the figures below leave out its " << damaged.size() << " damaged batch"
+        << (damaged.size() == 1 ? "" : "es") << "\n";
   out << "  started      " << s.started_utc << "\n  ended        " << (s.ended_utc.empty() ? "-" : s.ended_utc) << "\n";
   out << "  outcome      " << describeTrialEnd(s.end) << "\n";
   out << "  controller   " << s.controller << ", mode " << s.mode << ", " << fixed(s.rate_hz, 0, " Hz") << "\n";
@@ -224,12 +242,17 @@ void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ost
       }
     }
   }
+  return damaged.empty();
 }
 
 void writeComparisonText(const TrialComparison& c, std::ostream& out) {
   out << "Comparison of " << c.rows.size() << " trial(s), grouped by " << groupByName(c.group_by);
   if (c.baseline) out << "; baseline (golden) trial #" << c.baseline->value;
   out << "\nRMSE over the steady state (t >= each trial's steady start); SD: sample SD (n - 1) across the group\n";
+  for (const LeftOutTrial& l : c.left_out)
+    for (const DamagedBatch& d : l.damaged)
+      out << "WARNING: trial #" << l.id.value << (l.was_baseline ? " (the baseline)" : "")
+          << " is left out: " << d.describe() << "\n";
   if (!c.differs_in.empty()) out << "Note: the compared trials differ in: " << setupAspectList(c.differs_in) << "\n";
   for (const auto& g : c.groups)
     if (!g.differs_in.empty())
@@ -328,6 +351,139 @@ std::vector<ReportTrialCycles> reportCycles(const TrialStore& store, const Trial
                    trialGaitCycles(t)});
   }
   return out;
+}
+
+namespace {
+
+ComparisonOptions comparisonOptions(const WorkspaceOptions& o) {
+  ComparisonOptions c;
+  if (o.group_by) c.group_by = *o.group_by;
+  c.baseline = o.baseline;
+  c.steady_start_s = o.steady_start_s;
+  return c;
+}
+
+// The trials a comparison left out, one line per damaged batch, to err (the figures go to out).
+void reportLeftOut(const TrialComparison& c, const std::string& command, std::ostream& err) {
+  for (const LeftOutTrial& l : c.left_out)
+    for (const DamagedBatch& d : l.damaged)
+      err << "rrf-trial " << command << ": trial #" << l.id.value << (l.was_baseline ? " (the baseline)" : "")
+          << " left out: " << d.describe() << "\n";
+}
+
+}  // namespace
+
+int verifyWorkspace(const std::filesystem::path& file, TableFormat format, std::ostream& out) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw std::runtime_error("workspace " + file.string() + " does not exist");
+  std::optional<TrialStore> store;
+  try {
+    store.emplace(TrialStore::open(file));
+  } catch (const TrialStoreError& e) {
+    // Too damaged to open is a finding of verify, not a failure of it.
+    if (e.kind() != TrialStoreError::Kind::Corrupt) throw;
+    if (format == TableFormat::Json) {
+      out << json{{"workspace", file.string()}, {"intact", false}, {"opened", false}, {"error", e.what()}}.dump(2)
+          << "\n";
+    } else {
+      out << e.what() << "\n" << file.string() << ": damaged: the workspace cannot be opened\n";
+    }
+    return 1;
+  }
+  const WorkspaceCheck c = store->verify();
+  if (format == TableFormat::Json) {
+    json bad = json::array();
+    for (const DamagedBatch& d : c.damaged) bad.push_back(damagedJson(d));
+    out << json{{"workspace", file.string()}, {"intact", c.intact()},   {"opened", true},
+                {"trials", c.trials},         {"batches", c.batches},   {"integrity", c.integrity},
+                {"damaged_batches", bad},     {"problems", c.problems}, {"summary", c.summary()}}
+               .dump(2)
+        << "\n";
+  } else {
+    for (const std::string& line : c.integrity) out << "integrity_check: " << line << "\n";
+    for (const DamagedBatch& d : c.damaged) out << d.describe() << "\n";
+    for (const std::string& p : c.problems) out << p << "\n";
+    out << c.summary() << "\n";
+  }
+  return c.intact() ? 0 : 1;
+}
+
+int workspaceCommand(const std::string& command, const WorkspaceOptions& o, std::ostream& out, std::ostream& err) {
+  const std::vector<TrialId>& ids = o.ids;
+  const auto need_ids = [&](std::size_t min, std::size_t max, const char* what) {
+    if (ids.size() < min || ids.size() > max) throw UsageError("'" + command + "' needs " + what);
+  };
+  if (command == "list") {
+    TrialStore store = openExistingWorkspace(o.workspace);
+    listTrials(store, o.format, out);
+    return 0;
+  }
+  if (command == "verify") return verifyWorkspace(o.workspace, o.format, out);
+  if (command == "show") {
+    need_ids(1, 1, "one trial id");
+    TrialStore store = openExistingWorkspace(o.workspace);
+    return showTrial(store, ids[0], o.format, out) ? 0 : 1;
+  }
+  if (command == "golden") {
+    if (o.clear) {
+      need_ids(0, 0, "no trial id with --clear");
+      TrialStore store = openExistingWorkspace(o.workspace);
+      clearGoldenTrial(store);
+      out << "no golden trial in " << o.workspace << "\n";
+      return 0;
+    }
+    need_ids(1, 1, "one trial id (or --clear)");
+    TrialStore store = openExistingWorkspace(o.workspace);
+    setGoldenTrial(store, ids[0]);
+    out << "trial #" << ids[0].value << " is the golden baseline of " << o.workspace << "\n";
+    return 0;
+  }
+  if (command == "compare") {
+    need_ids(1, 100000, "at least one trial id");
+    ComparisonOptions c = comparisonOptions(o);
+    c.skip_damaged = true;  // the others are compared, the damaged ones named
+    const ExportUnit unit = o.units.value_or("deg") == "deg" ? ExportUnit::Degrees : ExportUnit::Si;
+    TrialStore store = openExistingWorkspace(o.workspace);
+    const TrialComparison cmp = compareTrials(store, ids, c);
+    reportLeftOut(cmp, command, err);
+    if (o.format == TableFormat::Json)
+      writeComparisonJson(out, cmp);
+    else if (o.format == TableFormat::Csv)
+      writeComparisonCsv(out, cmp, unit);
+    else if (!cmp.rows.empty())
+      writeComparisonText(cmp, out);
+    return cmp.left_out.empty() ? 0 : 1;
+  }
+  // export
+  if (o.csv.has_value() == o.report.has_value())
+    throw UsageError("'export' needs either --csv OUT or --report OUT.html");
+  if (o.csv) {
+    need_ids(1, 1, "one trial id with --csv");
+    const ExportUnit unit = o.units == "deg" ? ExportUnit::Degrees : ExportUnit::Si;
+    TrialStore store = openExistingWorkspace(o.workspace);
+    exportTrialCsv(store, ids[0], *o.csv, unit);
+    out << "wrote " << *o.csv << " (trial #" << ids[0].value << ", " << store.loadSamples(ids[0]).size()
+        << " samples)\n";
+    return 0;
+  }
+  need_ids(1, 100000, "at least one trial id with --report");
+  ComparisonOptions c = comparisonOptions(o);
+  c.skip_damaged = true;
+  TrialStore store = openExistingWorkspace(o.workspace);
+  const TrialComparison cmp = compareTrials(store, ids, c);
+  reportLeftOut(cmp, command, err);
+  if (cmp.rows.empty()) {
+    err << "rrf-trial export: no trial left to report; " << *o.report << " not written\n";
+    return 1;
+  }
+  HtmlReportOptions h;
+  h.workspace = o.workspace;
+  h.gait_cycles = reportCycles(store, cmp);
+  writeHtmlReportFile(*o.report, cmp, h);
+  out << "wrote " << *o.report << " (" << cmp.rows.size() << " trial(s)";
+  if (!cmp.left_out.empty()) out << "; " << cmp.left_out.size() << " left out: damaged";
+  out << ")\n";
+  return cmp.left_out.empty() ? 0 : 1;
 }
 
 }  // namespace rrf::cli

@@ -1,7 +1,9 @@
 #pragma once
-// rrf-trial's workspace commands: list, show, compare, export and golden on a workspace file (the one
-// the GUI uses). Each opens the workspace, which must exist (they never create one), and reports what
-// is wrong and where: a missing file, a file that is not a workspace, an unknown trial id.
+// rrf-trial's workspace commands: list, show, compare, export, golden and verify on a workspace file
+// (the one the GUI uses). Each opens the workspace, which must exist (they never create one), and reports
+// what is wrong and where: a missing file, a file that is not a workspace, an unknown trial id, a damaged
+// sample batch (named with its trial and time range; compare and export --report go on with the other
+// trials and exit 1).
 #include <filesystem>
 #include <optional>
 #include <ostream>
@@ -15,13 +17,23 @@
 namespace rrf::cli {
 
 enum class TableFormat { Text, Json, Csv };
+struct WorkspaceOptions;  // trial_options.hpp
+
+// Runs list, show, compare, export, golden or verify. Returns the exit code (0, or 1 when something is
+// damaged); throws UsageError for a command line that cannot be run, TrialStoreError for a workspace
+// that cannot be read.
+int workspaceCommand(const std::string& command, const WorkspaceOptions& o, std::ostream& out, std::ostream& err);
 
 // Opens an existing workspace; throws std::runtime_error naming the file when it does not exist and
 // TrialStoreError when it is not a workspace.
 TrialStore openExistingWorkspace(const std::filesystem::path& file);
 
 void listTrials(const TrialStore& store, TableFormat format, std::ostream& out);
-void showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ostream& out);
+// Returns false when the trial has damaged sample batches (it says so; its figures leave them out).
+bool showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ostream& out);
+// rrf-trial verify: every problem TrialStore::verify finds, one a line, then its summary. Returns the
+// exit code: 0 intact, 1 otherwise (also when the file is too damaged to open).
+int verifyWorkspace(const std::filesystem::path& file, TableFormat format, std::ostream& out);
 // Table 3 layout in text (per joint: one column per group, one line per trial, then Average, % to Max
 // Range, SD, contact and swing RMSE), then a line per trial with every figure and the deviation from
 // the baseline.

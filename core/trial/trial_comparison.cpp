@@ -198,6 +198,17 @@ LoadedTrial loadTrial(const TrialStore& store, TrialId id) {
   return t;
 }
 
+LoadedTrial loadTrial(const TrialStore& store, TrialId id, std::vector<DamagedBatch>& damaged) {
+  LoadedTrial t;
+  t.meta = store.meta(id);
+  for (TrialSummary& s : store.listTrials())
+    if (s.id == id) t.summary = std::move(s);
+  CheckedSamples c = store.loadSamplesChecked(id);
+  t.samples = std::move(c.samples);
+  damaged = std::move(c.damaged);
+  return t;
+}
+
 TrialComparison compareLoadedTrials(const std::vector<LoadedTrial>& trials, const ComparisonOptions& options,
                                     const LoadedTrial* baseline) {
   if (trials.empty()) throw std::invalid_argument("comparing trials: no trial given");
@@ -287,22 +298,45 @@ TrialComparison compareLoadedTrials(const std::vector<LoadedTrial>& trials, cons
 TrialComparison compareTrials(const TrialStore& store, const std::vector<TrialId>& ids,
                               const ComparisonOptions& options) {
   if (ids.empty()) throw std::invalid_argument("comparing trials: no trial given");
-  std::vector<LoadedTrial> trials;
-  trials.reserve(ids.size());
-  for (TrialId id : ids) trials.push_back(loadTrial(store, id));
   std::optional<TrialId> base = options.baseline;
   if (!base && options.use_golden_as_baseline) base = goldenTrial(store);
+  std::vector<LeftOutTrial> left_out;
+  // Loads a trial; with skip_damaged, a damaged one is recorded in left_out instead (nullopt).
+  const auto load = [&](TrialId id) -> std::optional<LoadedTrial> {
+    if (!options.skip_damaged) return loadTrial(store, id);
+    std::vector<DamagedBatch> damaged;
+    LoadedTrial t = loadTrial(store, id, damaged);
+    if (damaged.empty()) return t;
+    left_out.push_back(LeftOutTrial{id, base && *base == id, std::move(damaged)});
+    return std::nullopt;
+  };
+  std::vector<LoadedTrial> trials;
+  trials.reserve(ids.size());
+  for (TrialId id : ids)
+    if (auto t = load(id)) trials.push_back(std::move(*t));
+  const bool base_left_out =
+      base && std::any_of(left_out.begin(), left_out.end(), [&](const LeftOutTrial& l) { return l.id == *base; });
   const LoadedTrial* baseline = nullptr;
   LoadedTrial outside;
-  if (base) {
+  if (base && !base_left_out) {
     for (const LoadedTrial& t : trials)
       if (t.summary.id == *base) baseline = &t;
     if (!baseline) {
-      outside = loadTrial(store, *base);
-      baseline = &outside;
+      if (auto t = load(*base)) {
+        outside = std::move(*t);
+        baseline = &outside;
+      }
     }
   }
-  return compareLoadedTrials(trials, options, baseline);
+  if (trials.empty() && !left_out.empty()) {
+    TrialComparison c;
+    c.group_by = options.group_by;
+    c.left_out = std::move(left_out);
+    return c;
+  }
+  TrialComparison c = compareLoadedTrials(trials, options, baseline);
+  c.left_out = std::move(left_out);
+  return c;
 }
 
 }  // namespace rrf

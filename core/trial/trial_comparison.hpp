@@ -123,6 +123,19 @@ struct ComparisonOptions {
   bool use_golden_as_baseline = true;
   std::optional<double> steady_start_s;  // override every trial's own
   std::size_t cycle_grid_points = 201;
+  // A trial with damaged sample batches (DamagedBatch, trial_store.hpp): false, compareTrials throws
+  // TrialStoreError (Corrupt, naming the batch); true, the trial is left out of the rows and groups and
+  // listed in TrialComparison::left_out, so that the others are still compared (figures over a trial
+  // with a hole in it would read as a real result). A damaged baseline is left out the same way: the
+  // comparison then has no baseline.
+  bool skip_damaged = false;
+};
+
+// A trial compareTrials left out because some of its sample batches are damaged.
+struct LeftOutTrial {
+  TrialId id;
+  bool was_baseline = false;
+  std::vector<DamagedBatch> damaged;  // its damaged batches, each naming its time range
 };
 
 struct TrialComparison {
@@ -131,11 +144,13 @@ struct TrialComparison {
   std::vector<ComparisonRow> rows;      // in the order the ids were given
   std::vector<ComparisonGroup> groups;  // in order of first appearance
   std::vector<SetupAspect> differs_in;  // the respects in which the compared trials differ
+  std::vector<LeftOutTrial> left_out;   // with ComparisonOptions::skip_damaged, in the order given
 };
 
 // Loads each trial's committed samples and compares them. Throws TrialStoreError (NotFound naming the
 // id) for an unknown id, std::invalid_argument for an empty list. The baseline may be any trial of the
-// store: when it is not among the ids it is loaded for the deviations but not added as a row.
+// store: when it is not among the ids it is loaded for the deviations but not added as a row. With
+// skip_damaged and every given trial damaged, the result has no rows (only left_out).
 TrialComparison compareTrials(const TrialStore& store, const std::vector<TrialId>& ids,
                               const ComparisonOptions& options = {});
 
@@ -152,5 +167,7 @@ TrialComparison compareLoadedTrials(const std::vector<LoadedTrial>& trials, cons
 GaitCycleSet trialGaitCycles(const LoadedTrial& trial, std::size_t grid_points = 201,
                              std::optional<double> steady_start_override = std::nullopt);
 LoadedTrial loadTrial(const TrialStore& store, TrialId id);
+// The same around damaged batches: samples holds the batches that check out, damaged the others.
+LoadedTrial loadTrial(const TrialStore& store, TrialId id, std::vector<DamagedBatch>& damaged);
 
 }  // namespace rrf

@@ -399,6 +399,21 @@ void writeComparisonJson(std::ostream& out, const TrialComparison& c) {
     groups.push_back(jg);
   }
   j["groups"] = groups;
+  // Trials left out for damaged sample batches (ComparisonOptions::skip_damaged): always present, so a
+  // reader can tell "none" from a file of a build that did not check.
+  json left_out = json::array();
+  for (const LeftOutTrial& l : c.left_out) {
+    json batches = json::array();
+    for (const DamagedBatch& d : l.damaged)
+      batches.push_back({{"seq", d.seq},
+                         {"first_t_s", v(d.first_t_s)},
+                         {"last_t_s", v(d.last_t_s)},
+                         {"sample_count", d.sample_count},
+                         {"problem", d.problem},
+                         {"message", d.describe()}});
+    left_out.push_back({{"id", l.id.value}, {"was_baseline", l.was_baseline}, {"damaged_batches", batches}});
+  }
+  j["left_out"] = left_out;
   out << j.dump(2) << '\n';
 }
 
@@ -537,6 +552,13 @@ void writeHtmlReport(std::ostream& o, const TrialComparison& c, const HtmlReport
       o << "<p class='differs warning'><strong>Group " << htmlEscape(g.key)
         << ": these trials differ in: " << htmlEscape(setupAspectList(g.differs_in))
         << "</strong> - its mean and SD mix different setups.</p>\n";
+  // Trials whose samples are damaged are named, with the lost time ranges, rather than silently absent.
+  for (const LeftOutTrial& l : c.left_out) {
+    o << "<p class='warning'><strong>Trial #" << l.id.value << (l.was_baseline ? " (the baseline)" : "")
+      << " is left out: its samples are damaged.</strong>";
+    for (const DamagedBatch& d : l.damaged) o << "<br>" << htmlEscape(d.describe());
+    o << "</p>\n";
+  }
   o << "<h2>Trials</h2>\n<table class='setup'><tr><th>trial</th><th>outcome</th>";
   for (SetupAspect aspect : kAllSetupAspects) o << "<th>" << setupAspectName(aspect) << "</th>";
   o << "</tr>\n";

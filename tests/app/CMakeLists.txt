@@ -1,6 +1,8 @@
 add_executable(rrf_app_tests test_trial_cli.cpp test_trial_cli_bus.cpp test_trial_cli_friction.cpp test_trial_cli_identify.cpp
-  test_trial_cli_durability.cpp)
-target_link_libraries(rrf_app_tests PRIVATE rrf_trial_cli GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  test_trial_cli_durability.cpp test_trial_cli_integrity.cpp)
+# SQLite: the integrity tests damage a workspace as another program could.
+target_link_libraries(rrf_app_tests PRIVATE rrf_trial_cli GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
+                      SQLite::SQLite3)
 target_compile_definitions(rrf_app_tests PRIVATE
   RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
   RRF_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

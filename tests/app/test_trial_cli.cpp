@@ -225,8 +225,8 @@ TEST(TrialCli, HelpListsTheSubcommands) {
     const CliRun r = run(args);
     EXPECT_EQ(r.code, 0) << args[0];
     EXPECT_EQ(r.err, "") << args[0];
-    for (const char* c :
-         {"paper", "run", "twin-params", "list", "show", "compare", "export", "golden", "identify", "can-replay"})
+    for (const char* c : {"paper", "run", "twin-params", "list", "show", "compare", "export", "golden", "verify",
+                          "identify", "can-replay"})
       EXPECT_NE(r.out.find("\n  " + std::string(c) + " "), std::string::npos) << c << "\n" << r.out;
   }
 }
@@ -275,6 +275,7 @@ TEST(TrialCli, EachSubcommandsHelpNamesItsOptions) {
         "--format text|json|csv", "--units deg|rad"}},
       {"export", {"--workspace FILE", "ID", "--csv OUT", "--report OUT.html", "--units si|deg", "--group-by"}},
       {"golden", {"--workspace FILE", "ID", "--clear"}},
+      {"verify", {"--workspace FILE", "--format text|json"}},
       {"can-replay", {"FILE", "--format text|summary"}},
   };
   for (const auto& [command, names] : options) {
@@ -342,7 +343,7 @@ TEST(TrialCli, UsageErrorsNameTheSubcommandAndTheOptionAndExit2) {
       {{"list", "--workspace", "w.rrf", "3"}, "rrf-trial list: unexpected argument '3'", "rrf-trial list --help"},
       {{"fly"},
        "rrf-trial: unknown command 'fly' (expected paper, run, twin-params, list, show, compare, export, golden, "
-       "identify, durability, durability-list, durability-report or can-replay)",
+       "verify, identify, durability, durability-list, durability-report or can-replay)",
        "rrf-trial --help"},
       {{"--fly"}, "rrf-trial: '--fly' is not an option of rrf-trial", "rrf-trial --help"},
       {{}, "rrf-trial: no command given (expected paper, run,", "rrf-trial --help"},

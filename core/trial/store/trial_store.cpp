@@ -6,9 +6,11 @@
 #include <ctime>
 #include <map>
 #include <mutex>
+#include <set>
 #include <system_error>
 
 #include "common/version.hpp"
+#include "trial/store/crc32c.hpp"
 #include "trial/store/sample_batch_codec.hpp"
 #include "trial/store/sqlite_db.hpp"
 #include "trial/store/workspace_schema.hpp"
@@ -75,8 +77,12 @@ std::vector<std::string> normalisedTags(const std::vector<std::string>& tags) {
 
 // Statements used on every batch and event, prepared once.
 constexpr const char* kInsertBatchSql =
-    "INSERT INTO sample_batches (trial_id, seq, first_cycle, last_cycle, first_t_s, last_t_s, sample_count, data) "
-    "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)";
+    "INSERT INTO sample_batches (trial_id, seq, first_cycle, last_cycle, first_t_s, last_t_s, sample_count, data, "
+    "data_crc32c) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)";
+// What every reader of batches selects, in this column order (readBatchRow).
+constexpr const char* kSelectBatchesSql =
+    "SELECT seq, first_cycle, last_cycle, first_t_s, last_t_s, sample_count, data_crc32c, data FROM sample_batches "
+    "WHERE trial_id = ?1 ORDER BY seq";
 constexpr const char* kInsertEventSql =
     "INSERT INTO events (trial_id, cycle, t_s, kind, joint, a, value_si, trip_cause, trip_cycle, trip_t_s, trip_joint, "
     "trip_value_si, trip_limit_si) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)";
@@ -84,7 +90,114 @@ constexpr const char* kInsertEventSql =
 std::int64_t asInt(std::uint64_t v) noexcept { return static_cast<std::int64_t>(v); }  // bit pattern kept
 std::uint64_t asUint(std::int64_t v) noexcept { return static_cast<std::uint64_t>(v); }
 
+std::string hex32(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "0x%08llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+std::string seconds(double t) {
+  if (!std::isfinite(t)) return "?";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", t);
+  return buf;
+}
+
+// A time column and a sample's time agree: equal, or both unknown (a NaN is stored as NULL).
+bool sameTime(double column, double sample) noexcept {
+  return column == sample || (std::isnan(column) && std::isnan(sample));
+}
+
+// One row of kSelectBatchesSql.
+struct BatchRow {
+  std::int64_t seq = 0;
+  std::uint64_t first_cycle = 0, last_cycle = 0;
+  double first_t_s = 0.0, last_t_s = 0.0;
+  std::int64_t sample_count = 0;
+  std::int64_t stored_crc = 0;
+  std::span<const std::uint8_t> data;  // valid until the statement steps again
+};
+
+BatchRow readBatchRow(const Stmt& st) {
+  return BatchRow{st.int64(0), asUint(st.int64(1)), asUint(st.int64(2)), st.real(3),
+                  st.real(4),  st.int64(5),         st.int64(6),         st.blob(7)};
+}
+
+DamagedBatch damagedBatch(TrialId id, const BatchRow& row, std::string problem) {
+  return DamagedBatch{id,
+                      row.seq,
+                      row.first_t_s,
+                      row.last_t_s,
+                      asUint(std::max<std::int64_t>(0, row.sample_count)),
+                      std::move(problem)};
+}
+
+// Appends the batch's samples to out when it reads back as written: its checksum first (it covers
+// every byte, so a flipped bit in a double is caught, which the decoder's checks of the codes cannot
+// see), then the format, then the row's sample count and range against the samples. Returns what is
+// wrong otherwise (out is then left as it was).
+std::optional<std::string> checkBatch(const BatchRow& row, std::vector<EngineSample>& out) {
+  const std::uint32_t computed = crc32c(row.data);
+  if (row.stored_crc != static_cast<std::int64_t>(computed))
+    return "checksum mismatch (stored " + hex32(asUint(row.stored_crc)) + ", computed " + hex32(computed) + ")";
+  const std::size_t before = out.size();
+  if (auto err = decodeSampleBatch(row.data, out)) return err;
+  const std::size_t n = out.size() - before;
+  const auto wrong = [&](std::string why) {
+    out.resize(before);
+    return std::optional<std::string>(std::move(why));
+  };
+  if (row.sample_count < 0 || n != asUint(row.sample_count))
+    return wrong("it holds " + std::to_string(n) + " samples, its row says " + std::to_string(row.sample_count));
+  if (n > 0) {
+    const EngineSample& a = out[before];
+    const EngineSample& b = out.back();
+    if (a.cycle != row.first_cycle || b.cycle != row.last_cycle || !sameTime(row.first_t_s, a.t_s) ||
+        !sameTime(row.last_t_s, b.t_s))
+      return wrong("its samples span cycles " + std::to_string(a.cycle) + "-" + std::to_string(b.cycle) +
+                   " (t = " + seconds(a.t_s) + "-" + seconds(b.t_s) + " s), its row says cycles " +
+                   std::to_string(row.first_cycle) + "-" + std::to_string(row.last_cycle));
+  }
+  return std::nullopt;
+}
+
+// "3", "3 and 5", "3, 5 and 8".
+std::string joinIds(const std::set<std::int64_t>& ids) {
+  std::string s;
+  std::size_t i = 0;
+  for (const std::int64_t id : ids) {
+    s += (i == 0 ? "" : i + 1 == ids.size() ? " and " : ", ") + std::to_string(id);
+    ++i;
+  }
+  return s;
+}
+
+std::string counted(std::size_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
 }  // namespace
+
+std::string DamagedBatch::describe() const {
+  return trialName(trial) + ", sample batch " + std::to_string(seq) + " (t = " + seconds(first_t_s) + "-" +
+         seconds(last_t_s) + " s): " + problem + ": the batch is damaged";
+}
+
+std::string WorkspaceCheck::summary() const {
+  std::string s = counted(trials, "trial", "trials") + ", " + counted(batches, "batch", "batches") + ": ";
+  if (intact()) return s + "all intact";
+  std::vector<std::string> parts;
+  if (!damaged.empty()) {
+    std::set<std::int64_t> ids;
+    for (const DamagedBatch& d : damaged) ids.insert(d.trial.value);
+    parts.push_back(counted(damaged.size(), "damaged batch", "damaged batches") + " in " +
+                    (ids.size() == 1 ? "trial " : "trials ") + joinIds(ids));
+  }
+  if (!problems.empty()) parts.push_back(counted(problems.size(), "other problem", "other problems"));
+  if (!integrity.empty()) parts.push_back("integrity_check: " + counted(integrity.size(), "finding", "findings"));
+  for (std::size_t i = 0; i < parts.size(); ++i) s += (i == 0 ? "" : "; ") + parts[i];
+  return s;
+}
 
 struct TrialStore::Impl {
   struct Recording {
@@ -121,6 +234,28 @@ struct TrialStore::Impl {
     }
     insert_event.reset();
     insert_batch.reset();
+  }
+
+  // A trial's committed samples into out. A damaged batch is added to damaged and skipped, or with
+  // damaged null thrown (Corrupt, naming the workspace, trial, batch and time range).
+  void readSamples(TrialId id, std::vector<EngineSample>& out, std::vector<DamagedBatch>* damaged) const {
+    const std::string what = "reading the samples of " + trialName(id);
+    requireTrial(id);
+    {
+      Stmt count(*db, "SELECT COALESCE(SUM(sample_count), 0) FROM sample_batches WHERE trial_id = ?1");
+      count.bind(1, id.value);
+      if (count.step(what)) out.reserve(static_cast<std::size_t>(std::max<std::int64_t>(0, count.int64(0))));
+    }
+    Stmt st(*db, kSelectBatchesSql);
+    st.bind(1, id.value);
+    while (st.step(what)) {
+      const BatchRow row = readBatchRow(st);
+      if (auto problem = checkBatch(row, out)) {
+        DamagedBatch d = damagedBatch(id, row, std::move(*problem));
+        if (damaged == nullptr) db->fail(Kind::Corrupt, d.describe());
+        damaged->push_back(std::move(d));
+      }
+    }
   }
 
   Recording& recording(TrialId id) {
@@ -160,7 +295,8 @@ struct TrialStore::Impl {
         .bind(5, s[0].t_s)
         .bind(6, s[n - 1].t_s)
         .bind(7, static_cast<std::int64_t>(n))
-        .bindBlob(8, scratch);
+        .bindBlob(8, scratch)
+        .bind(9, static_cast<std::int64_t>(crc32c(scratch)));
     insert_batch->run(what);
     tx.commit();
     ++rec.next_seq;
@@ -510,25 +646,16 @@ TrialMeta TrialStore::meta(TrialId id) const {
 
 std::vector<EngineSample> TrialStore::loadSamples(TrialId id) const {
   std::lock_guard lock(impl_->mutex);
-  const Db& db = *impl_->db;
-  const std::string what = "reading the samples of " + trialName(id);
-  impl_->requireTrial(id);
   std::vector<EngineSample> out;
-  {
-    Stmt count(db, "SELECT COALESCE(SUM(sample_count), 0) FROM sample_batches WHERE trial_id = ?1");
-    count.bind(1, id.value);
-    if (count.step(what)) out.reserve(static_cast<std::size_t>(std::max<std::int64_t>(0, count.int64(0))));
-  }
-  Stmt st(db, "SELECT seq, sample_count, data FROM sample_batches WHERE trial_id = ?1 ORDER BY seq");
-  st.bind(1, id.value);
-  while (st.step(what)) {
-    const std::size_t before = out.size();
-    if (const auto err = decodeSampleBatch(st.blob(2), out))
-      db.fail(Kind::Corrupt, what + ": batch " + std::to_string(st.int64(0)) + ": " + *err);
-    if (out.size() - before != asUint(st.int64(1)))
-      db.fail(Kind::Corrupt, what + ": batch " + std::to_string(st.int64(0)) + " holds a different sample count");
-  }
+  impl_->readSamples(id, out, nullptr);
   return out;
+}
+
+CheckedSamples TrialStore::loadSamplesChecked(TrialId id) const {
+  std::lock_guard lock(impl_->mutex);
+  CheckedSamples c;
+  impl_->readSamples(id, c.samples, &c.damaged);
+  return c;
 }
 
 std::vector<EngineEvent> TrialStore::loadEvents(TrialId id) const {
@@ -589,6 +716,69 @@ void TrialStore::setTags(TrialId id, const std::vector<std::string>& tags) {
   Stmt ins(db, "INSERT INTO trial_tags (trial_id, tag) VALUES (?1, ?2)");
   for (const std::string& t : sorted) ins.bind(1, id.value).bind(2, t).run(what);
   tx.commit();
+}
+
+WorkspaceCheck TrialStore::verify() const {
+  std::lock_guard lock(impl_->mutex);
+  const Db& db = *impl_->db;
+  WorkspaceCheck c;
+  try {
+    Stmt st(db, "PRAGMA integrity_check");
+    while (st.step("checking integrity")) {
+      const std::string line = st.text(0);
+      if (line != "ok") c.integrity.push_back(line);
+    }
+  } catch (const TrialStoreError& e) {
+    c.integrity.push_back(e.what());
+  }
+  std::vector<std::int64_t> ids;
+  try {
+    Stmt st(db, "SELECT id FROM trials ORDER BY id");
+    while (st.step("listing the trials")) ids.push_back(st.int64(0));
+    Stmt orphans(db,
+                 "SELECT trial_id, COUNT(*) FROM sample_batches WHERE trial_id NOT IN (SELECT id FROM trials) "
+                 "GROUP BY trial_id ORDER BY trial_id");
+    while (orphans.step("looking for sample batches without their trial"))
+      c.problems.push_back(counted(asUint(orphans.int64(1)), "sample batch", "sample batches") + " of " +
+                           trialName(TrialId{orphans.int64(0)}) + ", which does not exist");
+  } catch (const TrialStoreError& e) {
+    c.problems.push_back(std::string("the trial list cannot be read: ") + e.what());
+  }
+  c.trials = ids.size();
+  std::vector<EngineSample> scratch;
+  for (const std::int64_t v : ids) {
+    const TrialId id{v};
+    const std::string what = "checking the samples of " + trialName(id);
+    std::int64_t expected = 0;
+    double previous_last_t_s = std::numeric_limits<double>::quiet_NaN();
+    try {
+      Stmt st(db, kSelectBatchesSql);
+      st.bind(1, v);
+      while (st.step(what)) {
+        const BatchRow row = readBatchRow(st);
+        ++c.batches;
+        if (row.seq != expected) {
+          const std::string after =
+              expected == 0 ? std::string("at the start") : "after t = " + seconds(previous_last_t_s) + " s";
+          c.problems.push_back(trialName(id) + ": " +
+                               (row.seq > expected ? (row.seq == expected + 1
+                                                          ? "sample batch " + std::to_string(expected) + " is missing"
+                                                          : "sample batches " + std::to_string(expected) + "-" +
+                                                                std::to_string(row.seq - 1) + " are missing")
+                                                   : "sample batch " + std::to_string(row.seq) + " is out of order") +
+                               " (" + after + ", before batch " + std::to_string(row.seq) +
+                               " at t = " + seconds(row.first_t_s) + " s)");
+        }
+        expected = row.seq + 1;
+        previous_last_t_s = row.last_t_s;
+        scratch.clear();
+        if (auto problem = checkBatch(row, scratch)) c.damaged.push_back(damagedBatch(id, row, std::move(*problem)));
+      }
+    } catch (const TrialStoreError& e) {
+      c.problems.push_back(trialName(id) + ": its sample batches cannot be read: " + e.what());
+    }
+  }
+  return c;
 }
 
 std::string TrialStore::checkIntegrity() const {

@@ -109,6 +109,40 @@ struct TrialSummary {
   TrialEnd end;  // how it ended; outcome Unknown while recording
 };
 
+// A sample batch that does not read back as it was written: its checksum does not match its bytes, the
+// bytes are not a valid batch, or they hold another sample count than its row says. Its row's time
+// range says which part of the trial is lost.
+struct DamagedBatch {
+  TrialId trial;
+  std::int64_t seq = 0;                                         // the batch's place in the trial (0, 1, ...)
+  double first_t_s = std::numeric_limits<double>::quiet_NaN();  // as its row says
+  double last_t_s = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t sample_count = 0;  // as its row says
+  std::string problem;             // "checksum mismatch (stored 0x..., computed 0x...)", a decode error, ...
+  // "trial 3, sample batch 7 (t = 7.000-7.999 s): <problem>: the batch is damaged"
+  std::string describe() const;
+};
+
+// A trial's samples read around its damaged batches: every batch that checks out, in append order
+// (samples holds the trial minus the damaged batches' time ranges), and the ones left out.
+struct CheckedSamples {
+  std::vector<EngineSample> samples;
+  std::vector<DamagedBatch> damaged;
+  bool intact() const noexcept { return damaged.empty(); }
+};
+
+// What TrialStore::verify found. Every finding names its trial (and batch, with its time range).
+struct WorkspaceCheck {
+  std::size_t trials = 0;
+  std::size_t batches = 0;
+  std::vector<std::string> integrity;  // PRAGMA integrity_check's findings (none: "ok")
+  std::vector<DamagedBatch> damaged;   // batches whose checksum, decoding or sample count fails
+  std::vector<std::string> problems;   // missing or misnumbered batches, rows that cannot be read
+  bool intact() const noexcept { return integrity.empty() && damaged.empty() && problems.empty(); }
+  // "12 trials, 845 batches: all intact" or "12 trials, 845 batches: 1 damaged batch in trial 3".
+  std::string summary() const;
+};
+
 struct TrialStoreOptions {
   // Samples per batch; 0: one second of samples at the trial's rate_hz. A batch is also closed when
   // it would span more than max_batch_span_s of trial time, or (checked on each append) when its first
@@ -167,8 +201,13 @@ class TrialStore {
 
   std::vector<TrialSummary> listTrials() const;
   TrialMeta meta(TrialId id) const;
-  // Committed samples, in append order (bit for bit as appended).
+  // Committed samples, in append order (bit for bit as appended). Every batch's checksum is verified:
+  // a damaged batch throws TrialStoreError (Corrupt) naming the workspace, the trial, the batch and its
+  // time range (DamagedBatch::describe).
   std::vector<EngineSample> loadSamples(TrialId id) const;
+  // The same, but a damaged batch is left out and reported instead of thrown (NotFound, I/O errors
+  // and SQLite's own corruption reports still throw).
+  CheckedSamples loadSamplesChecked(TrialId id) const;
   // In append order, bit for bit as appended.
   std::vector<EngineEvent> loadEvents(TrialId id) const;
   void setNotes(TrialId id, std::string_view notes);
@@ -176,6 +215,10 @@ class TrialStore {
 
   // PRAGMA integrity_check: "ok", or SQLite's findings.
   std::string checkIntegrity() const;
+  // Checks the whole workspace: PRAGMA integrity_check, every batch's checksum, decoding and sample
+  // count, and every trial's batches numbered 0..n-1 without gaps. Reports what it finds rather than
+  // throwing where it can (a row SQLite cannot read is a problem of its trial, and the check goes on).
+  WorkspaceCheck verify() const;
 
  private:
   struct Impl;

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "trial/store/crc32c.hpp"
 #include "trial/store/trial_outcome.hpp"
 
 namespace rrf::store_detail {
@@ -23,7 +24,9 @@ static_assert(TrialStore::kSchemaVersion == 3, "add a migration step and update 
 // STRICT tables: SQLite enforces the column types. The event doubles are ANY, not REAL, so SQLite
 // keeps them as IEEE doubles bit for bit (a REAL column stores an integral value such as -0.0 as the
 // integer 0); a NaN, which SQLite cannot hold as a number, is stored as its 8 bytes (big-endian) in a
-// BLOB. Samples live in sample_batches.data (format: sample_batch_codec.hpp).
+// BLOB. Samples live in sample_batches.data (format: sample_batch_codec.hpp); data_crc32c is the
+// CRC-32C of those bytes (crc32c.hpp), written with them and checked on every read, so that a damaged
+// batch is named instead of decoded into wrong numbers.
 //
 // The outcome columns (trial_outcome.hpp) come last, as version 1 -> 2 adds them, so that a migrated
 // workspace has exactly a new one's columns. outcome is NULL while a trial records.
@@ -63,6 +66,7 @@ CREATE TABLE sample_batches (
   last_t_s REAL,
   sample_count INTEGER NOT NULL,
   data BLOB NOT NULL,
+  data_crc32c INTEGER NOT NULL,
   PRIMARY KEY (trial_id, seq)
 ) STRICT;
 CREATE TABLE events (
@@ -297,11 +301,52 @@ void migrate1to2(const Db& db) {
   }
 }
 
-// Version 2 -> 3: the durability runs' tables. It shares kDurabilityTables with the current schema;
-// a later version that changes those tables must give this step a frozen copy of them.
+// Version 2 -> 3, sample batches: each gets the CRC-32C of its BLOB (data_crc32c). The column is added
+// with a placeholder default, then sample_batches is rebuilt without the default (as 0 -> 1 rebuilds its
+// tables), so that a migrated workspace has exactly a new one's columns; the checksums are computed
+// below from the bytes as they are. This text is frozen: it writes version 3's sample_batches.
+constexpr const char* kMigrate2To3Batches = R"sql(
+ALTER TABLE sample_batches ADD COLUMN data_crc32c INTEGER NOT NULL DEFAULT 0;
+CREATE TABLE sample_batches_v3 (
+  trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL,
+  first_cycle INTEGER NOT NULL,
+  last_cycle INTEGER NOT NULL,
+  first_t_s REAL,
+  last_t_s REAL,
+  sample_count INTEGER NOT NULL,
+  data BLOB NOT NULL,
+  data_crc32c INTEGER NOT NULL,
+  PRIMARY KEY (trial_id, seq)
+) STRICT;
+INSERT INTO sample_batches_v3 (trial_id, seq, first_cycle, last_cycle, first_t_s, last_t_s, sample_count, data,
+                               data_crc32c)
+  SELECT trial_id, seq, first_cycle, last_cycle, first_t_s, last_t_s, sample_count, data, data_crc32c
+  FROM sample_batches;
+DROP TABLE sample_batches;
+ALTER TABLE sample_batches_v3 RENAME TO sample_batches;
+)sql";
+
+// Version 2 -> 3: the durability runs' tables, and the sample batches' checksums. It shares
+// kDurabilityTables with the current schema; a later version that changes those tables must give this
+// step a frozen copy of them.
 void migrate2to3(const Db& db) {
   const char* what = "migrating the workspace from schema 2 to 3";
   db.script(kDurabilityTables, what);
+  db.script(kMigrate2To3Batches, what);
+  // The checksum of each existing batch, of its bytes as stored: a batch damaged before this step is
+  // not detected by it (its decoding still is), one damaged after it is. Collected first and written
+  // after, one batch in memory at a time.
+  struct Sum {
+    std::int64_t trial, seq, crc;
+  };
+  std::vector<Sum> sums;
+  {
+    Stmt st(db, "SELECT trial_id, seq, data FROM sample_batches");
+    while (st.step(what)) sums.push_back({st.int64(0), st.int64(1), static_cast<std::int64_t>(crc32c(st.blob(2)))});
+  }
+  Stmt up(db, "UPDATE sample_batches SET data_crc32c = ?1 WHERE trial_id = ?2 AND seq = ?3");
+  for (const Sum& s : sums) up.bind(1, s.crc).bind(2, s.trial).bind(3, s.seq).run(what);
   db.script("PRAGMA user_version = 3;", what);
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "store_test_support.hpp"
+#include "trial/store/crc32c.hpp"
 #include "trial/store/sample_batch_codec.hpp"
 #include "trial/store/trial_store.hpp"
 
@@ -284,6 +285,76 @@ PRAGMA user_version = 1;
   }
   RawDb raw(file, SQLITE_OPEN_READONLY);
   EXPECT_EQ(raw.value("PRAGMA user_version"), std::to_string(TrialStore::kSchemaVersion));
+  const auto fresh = dir / "fresh.rrf";
+  { TrialStore::open(fresh); }
+  EXPECT_EQ(schemaShape(file), schemaShape(fresh));
+}
+
+// Version 2 is version 1 with the outcome columns (the 1 -> 2 step, frozen) and no batch checksums.
+TEST(TrialStoreMigration, AVersion2WorkspaceGetsTheChecksumOfEveryBatch) {
+  TempDir dir;
+  const auto file = dir / "v2.rrf";
+  const auto samples = syntheticSamples(0, 2500);
+  {
+    RawDb raw(file);
+    raw.exec(kSchemaV1);
+    raw.exec(R"sql(
+ALTER TABLE trials ADD COLUMN outcome TEXT
+  CHECK (outcome IN ('completed', 'stopped', 'e-stop', 'trip', 'quit', 'incomplete'));
+ALTER TABLE trials ADD COLUMN outcome_trip_cause INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE trials ADD COLUMN outcome_reason TEXT NOT NULL DEFAULT '';
+INSERT INTO trials VALUES (1, '2025-02-01T10:00:00.000Z', '2025-02-01T10:01:00.000Z', 'complete', 'pid', 'position',
+                           1000.0, 'sine', '', '', '', '2.0', '', '', '', '{}', 'completed', 0, '');
+INSERT INTO trials VALUES (2, '2025-02-01T11:00:00.000Z', '2025-02-01T11:01:00.000Z', 'complete', 'pid', 'position',
+                           1000.0, 'sine', '', '', '', '2.0', '', '', '', '{}', 'completed', 0, '');
+PRAGMA user_version = 2;
+)sql");
+    sqlite3_stmt* st = nullptr;
+    ASSERT_EQ(SQLITE_OK,
+              sqlite3_prepare_v2(raw.get(), "INSERT INTO sample_batches VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)", -1,
+                                 &st, nullptr));
+    for (int trial = 1; trial <= 2; ++trial)
+      for (int seq = 0; seq < 3; ++seq) {
+        const std::size_t first = static_cast<std::size_t>(seq) * 1000;
+        const auto part = std::span(samples).subspan(first, std::min<std::size_t>(1000, samples.size() - first));
+        std::vector<std::uint8_t> blob;
+        encodeSampleBatch(part, blob);
+        sqlite3_bind_int64(st, 1, trial);
+        sqlite3_bind_int64(st, 2, seq);
+        sqlite3_bind_int64(st, 3, static_cast<sqlite3_int64>(part.front().cycle));
+        sqlite3_bind_int64(st, 4, static_cast<sqlite3_int64>(part.back().cycle));
+        sqlite3_bind_double(st, 5, part.front().t_s);
+        sqlite3_bind_double(st, 6, part.back().t_s);
+        sqlite3_bind_int64(st, 7, static_cast<sqlite3_int64>(part.size()));
+        sqlite3_bind_blob(st, 8, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
+        ASSERT_EQ(SQLITE_DONE, sqlite3_step(st));
+        sqlite3_reset(st);
+      }
+    sqlite3_finalize(st);
+  }
+  {
+    auto store = TrialStore::open(file);
+    EXPECT_TRUE(test::sameBits(store.loadSamples(TrialId{1}), samples));
+    EXPECT_TRUE(test::sameBits(store.loadSamples(TrialId{2}), samples));
+    const WorkspaceCheck v = store.verify();
+    EXPECT_TRUE(v.intact()) << v.summary();
+    EXPECT_EQ(v.summary(), "2 trials, 6 batches: all intact");
+  }
+  RawDb raw(file, SQLITE_OPEN_READONLY);
+  EXPECT_EQ(raw.value("PRAGMA user_version"), "3");
+  // Every batch's checksum is that of its bytes (none left at the migration's placeholder 0).
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(SQLITE_OK, sqlite3_prepare_v2(raw.get(), "SELECT data, data_crc32c FROM sample_batches", -1, &st, nullptr));
+  int rows = 0;
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(st, 0));
+    const std::span<const std::uint8_t> blob(p, static_cast<std::size_t>(sqlite3_column_bytes(st, 0)));
+    EXPECT_EQ(sqlite3_column_int64(st, 1), static_cast<sqlite3_int64>(crc32c(blob)));
+    EXPECT_NE(sqlite3_column_int64(st, 1), 0);
+    ++rows;
+  }
+  sqlite3_finalize(st);
+  EXPECT_EQ(rows, 6);
   const auto fresh = dir / "fresh.rrf";
   { TrialStore::open(fresh); }
   EXPECT_EQ(schemaShape(file), schemaShape(fresh));
