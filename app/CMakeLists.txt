@@ -12,7 +12,11 @@ add_library(rrf_trial_cli STATIC
   rrf-trial/durability_command.cpp
   rrf-trial/ccm_check.cpp)
 target_include_directories(rrf_trial_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rrf-trial)
-target_link_libraries(rrf_trial_cli PUBLIC rrf::core rrf::hw rrf::identify PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11)
+# libmatio (Debian's libmatio-dev, found through its matio.pc): `rrf-trial export --mat` writes MAT files.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+target_link_libraries(rrf_trial_cli PUBLIC rrf::core rrf::hw rrf::identify
+                      PRIVATE nlohmann_json::nlohmann_json CLI11::CLI11 PkgConfig::MATIO)
 target_compile_definitions(rrf_trial_cli PRIVATE RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
 rrf_set_warnings(rrf_trial_cli)
 

@@ -3,6 +3,7 @@
 # clang + libclang-rt-14-dev: the libFuzzer targets (fuzz preset). can-utils, qemu-system-x86,
 # busybox-static, cpio, file: the real-SocketCAN stage (scripts/vcan-qemu) and the can-utils round trips.
 # libcli11-dev: rrf-trial's command-line parser (header-only). libceres-dev: the solver of rig identification.
+# libmatio-dev: the MAT files of `rrf-trial export --mat`.
 set -euo pipefail
 
 packages=(
@@ -10,7 +11,7 @@ packages=(
   libeigen3-dev nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   qtbase5-dev libqwt-qt5-dev libqt5svg5-dev
-  libsqlite3-dev libceres-dev
+  libsqlite3-dev libceres-dev libmatio-dev
   clang libclang-rt-14-dev
   can-utils qemu-system-x86 busybox-static cpio file
 )

@@ -422,13 +422,16 @@ void defineWorkspaceCommands(CLI::App& app, CommandLine& cl) {
 
   CLI::App* exp = app.add_subcommand("export",
                                      "ID --csv OUT: every channel of every sample; ID... --report OUT.html: the\n"
-                                     "comparison table, RMSE bar charts and gait-cycle mean +- SD (inline SVG)")
+                                     "comparison table, RMSE bar charts and gait-cycle mean +- SD (inline SVG);\n"
+                                     "ID... --mat OUT.mat: the trials and the comparison for Matlab/Octave `load`")
                       ->group(group);
   addWorkspaceFile(*exp, o);
-  addTrialIds(*exp, o, "the trial (--csv) or trials (--report)");
-  // One of --csv and --report; checked by the command, whose message says which ids each takes.
+  addTrialIds(*exp, o, "the trial (--csv) or trials (--report, --mat)");
+  // One of --csv, --report and --mat; checked by the command, whose message says which ids each takes.
   addText(*exp, "--csv", o.csv, "OUT", "write one trial's samples as CSV");
   addText(*exp, "--report", o.report, "OUT.html", "write an HTML report of the trials");
+  addText(*exp, "--mat", o.mat, "OUT.mat",
+          "write the trials (one struct each, trial_<id>) and the comparison as a MAT file (level 5)");
   addWord<std::string>(*exp, "--units", among({"si", "deg", "rad"}), into(o.units), "si or deg",
                        "--csv: the unit of angles and speeds (default si)");
   addComparisonOptions(*exp, o);

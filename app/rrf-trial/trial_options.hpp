@@ -65,7 +65,7 @@ struct WorkspaceOptions {
   std::optional<TrialId> baseline;
   std::optional<double> steady_start_s;
   std::optional<std::string> units;  // the word as given: its meaning differs between compare and export
-  std::optional<std::string> csv, report;
+  std::optional<std::string> csv, report, mat;
   bool clear = false;
 };
 

@@ -1,5 +1,7 @@
 #include "workspace_commands.hpp"
 
+#include <matio.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -371,7 +373,351 @@ void reportLeftOut(const TrialComparison& c, const std::string& command, std::os
           << " left out: " << d.describe() << "\n";
 }
 
+// --- MAT export ---------------------------------------------------------------------------------------
+
+struct MatVarFree {
+  void operator()(matvar_t* v) const noexcept { Mat_VarFree(v); }
+};
+using MatVar = std::unique_ptr<matvar_t, MatVarFree>;
+
+MatVar checked(matvar_t* v, const char* what) {
+  if (v == nullptr) throw std::runtime_error(std::string("MAT export: cannot create ") + what);
+  return MatVar(v);
+}
+
+template <typename T>
+MatVar numericColumn(const std::vector<T>& v, matio_classes cls, matio_types type, int flags = 0) {
+  std::size_t dims[2] = {v.size(), 1};
+  // Mat_VarCreate copies the data (no MAT_F_DONT_COPY_DATA), so v may go.
+  return checked(Mat_VarCreate(nullptr, cls, type, 2, dims, const_cast<T*>(v.data()), flags), "a column");
+}
+
+MatVar doubles(const std::vector<double>& v) { return numericColumn(v, MAT_C_DOUBLE, MAT_T_DOUBLE); }
+MatVar scalar(double x) { return doubles({x}); }
+
+MatVar emptyDouble() {
+  std::size_t dims[2] = {0, 0};
+  return checked(Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, nullptr, 0), "an empty value");
+}
+
+// UTF-8 to the UTF-16 code units a MAT char array holds (what Matlab writes itself); a malformed byte
+// reads as U+FFFD.
+std::vector<std::uint16_t> utf16(const std::string& s) {
+  std::vector<std::uint16_t> out;
+  for (std::size_t i = 0; i < s.size();) {
+    const auto b = static_cast<unsigned char>(s[i]);
+    std::uint32_t cp = 0xFFFD;
+    std::size_t len = 1;
+    if (b < 0x80) {
+      cp = b;
+    } else if ((b >> 5) == 0x6 || (b >> 4) == 0xE || (b >> 3) == 0x1E) {
+      len = (b >> 5) == 0x6 ? 2 : (b >> 4) == 0xE ? 3 : 4;
+      cp = b & (len == 2 ? 0x1Fu : len == 3 ? 0x0Fu : 0x07u);
+      bool ok = i + len <= s.size();
+      for (std::size_t k = 1; ok && k < len; ++k) {
+        const auto c = static_cast<unsigned char>(s[i + k]);
+        ok = (c >> 6) == 0x2;
+        cp = (cp << 6) | (c & 0x3Fu);
+      }
+      if (!ok) {
+        cp = 0xFFFD;
+        len = 1;
+      }
+    }
+    if (cp >= 0x10000) {
+      cp -= 0x10000;
+      out.push_back(static_cast<std::uint16_t>(0xD800 + (cp >> 10)));
+      out.push_back(static_cast<std::uint16_t>(0xDC00 + (cp & 0x3FF)));
+    } else {
+      out.push_back(static_cast<std::uint16_t>(cp));
+    }
+    i += len;
+  }
+  return out;
+}
+
+MatVar text(const std::string& s) {
+  const std::vector<std::uint16_t> u = utf16(s);
+  std::size_t dims[2] = {1, u.size()};
+  return checked(Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UINT16, 2, dims, const_cast<std::uint16_t*>(u.data()), 0),
+                 "a string");
+}
+
+// A cell array of strings: a column (n x 1) or a row (1 x n).
+MatVar cellOfText(const std::vector<std::string>& v, bool column) {
+  std::size_t dims[2] = {column ? v.size() : 1, column ? 1 : v.size()};
+  MatVar cell = checked(Mat_VarCreate(nullptr, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0), "a cell array");
+  for (std::size_t i = 0; i < v.size(); ++i) Mat_VarSetCell(cell.get(), static_cast<int>(i), text(v[i]).release());
+  return cell;
+}
+
+// A 1 x 1 struct built field by field (in the order added).
+class MatStruct {
+ public:
+  void add(std::string name, MatVar v) { fields_.emplace_back(std::move(name), std::move(v)); }
+  MatVar build(const char* name) {
+    std::vector<const char*> names;
+    for (const auto& f : fields_) names.push_back(f.first.c_str());
+    std::size_t dims[2] = {1, 1};
+    MatVar s =
+        checked(Mat_VarCreateStruct(name, 2, dims, names.data(), static_cast<unsigned>(names.size())), "a struct");
+    for (auto& f : fields_) {
+      // The struct owns the field from here on; the previous (empty) one is returned.
+      if (matvar_t* old = Mat_VarSetStructFieldByName(s.get(), f.first.c_str(), 0, f.second.release()))
+        Mat_VarFree(old);
+    }
+    fields_.clear();
+    return s;
+  }
+
+ private:
+  std::vector<std::pair<std::string, MatVar>> fields_;
+};
+
+// The double channels of an axis, as the CSV export names them in SI.
+struct MatAxisChannel {
+  const char* name;
+  double AxisSample::*member;
+};
+constexpr MatAxisChannel kMatAxisChannels[] = {
+    {"ref_angle_rad", &AxisSample::ref_angle_rad},
+    {"ref_velocity_rad_s", &AxisSample::ref_velocity_rad_s},
+    {"ref_accel_rad_s2", &AxisSample::ref_accel_rad_s2},
+    {"torque_ref_Nm", &AxisSample::torque_ref_Nm},
+    {"joint_angle_rad", &AxisSample::joint_angle_rad},
+    {"proximal_angle_rad", &AxisSample::proximal_angle_rad},
+    {"motor_velocity_rad_s", &AxisSample::motor_velocity_rad_s},
+    {"joint_torque_est_Nm", &AxisSample::joint_torque_est_Nm},
+    {"torque_cmd_Nm", &AxisSample::torque_cmd_Nm},
+    {"speed_limit_motor_rad_s", &AxisSample::speed_limit_motor_rad_s},
+    {"error_rad", &AxisSample::error_rad},
+};
+
+template <typename T, typename F>
+std::vector<T> channel(const std::vector<EngineSample>& samples, F f) {
+  std::vector<T> v;
+  v.reserve(samples.size());
+  for (const EngineSample& s : samples) v.push_back(static_cast<T>(f(s)));
+  return v;
+}
+
+MatVar trialStruct(const LoadedTrial& t, const TrialMetrics& m, const std::string& name) {
+  const TrialMeta& meta = t.meta;
+  const auto& x = t.samples;
+  MatStruct s;
+  // Metadata first: what a reader looks at before the columns.
+  s.add("id", scalar(static_cast<double>(t.summary.id.value)));
+  s.add("started_utc", text(meta.started_utc));
+  s.add("ended_utc", text(meta.ended_utc));
+  s.add("status", text(std::string(trialStatusName(meta.status))));
+  s.add("outcome", text(meta.end.outcome == TrialOutcome::Unknown ? std::string()
+                                                                  : std::string(trialOutcomeName(meta.end.outcome))));
+  s.add("outcome_trip_cause",
+        text(meta.end.trip_cause == TripCause::None ? std::string() : std::string(tripName(meta.end.trip_cause))));
+  s.add("outcome_reason", text(meta.end.reason));
+  s.add("controller", text(meta.controller));
+  s.add("mode", text(meta.mode));
+  s.add("rate_hz", scalar(meta.rate_hz));
+  s.add("profile_name", text(meta.profile_name));
+  s.add("profile_hash", text(meta.profile_hash));
+  s.add("operator", text(meta.operator_name));
+  s.add("footwear_id", text(meta.footwear_id));
+  s.add("tags", cellOfText(meta.tags, false));
+  s.add("notes", text(meta.notes));
+  s.add("software_version", text(meta.software_version));
+  s.add("drive_identity", text(meta.drive_identity));
+  s.add("twin_params_json", text(meta.twin_params_json));
+  s.add("config_json", text(meta.config_json));
+  s.add("steady_start_s", scalar(m.steady_start_s));
+  // The samples, one column each, in the CSV export's order and SI units. Codes keep their integer
+  // types (engine_types.hpp), flags are logical.
+  s.add("cycle", numericColumn(channel<std::uint64_t>(x, [](const EngineSample& e) { return e.cycle; }), MAT_C_UINT64,
+                               MAT_T_UINT64));
+  s.add("t_s", doubles(channel<double>(x, [](const EngineSample& e) { return e.t_s; })));
+  s.add("state", numericColumn(channel<std::uint8_t>(x, [](const EngineSample& e) { return e.state; }), MAT_C_UINT8,
+                               MAT_T_UINT8));
+  // "mode" is the trial's mode above; this is the engine's control mode per sample.
+  s.add("control_mode", numericColumn(channel<std::uint8_t>(x, [](const EngineSample& e) { return e.mode; }),
+                                      MAT_C_UINT8, MAT_T_UINT8));
+  s.add("wake_latency_ns",
+        numericColumn(channel<std::int64_t>(x, [](const EngineSample& e) { return e.wake_latency_ns; }), MAT_C_INT64,
+                      MAT_T_INT64));
+  s.add("compute_ns", numericColumn(channel<std::int64_t>(x, [](const EngineSample& e) { return e.compute_ns; }),
+                                    MAT_C_INT64, MAT_T_INT64));
+  for (Joint j : kAllJoints) {
+    const std::size_t ji = jointIndex(j);
+    const std::string p = std::string(jointName(j)) + "_";
+    const auto axis = [&](auto f) { return [ji, f](const EngineSample& e) { return f(e.axes[ji]); }; };
+    for (const MatAxisChannel& c : kMatAxisChannels) {
+      const auto member = c.member;
+      s.add(p + c.name, doubles(channel<double>(x, axis([member](const AxisSample& a) { return a.*member; }))));
+    }
+    s.add(p + "est_psi_Nm_s2_per_rad",
+          doubles(channel<double>(x, axis([](const AxisSample& a) { return a.estimates.psi; }))));
+    s.add(p + "est_b_per_s", doubles(channel<double>(x, axis([](const AxisSample& a) { return a.estimates.b; }))));
+    s.add(p + "est_H_rad_s2", doubles(channel<double>(x, axis([](const AxisSample& a) { return a.estimates.H; }))));
+    s.add(p + "est_theta1_per_s2",
+          doubles(channel<double>(x, axis([](const AxisSample& a) { return a.estimates.theta[0]; }))));
+    s.add(p + "est_theta2_per_s",
+          doubles(channel<double>(x, axis([](const AxisSample& a) { return a.estimates.theta[1]; }))));
+    s.add(p + "est_theta3",
+          doubles(channel<double>(x, axis([](const AxisSample& a) { return a.estimates.theta[2]; }))));
+    const auto flag = [&](auto f) {
+      return numericColumn(channel<std::uint8_t>(x, axis(f)), MAT_C_UINT8, MAT_T_UINT8, MAT_F_LOGICAL);
+    };
+    s.add(p + "in_contact", flag([](const AxisSample& a) { return a.in_contact != 0; }));
+    s.add(p + "active", numericColumn(channel<std::uint8_t>(x, axis([](const AxisSample& a) { return a.active; })),
+                                      MAT_C_UINT8, MAT_T_UINT8));
+    s.add(p + "enabled", flag([](const AxisSample& a) { return a.enabled != 0; }));
+    s.add(p + "io_ok", flag([](const AxisSample& a) { return a.io_ok != 0; }));
+    s.add(p + "speed_limited", flag([](const AxisSample& a) { return a.speed_limited; }));
+  }
+  return s.build(name.c_str());
+}
+
+// The comparison as `rrf-trial compare --format csv --units rad` writes it: one element per line (a
+// trial and joint in a group, then the group's statistics per joint), as columns.
+MatVar comparisonStruct(const TrialComparison& c) {
+  constexpr double kNaN = TrackingMetrics::kNaN;
+  std::vector<std::string> kind, group, controller, footwear, tags, status, joint;
+  std::vector<double> trial_id, steady_start, steady, whole, max_abs, range, pct, contact, swing, n, sd, delta, e_time,
+      a_time, e_cycle, a_cycle, limited;
+  std::vector<std::uint8_t> baseline;
+  for (const ComparisonGroup& g : c.groups) {
+    for (std::size_t r : g.rows) {
+      const ComparisonRow& row = c.rows[r];
+      for (const TrialJointMetrics& jm : row.metrics.joints) {
+        if (!jm.present) continue;
+        const auto& m = jm.metrics;
+        const auto& d = row.deviation[jointIndex(jm.joint)];
+        kind.push_back("trial");
+        group.push_back(g.key);
+        trial_id.push_back(static_cast<double>(row.summary.id.value));
+        controller.push_back(row.summary.controller);
+        footwear.push_back(row.summary.footwear_id);
+        std::string t;
+        for (const auto& tag : row.summary.tags) t += (t.empty() ? "" : ",") + tag;
+        tags.push_back(t);
+        status.push_back(std::string(trialStatusName(row.summary.status)));
+        joint.push_back(std::string(jointName(jm.joint)));
+        steady_start.push_back(row.metrics.steady_start_s);
+        steady.push_back(m.steady_rmse_rad);
+        whole.push_back(m.rmse_rad);
+        max_abs.push_back(m.max_abs_error_rad);
+        range.push_back(m.range_rad);
+        pct.push_back(m.steady_pct_of_range);
+        contact.push_back(m.contact_rmse_rad);
+        swing.push_back(m.swing_rmse_rad);
+        n.push_back(1.0);
+        sd.push_back(kNaN);
+        delta.push_back(d ? d->delta_steady_rmse_rad : kNaN);
+        e_time.push_back(d ? d->rms_error_diff_time_rad : kNaN);
+        a_time.push_back(d ? d->rms_angle_diff_time_rad : kNaN);
+        e_cycle.push_back(d ? d->rms_error_diff_cycle_rad : kNaN);
+        a_cycle.push_back(d ? d->rms_angle_diff_cycle_rad : kNaN);
+        limited.push_back(jm.speed_limited_fraction);
+        baseline.push_back(row.is_baseline ? 1 : 0);
+      }
+    }
+    for (Joint j : kAllJoints) {
+      const GroupJointStatistics& st = g.joints[jointIndex(j)];
+      if (st.steady_rmse_rad.n == 0) continue;
+      kind.push_back("group");
+      group.push_back(g.key);
+      trial_id.push_back(kNaN);
+      controller.emplace_back();
+      footwear.emplace_back();
+      tags.emplace_back();
+      status.emplace_back();
+      joint.push_back(std::string(jointName(j)));
+      steady_start.push_back(kNaN);
+      steady.push_back(st.steady_rmse_rad.mean);
+      whole.push_back(st.whole_rmse_rad.mean);
+      max_abs.push_back(kNaN);
+      range.push_back(st.mean_range_rad);
+      pct.push_back(st.pct_of_range);
+      contact.push_back(st.contact_rmse_rad.mean);
+      swing.push_back(st.swing_rmse_rad.mean);
+      n.push_back(static_cast<double>(st.steady_rmse_rad.n));
+      sd.push_back(st.steady_rmse_rad.sd);
+      for (auto* v : {&delta, &e_time, &a_time, &e_cycle, &a_cycle, &limited}) v->push_back(kNaN);
+      baseline.push_back(0);
+    }
+  }
+  MatStruct s;
+  s.add("row_kind", cellOfText(kind, true));
+  s.add("group", cellOfText(group, true));
+  s.add("trial_id", doubles(trial_id));
+  s.add("controller", cellOfText(controller, true));
+  s.add("footwear_id", cellOfText(footwear, true));
+  s.add("tags", cellOfText(tags, true));
+  s.add("status", cellOfText(status, true));
+  s.add("joint", cellOfText(joint, true));
+  s.add("steady_start_s", doubles(steady_start));
+  s.add("steady_rmse_rad", doubles(steady));
+  s.add("whole_rmse_rad", doubles(whole));
+  s.add("max_abs_error_rad", doubles(max_abs));
+  s.add("range_rad", doubles(range));
+  s.add("pct_of_range", doubles(pct));
+  s.add("contact_rmse_rad", doubles(contact));
+  s.add("swing_rmse_rad", doubles(swing));
+  s.add("n", doubles(n));
+  s.add("sd_steady_rmse_rad", doubles(sd));
+  s.add("delta_steady_rmse_rad", doubles(delta));
+  s.add("rms_error_diff_time_rad", doubles(e_time));
+  s.add("rms_angle_diff_time_rad", doubles(a_time));
+  s.add("rms_error_diff_cycle_rad", doubles(e_cycle));
+  s.add("rms_angle_diff_cycle_rad", doubles(a_cycle));
+  s.add("speed_limited_fraction", doubles(limited));
+  s.add("is_baseline", numericColumn(baseline, MAT_C_UINT8, MAT_T_UINT8, MAT_F_LOGICAL));
+  return s.build("comparison");
+}
+
+MatVar comparisonOptionsStruct(const TrialComparison& c, const std::string& workspace) {
+  MatStruct s;
+  s.add("group_by", text(groupByName(c.group_by)));
+  s.add("baseline", c.baseline ? scalar(static_cast<double>(c.baseline->value)) : emptyDouble());
+  s.add("units", text("SI (rad)"));
+  s.add("workspace", text(workspace));
+  return s.build("comparison_options");
+}
+
 }  // namespace
+
+void exportTrialsMat(const TrialStore& store, const std::vector<TrialId>& ids, const ComparisonOptions& options,
+                     const std::filesystem::path& file) {
+  ComparisonOptions o = options;
+  o.skip_damaged = false;  // a damaged trial throws, naming its batch: no file with a hole in a trial
+  const TrialComparison cmp = compareTrials(store, ids, o);
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  struct MatClose {
+    void operator()(mat_t* m) const noexcept { Mat_Close(m); }
+  };
+  std::unique_ptr<mat_t, MatClose> mat(Mat_CreateVer(tmp.string().c_str(), nullptr, MAT_FT_MAT5));
+  if (!mat) throw std::runtime_error("cannot write " + file.string() + " (cannot create " + tmp.string() + ")");
+  const auto write = [&](MatVar v) {
+    if (Mat_VarWrite(mat.get(), v.get(), MAT_COMPRESSION_ZLIB) != 0) {
+      mat.reset();
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw std::runtime_error("cannot write " + file.string() + " (writing " + v->name + " failed)");
+    }
+  };
+  // One trial in memory at a time beside the comparison's figures.
+  for (const ComparisonRow& row : cmp.rows) {
+    const LoadedTrial t = loadTrial(store, row.summary.id);
+    write(trialStruct(t, row.metrics, "trial_" + std::to_string(row.summary.id.value)));
+  }
+  write(comparisonStruct(cmp));
+  write(comparisonOptionsStruct(cmp, store.file().string()));
+  mat.reset();
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + file.string() + ": " + ec.message());
+  }
+}
 
 int verifyWorkspace(const std::filesystem::path& file, TableFormat format, std::ostream& out) {
   std::error_code ec;
@@ -455,8 +801,8 @@ int workspaceCommand(const std::string& command, const WorkspaceOptions& o, std:
     return cmp.left_out.empty() ? 0 : 1;
   }
   // export
-  if (o.csv.has_value() == o.report.has_value())
-    throw UsageError("'export' needs either --csv OUT or --report OUT.html");
+  if (o.csv.has_value() + o.report.has_value() + o.mat.has_value() != 1)
+    throw UsageError("'export' needs one of --csv OUT, --report OUT.html and --mat OUT.mat");
   if (o.csv) {
     need_ids(1, 1, "one trial id with --csv");
     const ExportUnit unit = o.units == "deg" ? ExportUnit::Degrees : ExportUnit::Si;
@@ -464,6 +810,13 @@ int workspaceCommand(const std::string& command, const WorkspaceOptions& o, std:
     exportTrialCsv(store, ids[0], *o.csv, unit);
     out << "wrote " << *o.csv << " (trial #" << ids[0].value << ", " << store.loadSamples(ids[0]).size()
         << " samples)\n";
+    return 0;
+  }
+  if (o.mat) {
+    need_ids(1, 100000, "at least one trial id with --mat");
+    TrialStore store = openExistingWorkspace(o.workspace);
+    exportTrialsMat(store, ids, comparisonOptions(o), *o.mat);
+    out << "wrote " << *o.mat << " (" << ids.size() << " trial(s), MAT level 5)\n";
     return 0;
   }
   need_ids(1, 100000, "at least one trial id with --report");

@@ -34,6 +34,13 @@ bool showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ost
 // rrf-trial verify: every problem TrialStore::verify finds, one a line, then its summary. Returns the
 // exit code: 0 intact, 1 otherwise (also when the file is too damaged to open).
 int verifyWorkspace(const std::filesystem::path& file, TableFormat format, std::ostream& out);
+// The trials as a MAT file (level 5, zlib-compressed: what Matlab calls -v7), one struct per trial named
+// trial_<id> (signals as column vectors with their units in their names, the metadata as fields), the
+// comparison table as `comparison` (a struct of columns) and its settings as `comparison_options`. The
+// layout is in docs/trials.md. Written to a temporary file beside `file`, then renamed over it. Throws
+// TrialStoreError (a damaged trial is not exported) or std::runtime_error naming the file.
+void exportTrialsMat(const TrialStore& store, const std::vector<TrialId>& ids, const ComparisonOptions& options,
+                     const std::filesystem::path& file);
 // Table 3 layout in text (per joint: one column per group, one line per trial, then Average, % to Max
 // Range, SD, contact and swing RMSE), then a line per trial with every figure and the deviation from
 // the baseline.

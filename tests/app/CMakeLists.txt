@@ -1,8 +1,11 @@
 add_executable(rrf_app_tests test_trial_cli.cpp test_trial_cli_bus.cpp test_trial_cli_friction.cpp test_trial_cli_identify.cpp
-  test_trial_cli_durability.cpp test_trial_cli_integrity.cpp)
-# SQLite: the integrity tests damage a workspace as another program could.
+  test_trial_cli_durability.cpp test_trial_cli_integrity.cpp test_trial_cli_mat.cpp)
+# SQLite: the integrity tests damage a workspace as another program could; libmatio: the MAT export's
+# test reads the file back.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 target_link_libraries(rrf_app_tests PRIVATE rrf_trial_cli GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
-                      SQLite::SQLite3)
+                      SQLite::SQLite3 PkgConfig::MATIO)
 target_compile_definitions(rrf_app_tests PRIVATE
   RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
   RRF_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

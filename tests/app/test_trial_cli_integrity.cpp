@@ -145,6 +145,10 @@ TEST_F(DamagedWorkspace, ExportReportShowAndCsvNameTheDamagedTrial) {
   const CliRun csv = run({"export", "--workspace", ws_, "2", "--csv", (dir_ / "t.csv").string()});
   EXPECT_EQ(csv.code, 1);
   EXPECT_TRUE(contains(csv.err, "trial 2, sample batch 1 (t = ")) << csv.err;
+  const CliRun mat = run({"export", "--workspace", ws_, "1", "2", "--mat", (dir_ / "t.mat").string()});
+  EXPECT_EQ(mat.code, 1);
+  EXPECT_TRUE(contains(mat.err, "trial 2, sample batch 1 (t = ")) << mat.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "t.mat"));
 }
 
 // Every page SQLite uses (dbstat), by number; empty when this SQLite lacks dbstat.
