@@ -83,8 +83,9 @@ std::size_t CycleTrendPlot::addSeries(const QString& name, const QColor& color) 
   s->band->attach(this);
   s->curve = new QwtPlotCurve(name);
   s->curve->setStyle(QwtPlotCurve::Dots);
-  s->curve->setPen(color, 3.0);
-  s->curve->setPaintAttribute(QwtPlotCurve::FilterPoints, true);  // points on one pixel drawn once
+  s->curve->setPen(color, 4.0);
+  // Not FilterPoints: Qwt 6.1 weeds points out by the screen's pixels, which loses points when the plot is
+  // drawn into a PDF. One dot per cycle redrawn only when a cycle comes (about once a second) is cheap.
   s->curve->setRenderHint(QwtPlotItem::RenderAntialiased, false);
   s->curve->setData(new VectorSeries(&s->x, &s->y, &s->bounds));  // the curve owns the adapter only
   s->curve->attach(this);

@@ -2,7 +2,8 @@
 // A per-cycle trend of a durability run: one point per gait cycle (x: the cycle number) for each
 // series (a joint's figure), with the baseline band of the rule that watches it. Each series is an
 // append-only vector read in place by its curve (no copy per frame); its bounding box grows as points
-// come. Cycles without the figure (NaN) keep their place and are not drawn. refresh() replots only when
+// come. Cycles without the figure (NaN) keep their place and are not drawn. Dots, not lines: a line
+// would join cycles across a gap. refresh() replots only when
 // something changed (the window's frame timer calls it).
 #include <QColor>
 #include <QString>

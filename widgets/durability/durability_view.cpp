@@ -47,8 +47,8 @@ struct LiveFigure {
 };
 const std::array<LiveFigure, 3> kLiveFigures{{
     {CycleQuantity::BendingStiffness, "Bending stiffness", "N m/deg", degToRad(1.0)},
-    {CycleQuantity::EnergyLoop, "Energy loop (dissipated per cycle)", "J", 1.0},
-    {CycleQuantity::ContactCommandRms, "Contact command RMS (CCM health)", "N m", 1.0},
+    {CycleQuantity::EnergyLoop, "Energy loop per cycle", "J", 1.0},
+    {CycleQuantity::ContactCommandRms, "CCM health: contact command RMS", "N m", 1.0},
 }};
 
 QString megabytes(double bytes) { return QStringLiteral("%1 MB").arg(bytes / 1e6, 0, 'f', bytes < 1e7 ? 2 : 0); }
@@ -163,7 +163,6 @@ void DurabilityView::buildUi() {
   pause_->setObjectName(QStringLiteral("durability-pause"));
   resume_->setObjectName(QStringLiteral("durability-resume"));
   stop_->setObjectName(QStringLiteral("durability-stop"));
-  start_->setToolTip(tr("A new run of the protocol: hybrid mode, arm and start (the E-STOP stops it at once)"));
   pause_->setToolTip(tr("Pause at the end of the cycle in progress (resumable)"));
   stop_->setToolTip(tr("End the run at the end of the cycle in progress, as 'stopped' (resumable later)"));
   buttons->addWidget(start_, 0, 0);
@@ -272,7 +271,11 @@ void DurabilityView::buildUi() {
     }
     (void)resumeRunId(id);
   });
-  connect(runs_, &QTableWidget::itemSelectionChanged, this, [this] { updateButtons(); });
+  connect(runs_, &QTableWidget::itemSelectionChanged, this, [this] {
+    updateButtons();
+    // A run chosen in the list shows its trends (read once from the log); not while a segment runs.
+    if (phase_ == Phase::Idle && selectedRun() != 0) loadPlots(selectedRun());
+  });
   const auto exporter = [this](int kind, const QString& title, const QString& filter, const QString& suffix) {
     const std::int64_t id = selectedRun() != 0 ? selectedRun() : run_;
     if (id == 0) {
@@ -449,12 +452,23 @@ void DurabilityView::updateSummary() {
     disk_->setText(tr("Disk: no whole gait cycle at this stride (use a gait profile)"));
     return;
   }
-  const std::uint64_t from = run_ != 0 && log_ ? log_->cyclesDone(run_) : 0;
+  // A run in hand that is not completed: what the rest of it needs; else a new run of the protocol.
+  std::uint64_t from = 0;
+  if (run_ != 0 && log_) {
+    try {
+      const DurabilityRun r = log_->run(run_);
+      if (r.status != RunStatus::Completed) from = r.cycles_done;
+    } catch (const std::exception&) {
+    }
+  }
   const DurabilityDiskEstimate est =
       durabilityDiskEstimate(*p, from, planned, stride, 1.0 / session_.engine().periodS());
-  QString disk = tr("Disk needed before the run starts: about %1 (raw samples of about %2 cycles)")
+  QString disk = (from > 0 ? tr("Disk needed for the rest of the run (cycles %3 to %4): about %1 (raw samples of "
+                                "about %2 cycles)")
+                           : tr("Disk needed before the run starts: about %1 (raw samples of about %2 cycles)"))
                      .arg(megabytes(est.bytes))
                      .arg(est.raw_cycles);
+  if (from > 0) disk = disk.arg(from).arg(planned);
   std::error_code ec;
   const auto space = workspace_.isOpen()
                          ? std::filesystem::space(QFileInfo(workspace_.path()).absolutePath().toStdString(), ec)
@@ -476,7 +490,11 @@ void DurabilityView::updateButtons() {
     }
   }
   const bool resumable = run_ != 0 && st != RunStatus::Completed && st != RunStatus::Running;
-  start_->setEnabled(idle && protocol_.has_value());
+  // A paused run is continued with Resume; Start (a new run, a new shoe) once it is stopped or done.
+  start_->setEnabled(idle && protocol_.has_value() && !(run_ != 0 && st == RunStatus::Paused));
+  start_->setToolTip(run_ != 0 && st == RunStatus::Paused
+                         ? tr("The run in hand is paused: Resume continues it (Stop run ends it first)")
+                         : tr("A new run of the protocol: hybrid mode, arm and start (the E-STOP stops it at once)"));
   pause_->setEnabled(!idle && request_ == Request::None);
   stop_->setEnabled((!idle && request_ != Request::Stop) || (idle && run_ != 0 && st == RunStatus::Paused));
   resume_->setEnabled(idle && resumable);
@@ -900,8 +918,15 @@ void DurabilityView::concludeSegment() {
   }
   raw_kept_before_ += raw;
   segment_.reset();
-  updateProgress();
-  progress_->setText(progress_->text() + tr(" (segment ended: %1 raw cycles kept in it)").arg(raw));
+  progress_->setText(
+      tr("Cycles %1 / %2 - time left %3 (%4 cycles x %5 s)\nLast segment ended: raw cycles kept in it %6")
+          .arg(done)
+          .arg(planned_)
+          .arg(duration(static_cast<double>(planned_ > done ? planned_ - done : 0) * stride_s_))
+          .arg(planned_ > done ? planned_ - done : 0)
+          .arg(stride_s_, 0, 'g', 4)
+          .arg(raw));
+  updateSummary();
   reloadRuns();
   updateButtons();
 }

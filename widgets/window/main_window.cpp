@@ -191,7 +191,8 @@ void MainWindow::buildPlots() {
   // back with the Live tab (View lists them to bring one back meanwhile).
   connect(tabs_, &QTabWidget::currentChanged, this, [this](int index) {
     const bool trials = tabs_->widget(index) == trials_;
-    if (QWidget* controls = tabs_->cornerWidget(Qt::TopRightCorner)) controls->setVisible(!trials);  // the plots' own
+    // The live plots' own controls, shown with them only.
+    if (QWidget* controls = tabs_->cornerWidget(Qt::TopRightCorner)) controls->setVisible(index == 0);
     if (trials) {
       hidden_docks_.clear();
       for (QDockWidget* d : findChildren<QDockWidget*>())
