@@ -25,20 +25,7 @@ double paramValue(const JointFit& fit, const std::string& key, bool se) {
 }  // namespace
 
 std::vector<std::string> excitationArgs(const std::vector<std::string>& setup_args, Joint joint, double duration_s) {
-  std::vector<std::string> out;
-  for (std::size_t i = 0; i < setup_args.size(); ++i) {
-    const std::string& a = setup_args[i];
-    bool skip = false;
-    for (const std::string& o : kProfileOptions) {
-      if (a == o) {
-        ++i;  // and its value
-        skip = true;
-      } else if (a.rfind(o + "=", 0) == 0) {
-        skip = true;
-      }
-    }
-    if (!skip) out.push_back(a);
-  }
+  std::vector<std::string> out = withoutOptions(setup_args, kProfileOptions);
   std::ostringstream d;
   d << duration_s;
   for (const std::string& s : {std::string("--reference"), std::string("chirp"), std::string("--band"),
@@ -71,8 +58,9 @@ std::vector<CcmCheckJoint> runCcmCheck(const DurabilityProtocol& protocol, const
     spec.context.notes = note;
     const EngineTrialOutcome o = runEngineTrial(spec, &store);
     if (o.result.trip)
-      throw std::runtime_error(std::string("the CCM check's excitation of the ") + std::string(jointName(j)) + " tripped: " +
-                               tripName(o.result.trip->cause) + " (trial #" + std::to_string(o.id.value) + ")");
+      throw std::runtime_error(std::string("the CCM check's excitation of the ") + std::string(jointName(j)) +
+                               " tripped: " + tripName(o.result.trip->cause) + " (trial #" +
+                               std::to_string(o.id.value) + ")");
     IdentificationRequest req;
     req.fit_trials = {o.id};
     req.joints = {j};

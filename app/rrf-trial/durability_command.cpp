@@ -25,6 +25,30 @@ namespace {
 std::atomic<bool> g_stop{false};
 extern "C" void onDurabilityInterrupt(int) { g_stop.store(true); }
 
+}  // namespace
+
+std::vector<std::string> withoutOptions(const std::vector<std::string>& args,
+                                        const std::vector<std::string>& with_value,
+                                        const std::vector<std::string>& flags) {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    bool skip = std::find(flags.begin(), flags.end(), a) != flags.end();
+    for (const std::string& o : with_value) {
+      if (a == o) {
+        ++i;  // and its value
+        skip = true;
+      } else if (a.rfind(o + "=", 0) == 0) {
+        skip = true;
+      }
+    }
+    if (!skip) out.push_back(a);
+  }
+  return out;
+}
+
+namespace {
+
 // Ctrl-C stops the run as an operator would: at the end of the chunk of cycles in progress; the cycles
 // done so far are kept and the run can be resumed. A second Ctrl-C is the default (kill).
 struct InterruptGuard {
@@ -76,25 +100,8 @@ std::vector<std::string> withProtocolSetup(std::vector<std::string> args, const 
 // The arguments of `durability` that describe the setup (stored with the run, replayed on resume): all
 // but the run's own options and the workspace (where the run is, not how it runs).
 std::vector<std::string> setupArgs(const std::vector<std::string>& args) {
-  static const std::vector<std::string> own_with_value{"--protocol", "--resume", "--stop-after-cycles", "--workspace"};
-  static const std::vector<std::string> own_flags{"--through-pauses", "--quiet"};
-  std::vector<std::string> out;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    bool skip = false;
-    for (const auto& o : own_with_value) {
-      if (a == o) {
-        ++i;
-        skip = true;
-      } else if (a.rfind(o + "=", 0) == 0) {
-        skip = true;
-      }
-    }
-    for (const auto& o : own_flags)
-      if (a == o) skip = true;
-    if (!skip) out.push_back(a);
-  }
-  return out;
+  return withoutOptions(args, {"--protocol", "--resume", "--stop-after-cycles", "--workspace"},
+                        {"--through-pauses", "--quiet"});
 }
 
 std::string megabytes(double bytes) {

@@ -29,6 +29,11 @@ struct DurabilityOptions {
 // sets its length, seed and twin wear state. Supplied by trial_cli.cpp (it owns the option planning).
 using SegmentSpecFor = std::function<EngineTrialSpec(const std::vector<std::string>& trial_args)>;
 
+// args without the options named: with_value ones with their value (also as --opt=value), flags alone.
+std::vector<std::string> withoutOptions(const std::vector<std::string>& args,
+                                        const std::vector<std::string>& with_value,
+                                        const std::vector<std::string>& flags = {});
+
 // `durability`: args are the subcommand's own arguments (what the run stores to resume the same way).
 int durabilityCommand(const DurabilityOptions& o, const std::string& workspace, const std::vector<std::string>& args,
                       const SegmentSpecFor& spec_for, std::ostream& out, std::ostream& err);

@@ -21,6 +21,16 @@ const char* jointWord(Joint j) { return j == Joint::Ankle ? "ankle" : "MTP"; }
 constexpr double kOutlierSds = 5.0;
 constexpr double kOutlierMinFraction = 0.05;
 
+// A detection's figures as a notice's evidence (JSON).
+std::string evidenceJson(const TrendDetection& d) {
+  char data[256];
+  std::snprintf(data, sizeof data,
+                R"({"quantity":"%s","joint":"%s","baseline":%.9g,"level":%.9g,"change":%.6g,"cycle":%llu})",
+                cycleQuantityName(d.rule.quantity), d.rule.joint == Joint::Ankle ? "ankle" : "mtp", d.baseline, d.level,
+                d.change_fraction, static_cast<unsigned long long>(d.cycle));
+  return data;
+}
+
 }  // namespace
 
 // The last N cycles' samples, each cycle in its own preallocated slot, oldest first; plus the samples
@@ -162,20 +172,12 @@ void DurabilityRecorder::onCycle(const CycleMetrics& m) {
   }
   for (const TrendDetection& d : trends_->add(m)) {
     sc.flags |= kCycleDetection;
-    char data[256];
-    std::snprintf(data, sizeof data,
-                  R"({"quantity":"%s","joint":"%s","baseline":%.9g,"level":%.9g,"change":%.6g,"cycle":%llu})",
-                  cycleQuantityName(d.rule.quantity), d.rule.joint == Joint::Ankle ? "ankle" : "mtp", d.baseline,
-                  d.level, d.change_fraction, static_cast<unsigned long long>(d.cycle));
+    const std::string data = evidenceJson(d);
     notices_.push_back(DurabilityNotice{m.index + 1, {}, NoticeKind::Detection, d.describe(), data});
   }
   for (const TrendDetection& d : maintenance_->add(m)) {
     sc.flags |= kCycleMaintenance;
-    char data[256];
-    std::snprintf(data, sizeof data,
-                  R"({"quantity":"%s","joint":"%s","baseline":%.9g,"level":%.9g,"change":%.6g,"cycle":%llu})",
-                  cycleQuantityName(d.rule.quantity), d.rule.joint == Joint::Ankle ? "ankle" : "mtp", d.baseline,
-                  d.level, d.change_fraction, static_cast<unsigned long long>(d.cycle));
+    const std::string data = evidenceJson(d);
     notices_.push_back(
         DurabilityNotice{m.index + 1,
                          {},

@@ -32,20 +32,22 @@ std::filesystem::path tempPath(const std::string& name) {
 
 std::string resource(const std::string& rel) { return std::string(RRF_RESOURCES_DIR) + "/" + rel; }
 
+// The protocol key naming the shipped profiles (the Fukuchi ankle and the synthetic MTP).
+const std::string kShippedProfile =
+    R"("profile": {"file": ")" + resource("profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv") + R"(",
+    "map": "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms",
+    "mtp_file": ")" +
+    resource("profiles/synthetic_mtp_running_3p5ms.csv") +
+    R"(", "mtp_map": "pct=pct_gait_cycle,mtp=mtp_deg,contact=contact", "stride_s": 0.864})";
+
 // A short protocol over the shipped profiles: small baselines so that the rules run within it.
 std::string protocolFile(
     const std::string& name, std::uint64_t cycles, const std::string& pauses,
     const std::string& raw = R"({"first_cycles": 2, "every_cycles": 5, "last_cycles": 2, "flagged": false})") {
   const auto file = tempPath(name);
   std::ofstream(file) << R"({"format": "rrf-durability-protocol", "version": 1, "name": ")" << name << R"(",
-    "profile": {"file": ")"
-                      << resource("profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv") << R"(",
-                "map": "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms",
-                "mtp_file": ")"
-                      << resource("profiles/synthetic_mtp_running_3p5ms.csv") << R"(",
-                "mtp_map": "pct=pct_gait_cycle,mtp=mtp_deg,contact=contact", "stride_s": 0.864},
-    "controller": "pid", "cycles": )"
-                      << cycles << R"(, "ramp_in_cycles": 1,
+    )" << kShippedProfile
+                      << R"(, "controller": "pid", "cycles": )" << cycles << R"(, "ramp_in_cycles": 1,
     "pauses": )" << pauses
                       << R"(, "raw_samples": )" << raw << R"(,
     "trends": [{"quantity": "bending_stiffness", "joint": "mtp", "baseline_cycles": 5, "window_cycles": 3, "confirm_cycles": 2}],
@@ -316,13 +318,8 @@ TEST(TrialCliDurability, TheCcmCheckReidentifiesTheFrictionAndWarnsWhenItRises) 
   std::ofstream(twin_file) << twinParamsToJson(twin);
   const auto file = tempPath("ccm.json");
   std::ofstream(file) << R"({"format": "rrf-durability-protocol", "version": 1, "name": "ccm",
-    "profile": {"file": ")"
-                      << resource("profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv") << R"(",
-                "map": "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms",
-                "mtp_file": ")"
-                      << resource("profiles/synthetic_mtp_running_3p5ms.csv") << R"(",
-                "mtp_map": "pct=pct_gait_cycle,mtp=mtp_deg,contact=contact", "stride_s": 0.864},
-    "controller": "pid", "cycles": 40, "ramp_in_cycles": 1,
+    )" << kShippedProfile
+                      << R"(, "controller": "pid", "cycles": 40, "ramp_in_cycles": 1,
     "reidentify_every_cycles": 30, "reidentify_excitation_s": 5, "reidentify_max_iterations": 12})";
   const CliRun r =
       run({"durability", "--protocol", file.string(), "--workspace", ws.file.string(), "--twin", twin_file.string()});
@@ -378,13 +375,8 @@ TEST(TrialCliDurability, ASofteningShoeIsDetectedAtTheCycleItsTrueStiffnessSays)
   std::ofstream(twin_file) << twinParamsToJson(twin);
   const auto file = tempPath("soften.json");
   std::ofstream(file) << R"({"format": "rrf-durability-protocol", "version": 1, "name": "soften",
-    "profile": {"file": ")"
-                      << resource("profiles/fukuchi2017_RBDS001_mean_cycle_ankle.csv") << R"(",
-                "map": "pct=pct_gait_cycle,ankle=R_ankle_deg_3p5ms,contact=R_contact_3p5ms",
-                "mtp_file": ")"
-                      << resource("profiles/synthetic_mtp_running_3p5ms.csv") << R"(",
-                "mtp_map": "pct=pct_gait_cycle,mtp=mtp_deg,contact=contact", "stride_s": 0.864},
-    "controller": "pid", "cycles": 500, "ramp_in_cycles": 2,
+    )" << kShippedProfile
+                      << R"(, "controller": "pid", "cycles": 500, "ramp_in_cycles": 2,
     "trends": [{"quantity": "bending_stiffness", "joint": "mtp", "limit_fraction": 0.10}]})";
   const CliRun r =
       run({"durability", "--protocol", file.string(), "--workspace", ws.file.string(), "--twin", twin_file.string()});

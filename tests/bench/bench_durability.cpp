@@ -21,18 +21,9 @@
 
 #include "trial/store/durability_log.hpp"
 #include "trial_cli.hpp"
+#include "vm_rss.hpp"
 
-namespace {
-
-long vmRssKb() {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  while (std::getline(f, line))
-    if (line.rfind("VmRSS:", 0) == 0) return std::strtol(line.c_str() + 6, nullptr, 10);
-  return -1;
-}
-
-}  // namespace
+using rrf::bench::vmRssKb;
 
 int main(int argc, char** argv) {
   double hours = 8.0;
