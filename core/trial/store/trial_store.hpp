@@ -25,6 +25,7 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -38,26 +39,35 @@ namespace rrf {
 class TrialStoreError : public std::runtime_error {
  public:
   enum class Kind {
-    NotSqlite,        // the file is not an SQLite database (or is damaged beyond its header)
-    ForeignDatabase,  // an SQLite database, but not an RRF workspace
-    NewerSchema,      // a workspace written by a newer build
-    Corrupt,          // SQLite reports corruption, or a stored value is malformed
-    DiskFull,         // SQLITE_FULL: the disk, or the workspace's size limit
-    Io,               // SQLITE_IOERR and other failures to read or write the file
-    Busy,             // another connection holds the lock
-    CannotOpen,       // missing directory, no permission, not a regular file
-    NotFound,         // no such trial
-    InvalidArgument,  // bad metadata, or the trial is not recording in this store
-    Sql,              // any other SQLite error (a bug)
+    NotSqlite,         // the file is not an SQLite database (or is damaged beyond its header)
+    ForeignDatabase,   // an SQLite database, but not an RRF workspace
+    NewerSchema,       // a workspace written by a newer build
+    Corrupt,           // SQLite reports corruption, or a stored value is malformed
+    DiskFull,          // SQLITE_FULL: the disk, or the workspace's size limit
+    Io,                // SQLITE_IOERR and other failures to read or write the file
+    Busy,              // another connection holds the lock
+    CannotOpen,        // missing directory, no permission, not a regular file
+    NotFound,          // no such trial
+    InvalidArgument,   // bad metadata, or the trial is not recording in this store
+    Sql,               // any other SQLite error (a bug)
+    PermissionDenied,  // the lab store's roles do not allow it (another operator's trial, an analyst inserting)
+    Unavailable,       // the lab store's server cannot be reached, or the connection was lost
   };
   TrialStoreError(Kind kind, const std::string& message, int sqlite_code = 0)
       : std::runtime_error(message), kind_(kind), sqlite_code_(sqlite_code) {}
   Kind kind() const noexcept { return kind_; }
   int sqliteCode() const noexcept { return sqlite_code_; }  // extended result code; 0 if not SQLite's
+  // The lab store's SQLSTATE ("53100", "42501", ...); empty for the SQLite workspace.
+  const std::string& sqlstate() const noexcept { return sqlstate_; }
+  TrialStoreError& withSqlstate(std::string state) {
+    sqlstate_ = std::move(state);
+    return *this;
+  }
 
  private:
   Kind kind_;
   int sqlite_code_;
+  std::string sqlstate_;
 };
 
 struct TrialId {
@@ -88,6 +98,16 @@ struct TrialMeta {
   std::string config_json;        // the engine configuration (gains, limits, references)
   std::vector<std::string> tags;  // sorted, without duplicates, when read back
   TrialEnd end;                   // how it ended (set by finishTrial / abandonTrial / open)
+  // Globally unique ("tr-" and 32 hex digits): the trial's name in every store it is synced to.
+  // beginTrial makes one when empty.
+  std::string trial_uid;
+  // The rig PC that recorded it (rig_identity.hpp); beginTrial fills both from this PC's identity
+  // when rig_id is empty.
+  std::string rig_id;
+  std::string rig_name;
+  // The lab store's database role that pushed it (the owner its row-level security checks); empty in
+  // a workspace file. Set by the lab store, never by the caller.
+  std::string recorded_by;
 };
 
 // One row of the trial list: what a browser shows without loading samples.
@@ -107,6 +127,20 @@ struct TrialSummary {
   double last_t_s = std::numeric_limits<double>::quiet_NaN();  // trial time of the last committed sample
   std::uint64_t event_count = 0;
   TrialEnd end;  // how it ended; outcome Unknown while recording
+  std::string trial_uid;
+  std::string rig_id;
+  std::string rig_name;
+  std::string recorded_by;             // lab store only
+  std::vector<std::string> synced_to;  // workspace only: the lab stores it was synced to (SyncMark::store_name)
+};
+
+// A trial's copy in a lab store, as the workspace that recorded it remembers it.
+struct SyncMark {
+  std::string store_uid;   // the lab store's identity (TrialStore::storeUid)
+  std::string store_name;  // how it was reached, without any password: "lab store host:5432/rrf"
+  std::int64_t remote_id = 0;
+  std::string content_sha256;  // the trial's TrialStore::contentHash, equal on both sides when synced
+  std::string synced_utc;
 };
 
 // A sample batch that does not read back as it was written: its checksum does not match its bytes, the
@@ -161,11 +195,16 @@ class TrialStore {
  public:
   // The workspace schema this build writes (PRAGMA user_version) and the application_id that marks
   // an RRF workspace ("RRFW").
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
   static constexpr std::int32_t kApplicationId = 0x52524657;
 
-  // Opens the workspace, creating it when the file is missing (or empty). Throws TrialStoreError.
-  static TrialStore open(const std::filesystem::path& file, const TrialStoreOptions& options = {});
+  // Opens a store by its location: a workspace file (created when missing or empty), or a PostgreSQL
+  // lab store given as a postgresql:// URI or a libpq connection string ("service=rrf-lab",
+  // "host=db dbname=rrf"; isLabStoreLocation). A location holding a password is refused: passwords
+  // belong in libpq's password or service file. Throws TrialStoreError.
+  static TrialStore open(const std::filesystem::path& location, const TrialStoreOptions& options = {});
+  // A postgresql:// or postgres:// URI, or a libpq key=value connection string.
+  static bool isLabStoreLocation(std::string_view location) noexcept;
 
   // A moved-from store may only be destroyed or assigned to.
   TrialStore(TrialStore&&) noexcept;
@@ -174,7 +213,11 @@ class TrialStore {
   // what was committed stays).
   ~TrialStore();
 
+  // The workspace file, or the lab store's location as given (a lab store's location holds no password).
   const std::filesystem::path& file() const noexcept;
+  // "trial store /path/ws.rrfw" or "lab store host:5432/rrf": how messages name this store.
+  std::string describe() const;
+  bool isLabStore() const noexcept;
 
   // Starts a trial ('recording') and returns its id.
   TrialId beginTrial(const TrialMeta& meta);
@@ -212,6 +255,25 @@ class TrialStore {
   std::vector<EngineEvent> loadEvents(TrialId id) const;
   void setNotes(TrialId id, std::string_view notes);
   void setTags(TrialId id, const std::vector<std::string>& tags);
+
+  // --- sync (lab_sync.hpp builds on these) ---
+  // The store's identity, made when it was created: the same however the store is reached.
+  std::string storeUid() const;
+  std::optional<TrialId> findTrial(std::string_view trial_uid) const;
+  // SHA-256 (64 hex digits) of what was recorded: the metadata fixed at recording (every field but
+  // notes, tags and recorded_by), every event and every sample batch's bytes, in a canonical order.
+  // The same on every backend for the same trial. Verifies every batch (a damaged one throws Corrupt).
+  std::string contentHash(TrialId id) const;
+  // Copies a trial that is not recording from `source` into this store, all in one transaction, and
+  // returns its id here. When this store holds a trial of that uid already, nothing is written and its
+  // id is returned (pushing twice stores it once). A damaged batch in the source throws Corrupt and
+  // writes nothing. The lab store keeps the source's content hash beside the copy.
+  TrialId copyTrialFrom(const TrialStore& source, TrialId id);
+  // The content hash the lab store kept when the trial was copied in ("" elsewhere).
+  std::string importedContentHash(TrialId id) const;
+  // The workspace's record of where its trials were synced (a lab store refuses recordSync).
+  void recordSync(TrialId id, const SyncMark& mark);
+  std::vector<SyncMark> syncMarks(TrialId id) const;
 
   // PRAGMA integrity_check: "ok", or SQLite's findings.
   std::string checkIntegrity() const;
