@@ -10,7 +10,8 @@ add_library(rrf_trial_cli STATIC
   rrf-trial/workspace_commands.cpp
   rrf-trial/identify_command.cpp
   rrf-trial/durability_command.cpp
-  rrf-trial/ccm_check.cpp)
+  rrf-trial/ccm_check.cpp
+  rrf-trial/lab_commands.cpp)
 target_include_directories(rrf_trial_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rrf-trial)
 # libmatio (Debian's libmatio-dev, found through its matio.pc): `rrf-trial export --mat` writes MAT files.
 find_package(PkgConfig REQUIRED)

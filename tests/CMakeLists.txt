@@ -1,4 +1,6 @@
 # One test executable per layer; gtest_discover_tests makes every TEST its own ctest case.
+# The trials tests record get this build's own rig identity file, not the developer's.
+set(RRF_TEST_RIG_ENV "RRF_RIG_FILE=${CMAKE_BINARY_DIR}/test-rig/rig.json")
 file(GLOB_RECURSE RRF_CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 add_executable(rrf_core_tests ${RRF_CORE_TEST_SOURCES})
 target_link_libraries(rrf_core_tests PRIVATE rrf::core SQLite::SQLite3 GTest::gtest GTest::gtest_main GTest::gmock)
@@ -7,7 +9,7 @@ target_compile_definitions(rrf_core_tests PRIVATE
   RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_include_directories(rrf_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/core)
 rrf_set_warnings(rrf_core_tests)
-gtest_discover_tests(rrf_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core)
+gtest_discover_tests(rrf_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS core ENVIRONMENT "${RRF_TEST_RIG_ENV}")
 
 # identify: the fit of the twin's parameters (Ceres). Its tests simulate trials on the twin, where the
 # truth is known.
@@ -30,7 +32,7 @@ if(RRF_HW_TEST_SOURCES)
     RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   target_include_directories(rrf_hw_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/hw ${CMAKE_CURRENT_SOURCE_DIR}/core)
   rrf_set_warnings(rrf_hw_tests)
-  gtest_discover_tests(rrf_hw_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS hw)
+  gtest_discover_tests(rrf_hw_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS hw ENVIRONMENT "${RRF_TEST_RIG_ENV}")
 endif()
 
 if(TARGET rrf-trial)
@@ -54,6 +56,6 @@ if(TARGET rrf_widgets)
     rrf_set_warnings(rrf_widget_tests)
     # Offscreen: the tests need no display.
     gtest_discover_tests(rrf_widget_tests DISCOVERY_TIMEOUT 60
-                         PROPERTIES LABELS widgets ENVIRONMENT QT_QPA_PLATFORM=offscreen)
+                         PROPERTIES LABELS widgets ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${RRF_TEST_RIG_ENV}")
   endif()
 endif()

@@ -266,6 +266,8 @@ int durabilityCommand(const DurabilityOptions& o, const std::string& workspace, 
   if (o.protocol.has_value() == o.resume.has_value())
     throw UsageError("give --protocol FILE (a new run) or --resume RUN (continue one)");
   if (workspace.empty()) throw UsageError("a durability run needs --workspace FILE (where its cycles are stored)");
+  if (TrialStore::isLabStoreLocation(workspace))
+    throw UsageError("--workspace: a durability run is recorded into a workspace file on this PC, not the lab store");
   TrialStore store = TrialStore::open(workspace);
   DurabilityLog log = DurabilityLog::open(workspace);
 

@@ -514,6 +514,13 @@ int execute(const Plan& p, std::ostream& out, std::ostream& err) {
   std::vector<ReportRow> rows;
   std::optional<TrialStore> store;
   ReportHeader header = p.header;
+  // A rig records into its own workspace file, never across the network (the control loop must not
+  // wait on a server): `rrf-trial sync` pushes the finished trials to the lab store.
+  if (TrialStore::isLabStoreLocation(p.workspace))
+    throw UsageError(
+        "--workspace: trials are recorded into a workspace file on this PC, not into the lab store "
+        "(push them with rrf-trial sync --workspace FILE --to " +
+        p.workspace + ")");
   if (!p.workspace.empty()) store.emplace(TrialStore::open(p.workspace));
   for (std::size_t a = 0; a < p.arms.size(); ++a) {
     const Arm& arm = p.arms[a];
@@ -630,6 +637,8 @@ int runCommand(const CommandLine& cl, const std::vector<std::string>& args, std:
       cl.command == "golden" || cl.command == "verify")
     return workspaceCommand(cl.command, cl.workspace, out, err);  // workspace_commands.cpp
   if (cl.command == "identify") return identifyCommand(cl.identify, out, err);
+  if (cl.command == "sync" || cl.command == "lab-init" || cl.command == "lab-user" || cl.command == "rig")
+    return labCommand(cl.command, cl.lab, out, err);  // lab_commands.cpp
   if (cl.command == "can-replay") {
     if (cl.files.size() != 1) throw UsageError("'can-replay' needs one candump -L log file");
     return canReplay(cl.files[0], cl.replay_summary, out, err);
@@ -662,7 +671,7 @@ int runTrialCli(const std::vector<std::string>& args, std::ostream& out, std::os
     err << "rrf-trial: twin parameters: " << e.what() << "\n";
     return 1;
   } catch (const TrialStoreError& e) {
-    err << "rrf-trial: workspace: " << e.what() << "\n";
+    err << "rrf-trial: " << e.what() << "\n";  // "trial store FILE: ..." or "lab store u@host:port/db: ..."
     return 1;
   } catch (const std::invalid_argument& e) {
     // A configuration the engine refuses: a usage error like the others.

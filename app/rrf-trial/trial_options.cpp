@@ -359,8 +359,11 @@ void defineRun(CLI::App& app, TrialOptions& o) {
 }
 
 CLI::Option* addWorkspaceFile(CLI::App& app, WorkspaceOptions& o) {
-  return app.add_option("--workspace", o.workspace, "the SQLite workspace the GUI uses (it must exist)")
-      ->type_name("FILE")
+  return app
+      .add_option("--workspace", o.workspace,
+                  "the workspace file the GUI uses (it must exist), or a lab store: a postgresql:// URI or a\n"
+                  "libpq connection string such as service=rrf-lab (passwords in ~/.pgpass, never here)")
+      ->type_name("LOCATION")
       ->required();
 }
 
@@ -386,7 +389,7 @@ void addTableFormat(CLI::App& app, WorkspaceOptions& o, bool csv) {
 void addComparisonOptions(CLI::App& app, WorkspaceOptions& o) {
   addWord<GroupBy>(
       app, "--group-by", [](const std::string& v) { return parseGroupBy(v); }, into(o.group_by),
-      "controller, footwear, tag or none", "one Table 3 column per group (default controller)");
+      "controller, footwear, tag, rig, operator or none", "one Table 3 column per group (default controller)");
   app.add_option_function<std::string>(
          "--baseline", [&o](const std::string& v) { o.baseline = toTrialId(v); },
          "each trial's deviation is from this trial (default: the golden trial, if any)")
@@ -399,9 +402,25 @@ void addComparisonOptions(CLI::App& app, WorkspaceOptions& o) {
 void defineWorkspaceCommands(CLI::App& app, CommandLine& cl) {
   WorkspaceOptions& o = cl.workspace;
   const std::string group = "Workspace commands";
-  CLI::App* list = app.add_subcommand("list", "the trials of a workspace, one a line")->group(group);
+  CLI::App* list = app.add_subcommand("list", "the trials of a workspace or lab store, one a line")->group(group);
   addWorkspaceFile(*list, o);
   addTableFormat(*list, o, true);
+  TrialFilter& f = o.filter;
+  const std::string by = "Filters (all must match)";
+  list->add_option("--rig", f.rig, "recorded by this rig (its name or id)")->type_name("RIG")->group(by);
+  list->add_option("--footwear", f.footwear, "this footwear id")->type_name("ID")->group(by);
+  list->add_option("--operator", f.operator_name, "this operator")->type_name("NAME")->group(by);
+  list->add_option("--tag", f.tag, "carrying this tag")->type_name("TAG")->group(by);
+  list->add_option("--controller", f.controller, "this controller (pid, adaptive, ...)")->type_name("NAME")->group(by);
+  list->add_option("--profile", f.profile, "this profile name")->type_name("NAME")->group(by);
+  list->add_option("--since", f.since_utc, "started on or after this UTC date or time")
+      ->type_name("YYYY-MM-DD")
+      ->check(check([](const std::string& v) { return utcDateProblem(v); }))
+      ->group(by);
+  list->add_option("--until", f.until_utc, "started on or before this UTC date (the whole day) or time")
+      ->type_name("YYYY-MM-DD")
+      ->check(check([](const std::string& v) { return utcDateProblem(v); }))
+      ->group(by);
 
   CLI::App* show =
       app.add_subcommand("show", "one trial: its setup, configuration, figures and adaptive estimates")->group(group);
@@ -448,6 +467,43 @@ void defineWorkspaceCommands(CLI::App& app, CommandLine& cl) {
                          ->group(group);
   addWorkspaceFile(*verify, o);
   addTableFormat(*verify, o, false);
+}
+
+void defineLabCommands(CLI::App& app, LabOptions& o) {
+  const std::string group = "Lab store (docs/lab-store.md)";
+  CLI::App* sync = app.add_subcommand("sync",
+                                      "push the workspace's finished trials to the lab store: once each (by trial\n"
+                                      "uid), one transaction a trial, verified by hashing both copies")
+                       ->group(group);
+  sync->add_option("--workspace", o.workspace, "this rig's workspace file")->type_name("FILE")->required();
+  sync->add_option("--to", o.lab, "the lab store: postgresql://HOST/DB or e.g. service=rrf-lab (no password here)")
+      ->type_name("LOCATION")
+      ->required();
+  addNumber(*sync, "--retry-for", o.retry_for_s, 0.0, 86400.0, "SECONDS",
+            "keep reconnecting to a lost lab store this long (default 120)");
+  sync->add_flag("--recheck", o.recheck, "hash the trials already synced on both sides again");
+  sync->add_option_function<std::string>(
+          "--format", [&o](const std::string& v) { o.json = v == "json"; }, "output format (default text)")
+      ->type_name("text|json")
+      ->check(check([](const std::string& v) {
+        return v == "text" || v == "json" ? std::string() : "expected text or json, got '" + v + "'";
+      }));
+
+  CLI::App* init = app.add_subcommand("lab-init",
+                                      "create the lab store's tables, roles (rrf_operator, rrf_analyst, rrf_admin),\n"
+                                      "grants and row-level security in an empty PostgreSQL database (admin)")
+                       ->group(group);
+  init->add_option("--lab", o.lab, "the database: postgresql://HOST/DB or a connection string")
+      ->type_name("LOCATION")
+      ->required();
+  CLI::App* user = app.add_subcommand("lab-user", "add a login to the lab store as operator, analyst or admin (admin)")
+                       ->group(group);
+  user->add_option("--lab", o.lab, "the lab store")->type_name("LOCATION")->required();
+  addText(*user, "--add", o.add_user, "NAME", "the login (lower-case letters, digits, _)");
+  addText(*user, "--role", o.role, "operator|analyst|admin", "what it may do");
+  CLI::App* rig = app.add_subcommand("rig", "this PC's rig identity (id and name), stored with every trial it records")
+                      ->group(group);
+  addText(*rig, "--name", o.rig_name, "NAME", "name this rig (kept with its id from now on)");
 }
 
 void defineIdentifyCommand(CLI::App& app, IdentifyOptions& o) {
@@ -545,6 +601,7 @@ void defineCommands(CLI::App& app, CommandLine& cl) {
   defineWorkspaceCommands(app, cl);
   defineIdentifyCommand(app, cl.identify);
   defineDurabilityCommands(app, cl);
+  defineLabCommands(app, cl.lab);
 
   CLI::App* replay = app.add_subcommand("can-replay", "decode a candump -L log frame by frame (NMT, SDO, PDO, EMCY...)")
                          ->group("The CAN path");

@@ -13,10 +13,12 @@
 
 #include "control/adaptive_controller.hpp"
 #include "durability_command.hpp"
+#include "lab_commands.hpp"
 #include "rig/rig_factory.hpp"
 #include "trial/sim_trial.hpp"
 #include "trial/store/trial_store.hpp"
 #include "trial/trial_comparison.hpp"
+#include "trial/trial_filter.hpp"
 #include "workspace_commands.hpp"  // TableFormat
 
 namespace rrf::cli {
@@ -67,6 +69,7 @@ struct WorkspaceOptions {
   std::optional<std::string> units;  // the word as given: its meaning differs between compare and export
   std::optional<std::string> csv, report, mat;
   bool clear = false;
+  TrialFilter filter;  // list: which trials
 };
 
 // identify: fit the twin's CCM parameters to recorded trials (identify_command.cpp).
@@ -93,6 +96,7 @@ struct CommandLine {
   IdentifyOptions identify;          // identify
   DurabilityOptions durability;      // durability, durability-list, durability-report
   std::string durability_workspace;  // durability-list, durability-report
+  LabOptions lab;                    // sync, lab-init, lab-user, rig
 };
 
 struct ParseResult {

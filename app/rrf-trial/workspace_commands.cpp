@@ -86,7 +86,12 @@ json summaryJson(const TrialSummary& t) {
           {"outcome_trip_cause",
            t.end.trip_cause == TripCause::None ? json(nullptr) : json(std::string(tripName(t.end.trip_cause)))},
           {"outcome_reason", t.end.reason},
-          {"ended_as", describeTrialEnd(t.end)}};
+          {"ended_as", describeTrialEnd(t.end)},
+          {"trial_uid", t.trial_uid},
+          {"rig_id", t.rig_id},
+          {"rig_name", t.rig_name},
+          {"recorded_by", t.recorded_by},
+          {"synced_to", t.synced_to}};
 }
 
 // The outcome's code for a table column: "-" while recording.
@@ -98,13 +103,14 @@ std::string outcomeCell(const TrialEnd& e) {
 
 TrialStore openExistingWorkspace(const std::filesystem::path& file) {
   std::error_code ec;
-  if (!std::filesystem::exists(file, ec))
+  if (!TrialStore::isLabStoreLocation(file.string()) && !std::filesystem::exists(file, ec))
     throw std::runtime_error("workspace " + file.string() + " does not exist (rrf-trial run --workspace creates one)");
   return TrialStore::open(file);
 }
 
-void listTrials(const TrialStore& store, TableFormat format, std::ostream& out) {
-  const auto trials = store.listTrials();
+void listTrials(const TrialStore& store, TableFormat format, std::ostream& out, const TrialFilter& filter) {
+  std::vector<TrialSummary> trials = store.listTrials();
+  std::erase_if(trials, [&](const TrialSummary& t) { return !matches(t, filter); });
   if (format == TableFormat::Json) {
     json j = json::array();
     for (const auto& t : trials) j.push_back(summaryJson(t));
@@ -113,19 +119,21 @@ void listTrials(const TrialStore& store, TableFormat format, std::ostream& out) 
   }
   if (format == TableFormat::Csv) {
     out << "id,started_utc,status,controller,mode,rate_hz,profile_name,operator,footwear_id,tags,sample_count,"
-           "last_t_s,event_count,outcome,outcome_reason\n";
+           "last_t_s,event_count,outcome,outcome_reason,trial_uid,rig_id,rig_name,recorded_by,synced_to\n";
     for (const auto& t : trials)
       out << t.id.value << ',' << t.started_utc << ',' << trialStatusName(t.status) << ',' << csvCell(t.controller)
           << ',' << t.mode << ',' << t.rate_hz << ',' << csvCell(t.profile_name) << ',' << csvCell(t.operator_name)
           << ',' << csvCell(t.footwear_id) << ',' << csvCell(t.tags.empty() ? "" : tagsText(t.tags)) << ','
           << t.sample_count << ',' << (std::isfinite(t.last_t_s) ? fixed(t.last_t_s, 3) : "") << ',' << t.event_count
-          << ',' << trialOutcomeName(t.end.outcome) << ',' << csvCell(t.end.reason) << "\n";
+          << ',' << trialOutcomeName(t.end.outcome) << ',' << csvCell(t.end.reason) << ',' << t.trial_uid << ','
+          << t.rig_id << ',' << csvCell(t.rig_name) << ',' << csvCell(t.recorded_by) << ','
+          << csvCell(t.synced_to.empty() ? "" : tagsText(t.synced_to)) << "\n";
     return;
   }
   out << "Workspace " << store.file().string() << ": " << trials.size() << " trial(s)\n";
   out << pad("id", 6) << pad("started (UTC)", 26) << pad("status", 12) << pad("outcome", 12) << pad("controller", 12)
       << pad("rate", 8) << pad("length", 10) << pad("samples", 10) << pad("events", 8) << pad("footwear", 12)
-      << pad("operator", 12) << "tags\n";
+      << pad("operator", 12) << pad("rig", 14) << pad("synced", 8) << "tags\n";
   for (const auto& t : trials) {
     // Every recorded sample (armed, running, stopping) at the trial's rate.
     const double duration = t.rate_hz > 0.0 ? static_cast<double>(t.sample_count) / t.rate_hz : 0.0;
@@ -134,7 +142,8 @@ void listTrials(const TrialStore& store, TableFormat format, std::ostream& out) 
         << pad(t.controller.empty() ? "-" : t.controller, 12) << pad(fixed(t.rate_hz, 0), 8)
         << pad(fixed(duration, 1, " s"), 10) << pad(std::to_string(t.sample_count), 10)
         << pad(std::to_string(t.event_count), 8) << pad(t.footwear_id.empty() ? "-" : t.footwear_id, 12)
-        << pad(t.operator_name.empty() ? "-" : t.operator_name, 12) << tagsText(t.tags) << "\n";
+        << pad(t.operator_name.empty() ? "-" : t.operator_name, 12) << pad(t.rig_name.empty() ? "-" : t.rig_name, 14)
+        << pad(t.synced_to.empty() ? "-" : "yes", 8) << tagsText(t.tags) << "\n";
   }
 }
 
@@ -721,7 +730,8 @@ void exportTrialsMat(const TrialStore& store, const std::vector<TrialId>& ids, c
 
 int verifyWorkspace(const std::filesystem::path& file, TableFormat format, std::ostream& out) {
   std::error_code ec;
-  if (!std::filesystem::exists(file, ec)) throw std::runtime_error("workspace " + file.string() + " does not exist");
+  if (!TrialStore::isLabStoreLocation(file.string()) && !std::filesystem::exists(file, ec))
+    throw std::runtime_error("workspace " + file.string() + " does not exist");
   std::optional<TrialStore> store;
   try {
     store.emplace(TrialStore::open(file));
@@ -761,7 +771,7 @@ int workspaceCommand(const std::string& command, const WorkspaceOptions& o, std:
   };
   if (command == "list") {
     TrialStore store = openExistingWorkspace(o.workspace);
-    listTrials(store, o.format, out);
+    listTrials(store, o.format, out, o.filter);
     return 0;
   }
   if (command == "verify") return verifyWorkspace(o.workspace, o.format, out);

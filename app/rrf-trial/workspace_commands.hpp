@@ -13,6 +13,7 @@
 #include "trial/store/trial_store.hpp"
 #include "trial/trial_comparison.hpp"
 #include "trial/trial_export.hpp"
+#include "trial/trial_filter.hpp"
 
 namespace rrf::cli {
 
@@ -28,7 +29,8 @@ int workspaceCommand(const std::string& command, const WorkspaceOptions& o, std:
 // TrialStoreError when it is not a workspace.
 TrialStore openExistingWorkspace(const std::filesystem::path& file);
 
-void listTrials(const TrialStore& store, TableFormat format, std::ostream& out);
+// The trials that match filter (all of them by default).
+void listTrials(const TrialStore& store, TableFormat format, std::ostream& out, const TrialFilter& filter = {});
 // Returns false when the trial has damaged sample batches (it says so; its figures leave them out).
 bool showTrial(const TrialStore& store, TrialId id, TableFormat format, std::ostream& out);
 // rrf-trial verify: every problem TrialStore::verify finds, one a line, then its summary. Returns the

@@ -111,6 +111,10 @@ std::vector<std::string> groupKeys(const TrialSummary& s, GroupBy g) {
       if (keys.empty()) keys.push_back("(none)");
       return keys;
     }
+    case GroupBy::Rig:  // by name, as people know their rigs; a trial recorded before rigs were named: "(none)"
+      return {s.rig_name.empty() ? std::string("(none)") : s.rig_name};
+    case GroupBy::Operator:
+      return {s.operator_name.empty() ? std::string("(none)") : s.operator_name};
   }
   return {"all"};
 }
@@ -156,12 +160,17 @@ const char* groupByName(GroupBy g) noexcept {
       return "footwear";
     case GroupBy::Tag:
       return "tag";
+    case GroupBy::Rig:
+      return "rig";
+    case GroupBy::Operator:
+      return "operator";
   }
   return "?";
 }
 
 std::optional<GroupBy> parseGroupBy(std::string_view s) noexcept {
-  for (GroupBy g : {GroupBy::None, GroupBy::Controller, GroupBy::Footwear, GroupBy::Tag})
+  for (GroupBy g :
+       {GroupBy::None, GroupBy::Controller, GroupBy::Footwear, GroupBy::Tag, GroupBy::Rig, GroupBy::Operator})
     if (s == groupByName(g)) return g;
   return std::nullopt;
 }

@@ -53,8 +53,9 @@ void setGoldenTrial(TrialStore& store, TrialId id);
 void clearGoldenTrial(TrialStore& store);
 std::optional<TrialId> goldenTrial(const TrialStore& store);
 
-enum class GroupBy { None, Controller, Footwear, Tag };
-const char* groupByName(GroupBy g) noexcept;  // "none" | "controller" | "footwear" | "tag"
+enum class GroupBy { None, Controller, Footwear, Tag, Rig, Operator };
+// "none" | "controller" | "footwear" | "tag" | "rig" | "operator"
+const char* groupByName(GroupBy g) noexcept;
 std::optional<GroupBy> parseGroupBy(std::string_view s) noexcept;
 
 // The steady window start rrf-trial uses when a trial does not say: min(5 s, duration / 2).

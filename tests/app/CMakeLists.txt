@@ -10,7 +10,7 @@ target_compile_definitions(rrf_app_tests PRIVATE
   RRF_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
   RRF_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 rrf_set_warnings(rrf_app_tests)
-gtest_discover_tests(rrf_app_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS app)
+gtest_discover_tests(rrf_app_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS app ENVIRONMENT "${RRF_TEST_RIG_ENV}")
 
 # The installed-style smoke run: the binary itself, as a newcomer runs it.
 # (a pipe with pipefail: the exit code and the output both count; PASS_REGULAR_EXPRESSION alone would

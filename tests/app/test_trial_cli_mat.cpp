@@ -4,7 +4,10 @@
 #include <matio.h>
 #include <stdlib.h>
 
+#include <algorithm>
 #include <bit>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -209,6 +212,71 @@ TEST_F(MatExport, NeedsATrialAndAWritableFile) {
   const CliRun bad = run({"export", "--workspace", ws_, "1", "--mat", (dir_ / "no-such-dir" / "x.mat").string()});
   EXPECT_EQ(bad.code, 1);
   EXPECT_NE(bad.err.find("no-such-dir"), std::string::npos) << bad.err;
+}
+
+// The file as an analyst opens it: Octave's `load` (Debian's octave package, which the README's test
+// command installs). Without octave-cli the test skips, unless RRF_TEST_OCTAVE_REQUIRED=1 (CI).
+TEST_F(MatExport, OctaveLoadsTheTrialsAndTheComparison) {
+  const bool required =
+      std::getenv("RRF_TEST_OCTAVE_REQUIRED") != nullptr && std::string(std::getenv("RRF_TEST_OCTAVE_REQUIRED")) == "1";
+  if (std::system("command -v octave-cli >/dev/null 2>&1") != 0) {
+    if (required) FAIL() << "octave-cli is not installed (RRF_TEST_OCTAVE_REQUIRED=1)";
+    GTEST_SKIP() << "octave-cli is not installed (apt-get install octave)";
+  }
+  const CliRun r = run({"run", "--controller", "adaptive", "--trials", "2", "--duration", "3", "--workspace", ws_,
+                        "--footwear", "shoe-7", "--tag", "dry"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string file = (dir_ / "trials.mat").string();
+  ASSERT_EQ(run({"export", "--workspace", ws_, "1", "2", "--mat", file}).code, 0);
+
+  // Octave prints what it loaded with every digit a double has; the values are compared to the store's.
+  const std::string script = (dir_ / "read.m").string();
+  {
+    std::FILE* f = std::fopen(script.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fprintf(f,
+                 "s = load('%s');\n"
+                 "t = s.trial_2;\n"
+                 "printf('n %%d\\n', numel(t.t_s));\n"
+                 "printf('controller %%s\\n', t.controller);\n"
+                 "printf('footwear %%s\\n', t.footwear_id);\n"
+                 "printf('tag %%s\\n', t.tags{1});\n"
+                 "printf('last_angle %%.17g\\n', t.ankle_joint_angle_rad(end));\n"
+                 "printf('angle_500 %%.17g\\n', t.ankle_joint_angle_rad(501));\n"
+                 "printf('last_cycle %%d\\n', t.cycle(end));\n"
+                 "k = find(strcmp(s.comparison.row_kind, 'trial') & s.comparison.trial_id == 2 & "
+                 "strcmp(s.comparison.joint, 'ankle'));\n"
+                 "printf('steady_rmse %%.17g\\n', s.comparison.steady_rmse_rad(k(1)));\n",
+                 file.c_str());
+    std::fclose(f);
+  }
+  const std::string out_file = (dir_ / "octave.out").string();
+  const int rc =
+      std::system(("octave-cli --no-gui --quiet --no-window-system " + script + " > " + out_file + " 2>&1").c_str());
+  std::string out;
+  {
+    std::FILE* f = std::fopen(out_file.c_str(), "r");
+    ASSERT_NE(f, nullptr);
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, f) != nullptr) out += buf;
+    std::fclose(f);
+  }
+  ASSERT_EQ(rc, 0) << out;
+  TrialStore store = TrialStore::open(ws_);
+  const auto samples = store.loadSamples(TrialId{2});
+  ComparisonOptions o;
+  const TrialComparison cmp = compareTrials(store, {TrialId{1}, TrialId{2}}, o);
+  const auto row =
+      std::find_if(cmp.rows.begin(), cmp.rows.end(), [](const ComparisonRow& x) { return x.summary.id.value == 2; });
+  ASSERT_NE(row, cmp.rows.end());
+  char want[512];
+  std::snprintf(want, sizeof want,
+                "n %zu\ncontroller adaptive\nfootwear shoe-7\ntag dry\nlast_angle %.17g\nangle_500 %.17g\n"
+                "last_cycle %llu\nsteady_rmse %.17g\n",
+                samples.size(), samples.back().axes[0].joint_angle_rad, samples[500].axes[0].joint_angle_rad,
+                static_cast<unsigned long long>(samples.back().cycle),
+                row->metrics.joints[jointIndex(Joint::Ankle)].metrics.steady_rmse_rad);
+  EXPECT_EQ(out, want);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "trial/store/crc32c.hpp"
 #include "trial/store/trial_outcome.hpp"
+#include "trial/store/unique_id.hpp"
 
 namespace rrf::store_detail {
 namespace {
@@ -16,9 +17,9 @@ using Kind = TrialStoreError::Kind;
 // PRAGMA arguments cannot be bound: the header values are literals below, checked here against the
 // constants the rest of the store uses.
 static_assert(TrialStore::kApplicationId == 1381123671, "update the PRAGMA application_id literals");
-static_assert(TrialStore::kSchemaVersion == 3, "add a migration step and update the schema literals");
+static_assert(TrialStore::kSchemaVersion == 4, "add a migration step and update the schema literals");
 
-// The current schema (version 3), as a new workspace gets it: version 2's tables, then the durability
+// The current schema (version 4), as a new workspace gets it: version 2's tables, then the durability
 // runs' (kDurabilityTables, which the 2 -> 3 step adds).
 //
 // STRICT tables: SQLite enforces the column types. The event doubles are ANY, not REAL, so SQLite
@@ -165,9 +166,39 @@ CREATE TABLE durability_notices (
 CREATE INDEX durability_notices_by_run ON durability_notices (run_id, id);
 )sql";
 
+// Version 4's additions, shared by a new workspace and the 3 -> 4 step (so that both have the same
+// columns, in the same order): every trial's globally unique id and the rig PC that recorded it, the
+// workspace's own identity (workspace_info.store_uid), and where each trial was synced to (trial_sync).
+// The unique index on trial_uid comes after the uids are filled (kSchemaV4UidIndex).
+constexpr const char* kSchemaV4Additions = R"sql(
+ALTER TABLE trials ADD COLUMN trial_uid TEXT NOT NULL DEFAULT '';
+ALTER TABLE trials ADD COLUMN rig_id TEXT NOT NULL DEFAULT '';
+ALTER TABLE trials ADD COLUMN rig_name TEXT NOT NULL DEFAULT '';
+CREATE TABLE workspace_info (
+  key TEXT PRIMARY KEY,
+  value TEXT NOT NULL
+) STRICT, WITHOUT ROWID;
+CREATE TABLE trial_sync (
+  trial_id INTEGER NOT NULL REFERENCES trials (id) ON DELETE CASCADE,
+  store_uid TEXT NOT NULL,
+  store_name TEXT NOT NULL,
+  remote_id INTEGER NOT NULL,
+  content_sha256 TEXT NOT NULL,
+  synced_utc TEXT NOT NULL,
+  PRIMARY KEY (trial_id, store_uid)
+) STRICT, WITHOUT ROWID;
+)sql";
+constexpr const char* kSchemaV4UidIndex = "CREATE UNIQUE INDEX trials_by_uid ON trials (trial_uid);";
+
+// The workspace's identity, made once (a sync names the stores it pushed to by theirs).
+void writeStoreUid(const Db& db, const char* what) {
+  Stmt st(db, "INSERT INTO workspace_info (key, value) VALUES ('store_uid', ?1)");
+  st.bind(1, randomUid("ws-")).run(what);
+}
+
 constexpr const char* kSchemaHeader = R"sql(
 PRAGMA application_id = 1381123671;
-PRAGMA user_version = 3;
+PRAGMA user_version = 4;
 )sql";
 
 // Version 0 -> 1. Version 0 was the prototype recorder's layout: trials without the provenance
@@ -350,10 +381,31 @@ void migrate2to3(const Db& db) {
   db.script("PRAGMA user_version = 3;", what);
 }
 
+// Version 3 -> 4: trial uids, rigs, the workspace's identity and its sync records. Every existing
+// trial gets a new random uid; its rig is unknown (''), since the file may have been recorded on
+// another PC than the one that opens it now.
+void migrate3to4(const Db& db) {
+  const char* what = "migrating the workspace from schema 3 to 4";
+  db.script(kSchemaV4Additions, what);
+  std::vector<std::int64_t> ids;
+  {
+    Stmt st(db, "SELECT id FROM trials ORDER BY id");
+    while (st.step(what)) ids.push_back(st.int64(0));
+  }
+  Stmt up(db, "UPDATE trials SET trial_uid = ?1 WHERE id = ?2");
+  for (const std::int64_t id : ids) {
+    const std::string uid = randomUid("tr-");
+    up.bind(1, uid).bind(2, id).run(what);
+  }
+  db.script(kSchemaV4UidIndex, what);
+  writeStoreUid(db, what);
+  db.script("PRAGMA user_version = 4;", what);
+}
+
 // kMigrationSteps[v] upgrades version v to v + 1.
 using MigrationStep = void (*)(const Db&);
 constexpr std::array<MigrationStep, TrialStore::kSchemaVersion> kMigrationSteps{&migrate0to1, &migrate1to2,
-                                                                                &migrate2to3};
+                                                                                &migrate2to3, &migrate3to4};
 
 std::int64_t pragmaInt(const Db& db, const char* sql, const char* what) {
   Stmt st(db, sql);
@@ -407,6 +459,9 @@ void checkHeader(const Db& db, const WorkspaceHeader& h) {
 void createSchema(const Db& db) {
   db.script(kSchemaV3Trials, "creating the workspace schema");
   db.script(kDurabilityTables, "creating the workspace schema");
+  db.script(kSchemaV4Additions, "creating the workspace schema");
+  db.script(kSchemaV4UidIndex, "creating the workspace schema");
+  writeStoreUid(db, "creating the workspace schema");
   db.script(kSchemaHeader, "creating the workspace schema");
   const WorkspaceHeader h = readHeader(db);
   if (h.application_id != TrialStore::kApplicationId || h.schema_version != TrialStore::kSchemaVersion)

@@ -341,7 +341,14 @@ PRAGMA user_version = 2;
     EXPECT_EQ(v.summary(), "2 trials, 6 batches: all intact");
   }
   RawDb raw(file, SQLITE_OPEN_READONLY);
-  EXPECT_EQ(raw.value("PRAGMA user_version"), "3");
+  EXPECT_EQ(raw.value("PRAGMA user_version"), std::to_string(TrialStore::kSchemaVersion));
+  // 3 -> 4: every trial got its own uid, the rig is unknown (recorded before rigs were named), and the
+  // workspace its identity.
+  EXPECT_EQ(raw.value("SELECT count(DISTINCT trial_uid) FROM trials WHERE trial_uid LIKE 'tr-%' AND "
+                      "length(trial_uid) = 35"),
+            "2");
+  EXPECT_EQ(raw.value("SELECT count(*) FROM trials WHERE rig_id = '' AND rig_name = ''"), "2");
+  EXPECT_EQ(raw.value("SELECT length(value) FROM workspace_info WHERE key = 'store_uid'"), "35");
   // Every batch's checksum is that of its bytes (none left at the migration's placeholder 0).
   sqlite3_stmt* st = nullptr;
   ASSERT_EQ(SQLITE_OK, sqlite3_prepare_v2(raw.get(), "SELECT data, data_crc32c FROM sample_batches", -1, &st, nullptr));

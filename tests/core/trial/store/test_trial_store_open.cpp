@@ -131,15 +131,15 @@ TEST(TrialStoreOpen, ANewerSchemaIsRefusedAndLeftUnchanged) {
   }
   {
     RawDb raw(file);  // what a future build would have written
-    raw.exec("PRAGMA user_version = 4; CREATE TABLE future_things (x);");
+    raw.exec("PRAGMA user_version = 5; CREATE TABLE future_things (x);");
   }
-  static_assert(TrialStore::kSchemaVersion == 3, "this test writes the version after this build's");
+  static_assert(TrialStore::kSchemaVersion == 4, "this test writes the version after this build's");
   const auto bytes = test::readBytes(file);
-  EXPECT_TRUE(refuses(file, Kind::NewerSchema, "schema version 4 is newer than this build reads (3)"));
+  EXPECT_TRUE(refuses(file, Kind::NewerSchema, "schema version 5 is newer than this build reads (4)"));
   EXPECT_EQ(test::readBytes(file), bytes);
   EXPECT_EQ(test::listFolder(dir.path()), std::vector<std::string>{"future.rrf"});
   RawDb raw(file, SQLITE_OPEN_READONLY);
-  EXPECT_EQ(raw.value("PRAGMA user_version"), "4");
+  EXPECT_EQ(raw.value("PRAGMA user_version"), "5");
   EXPECT_EQ(raw.value("SELECT status FROM trials"), "complete");
 }
 
