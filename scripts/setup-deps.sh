@@ -4,6 +4,8 @@
 # busybox-static, cpio, file: the real-SocketCAN stage (scripts/vcan-qemu) and the can-utils round trips.
 # libcli11-dev: rrf-trial's command-line parser (header-only). libceres-dev: the solver of rig identification.
 # libmatio-dev: the MAT files of `rrf-trial export --mat`.
+# postgresql (Debian 12: 15) + libpq-dev: the lab store tests' throwaway server (scripts/pg-test-cluster.sh,
+# own directory and port; Debian's default cluster, which installing it creates, is left alone) and libpq.
 set -euo pipefail
 
 packages=(
@@ -12,6 +14,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   qtbase5-dev libqwt-qt5-dev libqt5svg5-dev
   libsqlite3-dev libceres-dev libmatio-dev
+  postgresql libpq-dev
   clang libclang-rt-14-dev
   can-utils qemu-system-x86 busybox-static cpio file
 )

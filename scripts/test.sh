@@ -4,6 +4,8 @@
 # threads hammer its queues and mailbox there), the libFuzzer targets for a bounded time, and the
 # SocketCAN tests on a real kernel with vcan inside qemu (the guest's clock is qemu's instruction
 # counter, so a loaded host cannot make its real-time trials fail), and the release preset builds.
+# The dev tests include the lab store tests (label labstore), against a throwaway PostgreSQL cluster
+# started in a fresh temp dir (scripts/pg-test-cluster.sh) and stopped when this script exits, however.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -12,6 +14,17 @@ bash scripts/setup-deps.sh
 echo "== build (dev preset)"
 cmake --preset dev >/dev/null
 cmake --build --preset dev
+
+echo "== throwaway PostgreSQL cluster for the lab store tests (scripts/pg-test-cluster.sh)"
+pg_dir=$(mktemp -d /tmp/rrf-pg.XXXXXX)
+stop_pg() {
+  bash scripts/pg-test-cluster.sh stop "$pg_dir" || true
+  rm -rf "$pg_dir"
+}
+trap stop_pg EXIT
+trap 'exit 1' INT TERM HUP  # so that the EXIT trap runs on these too
+pg_env=$(bash scripts/pg-test-cluster.sh start "$pg_dir")
+eval "$pg_env"
 
 echo "== tests (dev preset)"
 ctest --preset dev
