@@ -33,6 +33,30 @@ if(RRF_HW_TEST_SOURCES)
   gtest_discover_tests(rrf_hw_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS hw)
 endif()
 
+# labstore: the PostgreSQL lab store against a real server. scripts/pg-test-cluster.sh starts a throwaway
+# cluster and exports RRF_TEST_LAB_STORE...; without it the tests skip, or fail when
+# RRF_TEST_LAB_STORE_REQUIRED=1 (scripts/test.sh). Each test has a database of its own, so they run in
+# parallel; a test whose name contains ServerStop stops the server, so those are discovered apart
+# (label labstore-fault, which -L labstore matches too) and run alone (RUN_SERIAL).
+file(GLOB_RECURSE RRF_LABSTORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/labstore/*.cpp)
+if(RRF_LABSTORE_TEST_SOURCES)
+  find_package(PkgConfig REQUIRED)
+  if(NOT TARGET PkgConfig::LIBPQ)
+    pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
+  endif()
+  add_executable(rrf_labstore_tests ${RRF_LABSTORE_TEST_SOURCES})
+  target_link_libraries(rrf_labstore_tests PRIVATE rrf::core PkgConfig::LIBPQ
+                        GTest::gtest GTest::gtest_main GTest::gmock)
+  target_include_directories(rrf_labstore_tests PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/labstore ${PROJECT_SOURCE_DIR}/core)
+  target_compile_definitions(rrf_labstore_tests PRIVATE RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  rrf_set_warnings(rrf_labstore_tests)
+  gtest_discover_tests(rrf_labstore_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-*ServerStop*"
+                       PROPERTIES LABELS labstore TIMEOUT 300)
+  gtest_discover_tests(rrf_labstore_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "*ServerStop*"
+                       PROPERTIES LABELS labstore-fault RUN_SERIAL TRUE TIMEOUT 300)
+endif()
+
 if(TARGET rrf-trial)
   add_subdirectory(app)
 endif()
