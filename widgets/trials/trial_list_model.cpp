@@ -77,6 +77,18 @@ QString TrialListModel::startedText(const std::string& iso_utc) {
   return s;
 }
 
+QString TrialListModel::syncedText(const TrialSummary& t) {
+  return t.synced_to.empty() ? QString() : QString(QChar(0x2713));  // CHECK MARK
+}
+
+QString TrialListModel::syncedToolTip(const TrialSummary& t) {
+  if (t.synced_to.empty()) return {};
+  QStringList stores;
+  for (const auto& s : t.synced_to) stores << qs(s);
+  if (stores.size() == 1) return tr("Synced to %1").arg(stores.front());
+  return tr("Synced to:\n%1").arg(stores.join(QStringLiteral("\n")));
+}
+
 QVariant TrialListModel::data(const QModelIndex& index, int role) const {
   const TrialSummary* t = trialAt(index.row());
   if (t == nullptr || index.column() < 0 || index.column() >= kColumns) return {};
@@ -89,6 +101,8 @@ QVariant TrialListModel::data(const QModelIndex& index, int role) const {
        t->end.outcome == TrialOutcome::Incomplete))
     return QBrush(QColor(0xb7, 0x1c, 0x1c));
   if (role == Qt::ToolTipRole && index.column() == Outcome) return qs(describeTrialEnd(t->end));
+  if (role == Qt::ToolTipRole && index.column() == Synced) return syncedToolTip(*t);
+  if (role == Qt::ToolTipRole && index.column() == Rig && !t->rig_id.empty()) return tr("Rig PC %1").arg(qs(t->rig_id));
   if (role == Qt::FontRole && golden) {
     QFont f;
     f.setBold(true);
@@ -100,6 +114,7 @@ QVariant TrialListModel::data(const QModelIndex& index, int role) const {
         "committed before are kept.");
   if (role == Qt::TextAlignmentRole && (index.column() == Id || index.column() == Duration))
     return QVariant(Qt::AlignRight | Qt::AlignVCenter);
+  if (role == Qt::TextAlignmentRole && index.column() == Synced) return QVariant(Qt::AlignCenter);
   if (role != Qt::DisplayRole) return {};
   switch (static_cast<Column>(index.column())) {
     case Id:
@@ -120,12 +135,16 @@ QVariant TrialListModel::data(const QModelIndex& index, int role) const {
       return qs(t->operator_name);
     case Footwear:
       return qs(t->footwear_id);
+    case Rig:
+      return t->rig_name.empty() ? QStringLiteral("-") : qs(t->rig_name);
     case Tags:
       return tagsText(t->tags);
     case Duration:
       return durationText(*t);
     case Golden:
       return golden ? tr("golden") : QString();
+    case Synced:
+      return syncedText(*t);
     case kColumns:
       break;
   }
@@ -154,12 +173,16 @@ QVariant TrialListModel::headerData(int section, Qt::Orientation orientation, in
       return tr("Operator");
     case Footwear:
       return tr("Footwear");
+    case Rig:
+      return tr("Rig");
     case Tags:
       return tr("Tags");
     case Duration:
       return tr("Duration");
     case Golden:
       return tr("Golden");
+    case Synced:
+      return tr("Synced");
     case kColumns:
       break;
   }

@@ -2,8 +2,9 @@
 // The workspace's trials as a table (one row per trial, newest last): id, start time, status (with
 // 'incomplete' for a trial whose process died), outcome (how it ended: completed, stopped, e-stop,
 // trip, quit, incomplete; the tooltip says it in full, e.g. the trip's reason), controller, mode,
-// profile, operator, footwear, tags, duration, golden mark. Reads TrialStore::listTrials() - no samples
-// are loaded.
+// profile, operator, footwear, rig (the rig PC that recorded it, "-" when unknown), tags, duration,
+// golden mark, synced (a check mark when the workspace pushed the trial to a lab store; the tooltip
+// names the stores). Reads TrialStore::listTrials() - no samples are loaded.
 #include <QAbstractTableModel>
 #include <optional>
 #include <vector>
@@ -25,9 +26,11 @@ class TrialListModel : public QAbstractTableModel {
     Profile,
     Operator,
     Footwear,
+    Rig,
     Tags,
     Duration,
     Golden,
+    Synced,
     kColumns
   };
   // The trial id of a row, for Qt::UserRole.
@@ -56,6 +59,10 @@ class TrialListModel : public QAbstractTableModel {
   static QString outcomeText(const TrialEnd& end);
   // "2025-01-31 14:05:09" (UTC, no milliseconds) from the store's ISO 8601 text.
   static QString startedText(const std::string& iso_utc);
+  // The Synced cell: a check mark when the trial was synced to a lab store, empty otherwise.
+  static QString syncedText(const TrialSummary& t);
+  // "Synced to lab store db.lab:5432/rrf", or "Synced to:" and one line per store; empty when not synced.
+  static QString syncedToolTip(const TrialSummary& t);
 
  private:
   std::vector<TrialSummary> trials_;

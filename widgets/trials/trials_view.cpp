@@ -73,7 +73,11 @@ TrialsView::TrialsView(Workspace& workspace, QWidget* parent) : QWidget(parent),
   setObjectName(QStringLiteral("trials-view"));
   buildUi();
   connect(&workspace_, &Workspace::trialsChanged, this, &TrialsView::reload);
-  connect(&workspace_, &Workspace::opened, this, [this] { cache_.clear(); });
+  connect(&workspace_, &Workspace::opened, this, [this] {
+    cache_.clear();
+    showStoreKind();
+  });
+  showStoreKind();
   reload();
 }
 
@@ -90,6 +94,8 @@ void TrialsView::buildUi() {
   group_box_->addItem(tr("controller"), static_cast<int>(GroupBy::Controller));
   group_box_->addItem(tr("footwear"), static_cast<int>(GroupBy::Footwear));
   group_box_->addItem(tr("tag"), static_cast<int>(GroupBy::Tag));
+  group_box_->addItem(tr("rig"), static_cast<int>(GroupBy::Rig));
+  group_box_->addItem(tr("operator"), static_cast<int>(GroupBy::Operator));
   group_box_->addItem(tr("none (all trials)"), static_cast<int>(GroupBy::None));
   connect(group_box_, QOverload<int>::of(&QComboBox::activated), this,
           [this](int i) { setGroupBy(static_cast<GroupBy>(group_box_->itemData(i).toInt())); });
@@ -115,6 +121,11 @@ void TrialsView::buildUi() {
       tr("Fit the twin's CCM parameters (friction, inertias, cables, drive lag) to the selected trials"));
   connect(identify_button_, &QPushButton::clicked, this, [this] { (void)openIdentifyDialog(); });
   bar->addWidget(identify_button_);
+  sync_button_ = new QPushButton(tr("Sync..."), this);
+  sync_button_->setObjectName(QStringLiteral("trials-sync"));
+  sync_button_->setToolTip(tr("Push the workspace's finished trials to the lab store (File > Sync to lab store...)"));
+  connect(sync_button_, &QPushButton::clicked, this, &TrialsView::syncRequested);
+  bar->addWidget(sync_button_);
   export_button_ = new QToolButton(this);
   export_button_->setText(tr("Export"));
   export_button_->setPopupMode(QToolButton::InstantPopup);
@@ -222,7 +233,9 @@ void TrialsView::buildUi() {
   });
   edit->addWidget(save_edit_);
   list_layout->addLayout(edit);
-  top->addWidget(titled(tr("Trials in the workspace"), list_box, nullptr, top));
+  QWidget* list_titled = titled(tr("Trials in the workspace"), list_box, nullptr, top);
+  list_title_ = list_titled->findChild<QLabel*>(QString(), Qt::FindDirectChildrenOnly);
+  top->addWidget(list_titled);
   auto* comparison_box = new QWidget(top);
   auto* comparison_layout = new QVBoxLayout(comparison_box);
   comparison_layout->setContentsMargins(0, 0, 0, 0);
@@ -316,6 +329,20 @@ void TrialsView::buildUi() {
   // The bar asks about the trials selected when it was opened: another selection closes it.
   connect(table_->selectionModel(), &QItemSelectionModel::selectionChanged, this, [this] { hideDeleteConfirmation(); });
   connect(table_->selectionModel(), &QItemSelectionModel::currentRowChanged, this, &TrialsView::updateEditor);
+}
+
+void TrialsView::showStoreKind() {
+  // A lab store is browsed, never synced from; a workspace file is what the rig pushes.
+  const bool lab = workspace_.isLabStore();
+  sync_button_->setVisible(!lab && sync_offered_);
+  if (list_title_)
+    list_title_->setText(
+        QStringLiteral("<b>%1</b>").arg(lab ? tr("Trials in the lab store") : tr("Trials in the workspace")));
+}
+
+void TrialsView::setSyncOffered(bool offered) {
+  sync_offered_ = offered;
+  showStoreKind();
 }
 
 void TrialsView::showMessage(const QString& text, bool error) {

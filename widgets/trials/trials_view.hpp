@@ -21,6 +21,10 @@
 // a selected trial's transmission error against the joint's displacement, measured and as a model
 // simulates it (the twin the trial recorded, or a result of the session).
 //
+// Sync... (shown when the window offers it, setSyncOffered, and the store is a workspace file) asks for
+// the sync dialog (syncRequested; lab_sync_dialog.hpp). On a lab store the table is titled so, and
+// every refusal of the store's roles (another operator's trial, an analyst's login) is its message.
+//
 // Every export returns the error (naming the file and why) or nothing; the menu actions show it.
 // GUI thread only.
 #include <QString>
@@ -89,6 +93,9 @@ class TrialsView : public QWidget {
   IdentificationResults& identificationResults() const { return *results_; }
   HysteresisView* hysteresisView() const { return hysteresis_; }
   QPushButton* identifyButton() const { return identify_button_; }
+  // The Sync... button: hidden unless offered and the store is a workspace file.
+  QPushButton* syncButton() const { return sync_button_; }
+  void setSyncOffered(bool offered);
   QTabWidget* cycleTabs() const { return cycle_tabs_; }
   // Shows the Hysteresis tab (it computes its series only while shown).
   void showHysteresis();
@@ -130,6 +137,7 @@ class TrialsView : public QWidget {
 
  Q_SIGNALS:
   void errorShown(const QString& message);
+  void syncRequested();
   void selectionUpdated();
 
  private:
@@ -138,6 +146,7 @@ class TrialsView : public QWidget {
   void updateEditor();
   void updateGaitCycleView();
   void showMessage(const QString& text, bool error);
+  void showStoreKind();
   void hideDeleteConfirmation();
   bool eventFilter(QObject* watched, QEvent* event) override;
   // Renders the three plots to PNG bytes for a report.
@@ -180,6 +189,9 @@ class TrialsView : public QWidget {
   GaitCyclePlot* cycles_ = nullptr;
   RmseBarChart* bars_ = nullptr;
   QPushButton* identify_button_ = nullptr;
+  QPushButton* sync_button_ = nullptr;
+  bool sync_offered_ = false;
+  QLabel* list_title_ = nullptr;
   IdentificationResults* results_ = nullptr;
   IdentifyDialog* identify_dialog_ = nullptr;
   QTabWidget* cycle_tabs_ = nullptr;

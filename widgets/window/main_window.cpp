@@ -46,6 +46,9 @@
 #include "reference/contact_torque.hpp"
 #include "reference/sine_reference.hpp"
 #include "trial/store/trial_outcome.hpp"
+#include "trials/lab_store_dialog.hpp"
+#include "trials/lab_store_window.hpp"
+#include "trials/lab_sync_dialog.hpp"
 #include "trials/trial_info_panel.hpp"
 #include "trials/trials_view.hpp"
 #include "window/about_box.hpp"
@@ -187,6 +190,8 @@ void MainWindow::buildPlots() {
   trials_ = new TrialsView(workspace_, tabs_);
   tabs_->addTab(trials_, tr("Trials"));
   connect(trials_, &TrialsView::errorShown, this, [this](const QString& m) { statusBar()->showMessage(m, 10000); });
+  trials_->setSyncOffered(true);
+  connect(trials_, &TrialsView::syncRequested, this, [this] { (void)openSyncDialog(); });
   // The Trials view gets the whole window: the operating docks step aside while it is shown and come
   // back with the Live tab (View lists them to bring one back meanwhile).
   connect(tabs_, &QTabWidget::currentChanged, this, [this](int index) {
@@ -391,6 +396,15 @@ void MainWindow::buildMenus() {
     if (!f.isEmpty()) (void)openWorkspace(f);
   });
   file->addSeparator();
+  QAction* sync = file->addAction(tr("Sync to lab store..."));
+  sync->setObjectName(QStringLiteral("action-sync-lab-store"));
+  sync->setToolTip(tr("Push the workspace's finished trials to the lab store"));
+  connect(sync, &QAction::triggered, this, [this] { (void)openSyncDialog(); });
+  QAction* lab = file->addAction(tr("Connect to lab store..."));
+  lab->setObjectName(QStringLiteral("action-connect-lab-store"));
+  lab->setToolTip(tr("Browse every rig's trials in the lab store, in a window of its own"));
+  connect(lab, &QAction::triggered, this, [this] { (void)openLabStoreDialog(); });
+  file->addSeparator();
   QAction* quit = file->addAction(tr("Quit"));
   quit->setShortcut(QKeySequence::Quit);
   connect(quit, &QAction::triggered, this, &QWidget::close);
@@ -468,6 +482,27 @@ void MainWindow::buildMenus() {
   QAction* about = help->addAction(tr("About RRF Workbench"));
   about->setObjectName(QStringLiteral("action-about"));
   connect(about, &QAction::triggered, this, [this] { showAboutBox(this); });
+}
+
+LabSyncDialog* MainWindow::openSyncDialog() {
+  if (!sync_dialog_) sync_dialog_ = new LabSyncDialog(workspace_, this);
+  sync_dialog_->show();
+  sync_dialog_->raise();
+  sync_dialog_->activateWindow();
+  return sync_dialog_;
+}
+
+LabStoreDialog* MainWindow::openLabStoreDialog() {
+  if (!lab_dialog_) {
+    lab_dialog_ = new LabStoreDialog(this);
+    connect(lab_dialog_, &LabStoreDialog::connected, this, [this](LabStoreWindow* w) {
+      events_->addItem(tr("browsing %1 in its own window").arg(w->workspace().describe()));
+    });
+  }
+  lab_dialog_->show();
+  lab_dialog_->raise();
+  lab_dialog_->activateWindow();
+  return lab_dialog_;
 }
 
 std::optional<QString> MainWindow::openWorkspace(const QString& path) {

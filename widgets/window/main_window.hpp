@@ -7,6 +7,10 @@
 // Every trial started from Operate is recorded into the workspace (File > Open workspace...; by
 // default <AppDataLocation>/workspace.rrfw) with the Trial info panel's operator, footwear, tags and
 // notes; a recording failure stops the trial and is shown (event log, status bar, a message box).
+//
+// The lab store: File > Sync to lab store... (and Sync... in the Trials view) pushes the workspace's
+// finished trials (lab_sync_dialog.hpp); File > Connect to lab store... opens a separate window that
+// browses it (lab_store_dialog.hpp, lab_store_window.hpp). Recording stays in the local workspace.
 #include <QByteArray>
 #include <QMainWindow>
 #include <QPointer>
@@ -36,6 +40,8 @@ class ControlPanel;
 class DurabilityView;
 class EStopGuard;
 class GainsPanel;
+class LabStoreDialog;
+class LabSyncDialog;
 class LivePlot;
 class ProfilePanel;
 class RigStatusPanel;
@@ -63,6 +69,12 @@ class MainWindow : public QMainWindow {
   std::optional<QString> openWorkspace(const QString& path);
   // Creates a workspace at a path where no file is yet and opens it (File > New workspace...).
   std::optional<QString> newWorkspace(const QString& path);
+  // File > Sync to lab store...: shows the sync dialog (not modal; made on first use) and returns it.
+  LabSyncDialog* openSyncDialog();
+  // File > Connect to lab store...: shows the connect dialog (not modal) and returns it.
+  LabStoreDialog* openLabStoreDialog();
+  LabSyncDialog* syncDialog() const { return sync_dialog_; }
+  LabStoreDialog* labStoreDialog() const { return lab_dialog_; }
   // View > Reset layout: the docks, toolbar and plots as on the first start.
   void resetLayout();
   // Shows the Live or the Trials tab.
@@ -138,6 +150,8 @@ class MainWindow : public QMainWindow {
   TrialsView* trials_ = nullptr;
   DurabilityView* durability_ = nullptr;
   QString workspace_message_;
+  LabSyncDialog* sync_dialog_ = nullptr;
+  LabStoreDialog* lab_dialog_ = nullptr;
   std::vector<QDockWidget*> hidden_docks_;  // while the Trials tab is shown
   std::array<LivePlot*, 5> plots_{};
   ControlPanel* control_ = nullptr;
