@@ -6,6 +6,7 @@
 # libmatio-dev: the MAT files of `rrf-trial export --mat`.
 # postgresql (Debian 12: 15) + libpq-dev: the lab store tests' throwaway server (scripts/pg-test-cluster.sh,
 # own directory and port; Debian's default cluster, which installing it creates, is left alone) and libpq.
+# octave: the MAT export's test loads the file with Octave's `load`, as an analyst would.
 set -euo pipefail
 
 packages=(
@@ -14,7 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   qtbase5-dev libqwt-qt5-dev libqt5svg5-dev
   libsqlite3-dev libceres-dev libmatio-dev
-  postgresql libpq-dev
+  postgresql libpq-dev octave
   clang libclang-rt-14-dev
   can-utils qemu-system-x86 busybox-static cpio file
 )

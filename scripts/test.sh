@@ -25,6 +25,7 @@ trap stop_pg EXIT
 trap 'exit 1' INT TERM HUP  # so that the EXIT trap runs on these too
 pg_env=$(bash scripts/pg-test-cluster.sh start "$pg_dir")
 eval "$pg_env"
+export RRF_TEST_OCTAVE_REQUIRED=1  # setup-deps installed Octave: the MAT export is loaded with it
 
 echo "== tests (dev preset)"
 ctest --preset dev

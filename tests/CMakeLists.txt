@@ -47,16 +47,22 @@ if(RRF_LABSTORE_TEST_SOURCES)
     pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
   endif()
   add_executable(rrf_labstore_tests ${RRF_LABSTORE_TEST_SOURCES})
-  target_link_libraries(rrf_labstore_tests PRIVATE rrf::core PkgConfig::LIBPQ
+  # SQLite: the tests damage a workspace file below the store; rrf-trial: the sync's fault and
+  # concurrency tests run `rrf-trial sync` as the separate process a rig runs.
+  target_link_libraries(rrf_labstore_tests PRIVATE rrf::core PkgConfig::LIBPQ SQLite::SQLite3
                         GTest::gtest GTest::gtest_main GTest::gmock)
+  if(TARGET rrf-trial)
+    target_compile_definitions(rrf_labstore_tests PRIVATE RRF_TRIAL_BIN="$<TARGET_FILE:rrf-trial>")
+    add_dependencies(rrf_labstore_tests rrf-trial)
+  endif()
   target_include_directories(rrf_labstore_tests PRIVATE
-    ${CMAKE_CURRENT_SOURCE_DIR}/labstore ${PROJECT_SOURCE_DIR}/core)
+    ${CMAKE_CURRENT_SOURCE_DIR}/labstore ${CMAKE_CURRENT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/core)
   target_compile_definitions(rrf_labstore_tests PRIVATE RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   rrf_set_warnings(rrf_labstore_tests)
   gtest_discover_tests(rrf_labstore_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-*ServerStop*"
-                       PROPERTIES LABELS labstore TIMEOUT 300)
+                       PROPERTIES LABELS labstore TIMEOUT 600 ENVIRONMENT "${RRF_TEST_RIG_ENV}")
   gtest_discover_tests(rrf_labstore_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "*ServerStop*"
-                       PROPERTIES LABELS labstore-fault RUN_SERIAL TRUE TIMEOUT 300)
+                       PROPERTIES LABELS labstore-fault RUN_SERIAL TRUE TIMEOUT 600 ENVIRONMENT "${RRF_TEST_RIG_ENV}")
 endif()
 
 if(TARGET rrf-trial)

@@ -251,7 +251,10 @@ struct TrialStore::Impl {
     }
   }
 
-  [[noreturn]] void fail(Kind kind, std::string_view what) const { backend->fail(kind, what); }
+  [[noreturn]] void fail(Kind kind, std::string_view what) const {
+    backend->fail(kind, what);
+    throw TrialStoreError(kind, std::string(what));  // not reached: the backend's fail throws
+  }
 
   // A trial's committed samples into out. A damaged batch is added to damaged and skipped, or with
   // damaged null thrown (Corrupt, naming the store, trial, batch and time range).
