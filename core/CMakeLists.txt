@@ -12,10 +12,15 @@ file(GLOB_RECURSE RRF_CORE_SOURCES CONFIGURE_DEPENDS
 
 configure_file(common/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/common/version.hpp @ONLY)
 
+# The PostgreSQL lab store (trial/store/pg_*.cpp, lab_schema.cpp) talks to the server through libpq.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
+
 add_library(rrf_core STATIC ${RRF_CORE_SOURCES})
 add_library(rrf::core ALIAS rrf_core)
 target_include_directories(rrf_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(rrf_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3)
+target_link_libraries(rrf_core PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json SQLite::SQLite3
+                                      PkgConfig::LIBPQ)
 target_compile_definitions(rrf_core PUBLIC EIGEN_MPL2_ONLY)
 # The source tree's resources, the last place common/resource_paths.cpp looks (running from a build tree).
 set_source_files_properties(common/resource_paths.cpp PROPERTIES
