@@ -57,3 +57,18 @@ if(TARGET rrf_widgets)
                          PROPERTIES LABELS widgets ENVIRONMENT QT_QPA_PLATFORM=offscreen)
   endif()
 endif()
+
+# labstore: the PostgreSQL lab store, against the throwaway cluster RRF_TEST_LAB_STORE names (a
+# superuser's connection string); without it the tests skip (fail with RRF_TEST_LAB_STORE_REQUIRED=1).
+file(GLOB RRF_LABSTORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/labstore/*.cpp)
+if(RRF_LABSTORE_TEST_SOURCES)
+  if(NOT TARGET PkgConfig::LIBPQ)
+    find_package(PkgConfig REQUIRED)
+    pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
+  endif()
+  add_executable(rrf_labstore_tests ${RRF_LABSTORE_TEST_SOURCES})
+  target_link_libraries(rrf_labstore_tests PRIVATE rrf::core GTest::gtest GTest::gtest_main PkgConfig::LIBPQ)
+  target_include_directories(rrf_labstore_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/labstore)
+  rrf_set_warnings(rrf_labstore_tests)
+  gtest_discover_tests(rrf_labstore_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS labstore)
+endif()
