@@ -21,9 +21,12 @@
 # (created if missing) and DIR is handed to it; run as anyone else, it runs as that user. DIR must be
 # reachable by that user (anything under /tmp is) and short enough for a socket path.
 #
-# Small and fast, as a throwaway test cluster may be: fsync=off, synchronous_commit=off and
-# full_page_writes=off (an operating-system crash could lose or corrupt it; a server crash, which is
-# what stop-immediate simulates, still recovers from the WAL), shared_buffers=16MB, max_connections=100.
+# Small and fast, as a throwaway test cluster may be: fsync=off and full_page_writes=off (an
+# operating-system crash could lose or corrupt it; a server crash, which is what stop-immediate
+# simulates, still recovers from the WAL), shared_buffers=16MB, max_connections=100. And
+# synchronous_commit=off, as a lab may configure its server for speed: a server crash then loses the
+# last commits it acknowledged, unless a session asks for synchronous_commit=on, which the lab store
+# client does (pg_backend.cpp) and the fault tests check.
 set -euo pipefail
 
 readonly first_port=55432 port_tries=100 server_user=rrf-pgtest superuser=rrf_ci
@@ -152,6 +155,7 @@ max_connections = 100
 shared_buffers = 16MB
 # No fsync: an operating-system crash could lose this cluster, a server crash still recovers.
 fsync = off
+# Acknowledged commits may be lost in a server crash unless the session sets it on (see above).
 synchronous_commit = off
 full_page_writes = off
 max_wal_size = 256MB

@@ -75,6 +75,12 @@ if(TARGET rrf_widgets)
   if(RRF_WIDGET_TEST_SOURCES)
     add_executable(rrf_widget_tests ${RRF_WIDGET_TEST_SOURCES})
     target_link_libraries(rrf_widget_tests PRIVATE rrf::widgets Qt5::Test GTest::gtest GTest::gmock)
+    # The lab store UI test makes its scratch database with libpq.
+    if(NOT TARGET PkgConfig::LIBPQ)
+      find_package(PkgConfig REQUIRED)
+      pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
+    endif()
+    target_link_libraries(rrf_widget_tests PRIVATE PkgConfig::LIBPQ)
     # The one-loop test runs rrf-trial's command line beside the workbench's session.
     if(TARGET rrf_trial_cli)
       target_link_libraries(rrf_widget_tests PRIVATE rrf_trial_cli nlohmann_json::nlohmann_json)
@@ -88,19 +94,4 @@ if(TARGET rrf_widgets)
     gtest_discover_tests(rrf_widget_tests DISCOVERY_TIMEOUT 60
                          PROPERTIES LABELS widgets ENVIRONMENT "QT_QPA_PLATFORM=offscreen;${RRF_TEST_RIG_ENV}")
   endif()
-endif()
-
-# labstore: the PostgreSQL lab store, against the throwaway cluster RRF_TEST_LAB_STORE names (a
-# superuser's connection string); without it the tests skip (fail with RRF_TEST_LAB_STORE_REQUIRED=1).
-file(GLOB RRF_LABSTORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/labstore/*.cpp)
-if(RRF_LABSTORE_TEST_SOURCES)
-  if(NOT TARGET PkgConfig::LIBPQ)
-    find_package(PkgConfig REQUIRED)
-    pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
-  endif()
-  add_executable(rrf_labstore_tests ${RRF_LABSTORE_TEST_SOURCES})
-  target_link_libraries(rrf_labstore_tests PRIVATE rrf::core GTest::gtest GTest::gtest_main PkgConfig::LIBPQ)
-  target_include_directories(rrf_labstore_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/labstore)
-  rrf_set_warnings(rrf_labstore_tests)
-  gtest_discover_tests(rrf_labstore_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS labstore)
 endif()

@@ -31,9 +31,9 @@ inline TrialMeta rigTrialMeta(const std::string& rig_name, int i) {
   m.config_json = "{}";
   m.tags = {"sync-test"};
   // A fixed id per rig name (a real rig makes a random one once, rig_identity.hpp).
-  const std::size_t h = std::hash<std::string>{}(rig_name);
+  const auto h = static_cast<unsigned long long>(std::hash<std::string>{}(rig_name));
   char id[40];
-  std::snprintf(id, sizeof id, "rig-%016zx%016zx", h, h ^ 0x9e3779b97f4a7c15ull);
+  std::snprintf(id, sizeof id, "rig-%016llx%016llx", h, h ^ 0x9e3779b97f4a7c15ull);
   m.rig_id = id;
   m.rig_name = rig_name;
   return m;
@@ -64,7 +64,7 @@ class LabSyncTest : public LabTestServer {
     return o;
   }
 
-  std::filesystem::path workspacePath(const std::string& name) const { return dir_ / name; }
+  std::filesystem::path workspacePath(const std::string& name) const { return dir_.path() / name; }
 
   // A rig's workspace with n finished trials of `samples` synthetic samples each.
   TrialStore makeRigWorkspace(const std::string& name, const std::string& rig_name, int n, std::size_t samples) {

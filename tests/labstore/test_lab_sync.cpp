@@ -30,6 +30,7 @@ TEST_F(LabSyncTest, EveryFinishedTrialArrivesOnceWithEqualHashesAndASecondSyncPu
   EXPECT_NE(r.summary().find("6 pushed"), std::string::npos) << r.summary();
 
   TrialStore lab = TrialStore::open(conninfo());
+  const std::string pushed_to = TrialStore::open(operatorLocation()).describe();  // the mark names the login's view
   const auto remote = lab.listTrials();
   ASSERT_EQ(remote.size(), 6u);
   std::set<std::string> uids;
@@ -51,7 +52,7 @@ TEST_F(LabSyncTest, EveryFinishedTrialArrivesOnceWithEqualHashesAndASecondSyncPu
       continue;
     }
     ASSERT_EQ(t.synced_to.size(), 1u) << "trial " << t.id.value;
-    EXPECT_EQ(t.synced_to[0], lab.describe());
+    EXPECT_EQ(t.synced_to[0], pushed_to);
     const auto marks = ws.syncMarks(t.id);
     ASSERT_EQ(marks.size(), 1u);
     EXPECT_EQ(marks[0].store_uid, lab.storeUid());

@@ -12,8 +12,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <set>
 #include <thread>
 
@@ -64,8 +62,13 @@ int waitFor(pid_t pid, std::chrono::seconds timeout) {
 }
 
 std::string readFile(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  std::string s;
+  if (std::FILE* f = std::fopen(p.c_str(), "r")) {
+    char buf[4096];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
+    std::fclose(f);
+  }
+  return s;
 }
 
 class LabSyncProcessTest : public LabSyncTest {
@@ -120,7 +123,7 @@ TEST_F(LabSyncProcessTest, AServerStopMidSyncIsWaitedOutAndNothingIsLostOrDuplic
   EXPECT_EQ(code, 0) << out;
   EXPECT_NE(out.find("cannot be reached: retrying"), std::string::npos) << out;
   EXPECT_NE(out.find("reconnection"), std::string::npos) << out;
-  EXPECT_EQ(queryValue("SELECT count(*) FROM trials"), std::to_string(n));
+  EXPECT_EQ(queryValue("SELECT count(*) FROM trials"), std::to_string(n)) << out;
   EXPECT_EQ(queryValue("SELECT count(DISTINCT trial_uid) FROM trials"), std::to_string(n));
   EXPECT_EQ(queryValue("SELECT count(*) FROM sample_batches"), std::to_string(2 * n));
   TrialStore ws = TrialStore::open(workspacePath("rig-a.rrfw"));

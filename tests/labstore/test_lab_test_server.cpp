@@ -114,7 +114,9 @@ TEST_F(LabTestServerSmoke, EnsureLoginRoleIsIdempotent) {
 
 TEST_F(LabTestServerSmoke, ServerStopImmediateThenRestart) {
   ASSERT_TRUE(canControlServer()) << "RRF_TEST_PG_CLUSTER and RRF_TEST_PG_DIR are not set";
-  exec("CREATE TABLE kept (x int); INSERT INTO kept VALUES (42)");
+  // The cluster runs with synchronous_commit=off (scripts/pg-test-cluster.sh): ask for it on, as the
+  // lab store client does, so that the commit survives the crash.
+  exec("SET synchronous_commit = on; CREATE TABLE kept (x int); INSERT INTO kept VALUES (42)");
   Conn before = connect(conninfo());
   ASSERT_EQ(PQstatus(before.get()), CONNECTION_OK) << PQerrorMessage(before.get());
 

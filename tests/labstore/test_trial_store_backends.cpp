@@ -265,7 +265,9 @@ TEST_P(TrialStoreOnBothBackends, ACopyFromAWorkspaceIsStoredOnceAndHashesAlike) 
   EXPECT_EQ(m.notes, "copied");
   EXPECT_EQ(m.rig_name, "Rig A (Lab 2)");
   EXPECT_TRUE(test::sameBits(store().loadSamples(copied), samples));
-  if (GetParam() == Backend::Postgres) EXPECT_EQ(store().importedContentHash(copied), hash);
+  if (GetParam() == Backend::Postgres) {
+    EXPECT_EQ(store().importedContentHash(copied), hash);
+  }
 
   // Notes and tags are annotations, not the recording: editing them keeps the hash.
   store().setNotes(copied, "edited in the lab");

@@ -79,6 +79,11 @@ class PgBackend final : public StoreBackend {
  public:
   PgBackend(const std::string& location, const TrialStoreOptions& options) : conn_(std::make_unique<PgConn>(location)) {
     conn_->exec("SET search_path = public", "opening the lab store");
+    // A commit the server has acknowledged must survive a server crash: the sync marks a trial synced in
+    // the rig's workspace once its copy is committed and hashed, and never pushes it again. A server
+    // configured with synchronous_commit = off acknowledges commits it may lose in a crash (found by
+    // the test that stops the server mid-sync), so this session asks for it on.
+    conn_->exec("SET synchronous_commit = on", "opening the lab store");
     const auto ms = std::max<std::int64_t>(1, static_cast<std::int64_t>(options.busy_timeout.count()));
     const std::string timeout = std::to_string(ms) + "ms";
     conn_->query("SELECT set_config('lock_timeout', $1, false)", PgParams{}.text(timeout), "opening the lab store");

@@ -278,6 +278,10 @@ void PgConn::failResult(const PGresult* r, std::string_view what) const {
   const std::string state = state_c != nullptr ? state_c : "";
   std::string msg = primary != nullptr ? trimmed(primary) : trimmed(PQerrorMessage(conn_));
   Kind kind = state.empty() ? Kind::Sql : kindOfSqlstate(state);
+  // A failure without an SQLSTATE is libpq's own: mostly a connection that broke. libpq may only notice
+  // on its next read (a send that failed because the server process died leaves the status OK), so
+  // read once to find out; a server that went away answers with end of file.
+  if (state.empty() && PQstatus(conn_) == CONNECTION_OK) (void)PQconsumeInput(conn_);
   if (PQstatus(conn_) == CONNECTION_BAD) kind = Kind::Unavailable;  // the connection is gone
   if (kind == Kind::Unavailable) msg = "the connection to the server was lost: " + msg;
   if (state.size() == 5 && state.compare(0, 2, "28") == 0) msg = "authentication failed: " + msg;

@@ -549,6 +549,9 @@ TrialId TrialStore::copyTrialFrom(const TrialStore& source, TrialId id) {
     hash = h.finish();
   }
   for (std::size_t i = 0; i < copy.batches.size(); ++i) copy.batches[i].data = copy.batch_data[i];
+  // A workspace's golden trial is its own baseline; in the lab store analysts choose the baseline (an
+  // operator may not set 'golden' there). Tags are not part of the content hash.
+  if (impl_->lab) std::erase(copy.meta.tags, std::string("golden"));
   std::lock_guard lock(impl_->mutex);
   return impl_->backend->importTrial(copy, hash);
 }

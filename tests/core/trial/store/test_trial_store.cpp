@@ -67,8 +67,9 @@ TEST(TrialStore, NewWorkspaceHasTheRrfHeaderWalAndSchemaVersion) {
   EXPECT_EQ(raw.value("PRAGMA user_version"), std::to_string(TrialStore::kSchemaVersion));
   EXPECT_EQ(raw.value("PRAGMA journal_mode"), "wal");
   EXPECT_EQ(raw.column("SELECT name FROM sqlite_schema WHERE type = 'table' ORDER BY name"),
-            (std::vector<std::string>{"durability_cycle_joints", "durability_cycles", "durability_notices", "durability_runs",
-                                      "durability_segments", "events", "sample_batches", "trial_tags", "trials"}));
+            (std::vector<std::string>{"durability_cycle_joints", "durability_cycles", "durability_notices",
+                                      "durability_runs", "durability_segments", "events", "sample_batches",
+                                      "trial_sync", "trial_tags", "trials", "workspace_info"}));
 }
 
 TEST(TrialStore, SamplesAndEventsRoundTripBitExact) {
