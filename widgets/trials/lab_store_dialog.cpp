@@ -37,10 +37,14 @@ std::optional<QString> labStoreLocationProblem(const QString& location) {
 }
 
 LabStoreDialog::LabStoreDialog(QWidget* parent) : QDialog(parent) {
+  qRegisterMetaType<rrf::gui::LabStoreWindow*>();  // connected()'s argument, for queued connections and spies
   setObjectName(QStringLiteral("lab-store-dialog"));
   setWindowTitle(tr("Connect to lab store"));
   setModal(false);
   auto* layout = new QVBoxLayout(this);
+  // Never smaller than what it holds: the message below comes and goes, and the E-STOP strip is added
+  // above the contents when the dialog is first shown.
+  layout->setSizeConstraint(QLayout::SetMinimumSize);
   layout->addWidget(new QLabel(tr("Lab store location"), this));
   location_ = new QLineEdit(this);
   location_->setObjectName(QStringLiteral("lab-store-location"));
@@ -80,6 +84,7 @@ void LabStoreDialog::showMessage(const QString& text, bool error) {
   message_->setText(text);
   message_->setStyleSheet(error ? QStringLiteral("color: #b71c1c;") : QString());
   message_->setVisible(!text.isEmpty());
+  if (isVisible()) adjustSize();  // room for the message's lines
 }
 
 std::optional<QString> LabStoreDialog::startConnect() {

@@ -40,7 +40,7 @@ QString LabSyncJob::failureMessage(TrialStoreError::Kind kind, const QString& wh
   switch (kind) {
     case Kind::Unavailable:
       return tr("The lab store cannot be reached (tried for %1 s): %2")
-          .arg(std::chrono::duration<double>(options.retry_for).count(), 0, 'f', 0)
+          .arg(std::chrono::duration<double>(options.retry_for).count(), 0, 'g', 3)
           .arg(what);
     case Kind::PermissionDenied:
       return tr("The lab store refused this login: %1").arg(what);
@@ -125,6 +125,7 @@ LabSyncDialog::LabSyncDialog(Workspace& workspace, QWidget* parent) : QDialog(pa
   connect(job_, &LabSyncJob::failed, this, &LabSyncDialog::onFailed);
 
   auto* layout = new QVBoxLayout(this);
+  layout->setSizeConstraint(QLayout::SetMinimumSize);  // the E-STOP strip and long messages take room
   auto* intro = new QLabel(tr("Pushes the finished trials of this workspace to the lab store. A trial is "
                               "marked synced once both copies hash the same; trials already synced are "
                               "skipped, and a sync cut off is simply run again."),
@@ -149,7 +150,7 @@ LabSyncDialog::LabSyncDialog(Workspace& workspace, QWidget* parent) : QDialog(pa
   bar_->setObjectName(QStringLiteral("lab-sync-progress"));
   bar_->setRange(0, 1);
   bar_->setValue(0);
-  bar_->setFormat(tr("%v of %m trials"));
+  bar_->setFormat(QString());  // "%v of %m trials" once the sync has counted them
   layout->addWidget(bar_);
   current_ = new QLabel(this);
   current_->setObjectName(QStringLiteral("lab-sync-current"));
@@ -237,6 +238,7 @@ bool LabSyncDialog::waitForEnd(int timeout_ms) {
 void LabSyncDialog::onProgress(const LabSyncProgress& p) {
   if (!job_->isRunning()) return;  // a report that came after the end
   if (p.total > 0) {
+    bar_->setFormat(tr("%v of %m trials"));
     bar_->setRange(0, static_cast<int>(p.total));
     bar_->setValue(static_cast<int>(p.done));
   }
@@ -245,12 +247,15 @@ void LabSyncDialog::onProgress(const LabSyncProgress& p) {
 
 void LabSyncDialog::onFinished(const LabSyncReport& report) {
   report_ = report;
-  rememberLabStoreLocation(running_location_);  // it reached the store
   setRunning(false);
+  const bool reached = !report.store_name.empty();  // not when cancelled while still connecting
+  if (reached) rememberLabStoreLocation(running_location_);
+  bar_->setFormat(reached ? tr("%v of %m trials") : QString());
   bar_->setRange(0, std::max(1, static_cast<int>(report.total)));
   bar_->setValue(static_cast<int>(report.pushed + report.already));
   QStringList lines;
-  lines << QString::fromStdString(report.summary());
+  lines << (reached ? QString::fromStdString(report.summary())
+                    : tr("Cancelled before the lab store was reached: nothing was pushed."));
   if (!report.problems.empty()) {
     lines << QString() << tr("Problems:");
     for (const auto& p : report.problems) lines << QStringLiteral("- ") + QString::fromStdString(p);
@@ -269,6 +274,7 @@ void LabSyncDialog::onFinished(const LabSyncReport& report) {
 void LabSyncDialog::onFailed(const QString& message) {
   error_ = message;
   setRunning(false);
+  bar_->setFormat(QString());
   bar_->setRange(0, 1);
   bar_->setValue(0);
   current_->setStyleSheet(QStringLiteral("color: #b71c1c;"));

@@ -335,6 +335,7 @@ void TrialsView::showStoreKind() {
   // A lab store is browsed, never synced from; a workspace file is what the rig pushes.
   const bool lab = workspace_.isLabStore();
   sync_button_->setVisible(!lab && sync_offered_);
+  table_->setColumnHidden(TrialListModel::Synced, lab);  // a workspace's record of its pushes
   if (list_title_)
     list_title_->setText(
         QStringLiteral("<b>%1</b>").arg(lab ? tr("Trials in the lab store") : tr("Trials in the workspace")));
