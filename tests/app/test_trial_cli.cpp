@@ -268,15 +268,19 @@ TEST(TrialCli, EachSubcommandsHelpNamesItsOptions) {
         "--bring-up-log FILE",
         "--psi-bounds MIN,MAX"}},
       {"twin-params", {"--twin FILE"}},
-      {"list", {"--workspace FILE", "--format text|json|csv"}},
-      {"show", {"--workspace FILE", "ID", "--format text|json"}},
+      {"list", {"--workspace LOCATION", "--format text|json|csv", "--rig RIG", "--since YYYY-MM-DD"}},
+      {"show", {"--workspace LOCATION", "ID", "--format text|json"}},
       {"compare",
-       {"--workspace FILE", "ID", "--group-by controller|footwear|tag|none", "--baseline ID", "--steady-start SECONDS",
-        "--format text|json|csv", "--units deg|rad"}},
+       {"--workspace LOCATION", "ID", "--group-by controller|footwear|tag|rig|operator|none", "--baseline ID",
+        "--steady-start SECONDS", "--format text|json|csv", "--units deg|rad"}},
       {"export",
-       {"--workspace FILE", "ID", "--csv OUT", "--report OUT.html", "--mat OUT.mat", "--units si|deg", "--group-by"}},
-      {"golden", {"--workspace FILE", "ID", "--clear"}},
-      {"verify", {"--workspace FILE", "--format text|json"}},
+       {"--workspace LOCATION", "ID", "--csv OUT", "--report OUT.html", "--mat OUT.mat", "--units si|deg",
+        "--group-by"}},
+      {"golden", {"--workspace LOCATION", "ID", "--clear"}},
+      {"verify", {"--workspace LOCATION", "--format text|json"}},
+      {"sync", {"--workspace FILE", "--to LOCATION", "--retry-for SECONDS", "--recheck", "--format text|json"}},
+      {"lab-user", {"--lab LOCATION", "--add NAME", "--role operator|analyst|admin"}},
+      {"rig", {"--name NAME"}},
       {"can-replay", {"FILE", "--format text|summary"}},
   };
   for (const auto& [command, names] : options) {
@@ -284,9 +288,9 @@ TEST(TrialCli, EachSubcommandsHelpNamesItsOptions) {
     EXPECT_EQ(r.code, 0) << command << ": " << r.err;
     EXPECT_NE(r.out.find("Usage: rrf-trial " + command), std::string::npos) << r.out;
     for (const auto& n : names) EXPECT_NE(r.out.find(n), std::string::npos) << command << ": " << n << "\n" << r.out;
-    // The options of one subcommand only.
+    // The options of one subcommand only (list filters by --controller NAME; run's is pid|adaptive).
     if (command != "run") {
-      EXPECT_EQ(r.out.find("--controller"), std::string::npos) << command;
+      EXPECT_EQ(r.out.find("--controller pid|adaptive"), std::string::npos) << command;
     }
     EXPECT_EQ(run({"help", command}).out, r.out) << command;
     EXPECT_EQ(run({"help", command, "--trials"}).code, 0) << command;
@@ -344,7 +348,8 @@ TEST(TrialCli, UsageErrorsNameTheSubcommandAndTheOptionAndExit2) {
       {{"list", "--workspace", "w.rrf", "3"}, "rrf-trial list: unexpected argument '3'", "rrf-trial list --help"},
       {{"fly"},
        "rrf-trial: unknown command 'fly' (expected paper, run, twin-params, list, show, compare, export, golden, "
-       "verify, identify, durability, durability-list, durability-report or can-replay)",
+       "verify, identify, durability, durability-list, durability-report, sync, lab-init, lab-user, rig or "
+       "can-replay)",
        "rrf-trial --help"},
       {{"--fly"}, "rrf-trial: '--fly' is not an option of rrf-trial", "rrf-trial --help"},
       {{}, "rrf-trial: no command given (expected paper, run,", "rrf-trial --help"},
@@ -599,7 +604,7 @@ TEST_F(Workspace, ErrorsSayWhatAndWhereAndExitNonZero) {
       {{"show", "--workspace", ws_, "x1"}, "'x1' is not a trial id"},
       {{"compare", "--workspace", ws_}, "'compare' needs at least one trial id"},
       {{"compare", "--workspace", ws_, "1", "--group-by", "colour"},
-       "--group-by: expected controller, footwear, tag or none"},
+       "--group-by: expected controller, footwear, tag, rig, operator or none"},
       {{"compare", "--workspace", ws_, "1", "--format", "xml"}, "--format: expected text, json or csv"},
       {{"export", "--workspace", ws_, "1"}, "'export' needs one of --csv OUT, --report OUT.html and --mat OUT.mat"},
       {{"export", "--workspace", ws_, "1", "2", "--csv", "x.csv"}, "'export' needs one trial id with --csv"},

@@ -260,6 +260,10 @@ PgConn::PgConn(const std::string& location) {
       throw TrialStoreError(Kind::CannotOpen, name_ + ": connecting: " + msg);
     throw TrialStoreError(Kind::Unavailable, name_ + ": connecting: the server cannot be reached: " + msg);
   }
+  // libpq prints the server's notices and warnings on stderr by default ("role ... is already a member",
+  // "terminating connection due to immediate shutdown"); what matters reaches the caller as an error.
+  PQsetNoticeProcessor(
+      conn_, [](void*, const char*) {}, nullptr);
 }
 
 PgConn::~PgConn() {
