@@ -7,7 +7,7 @@
 #include <functional>
 
 #include "lab_test_data.hpp"
-#include "pg_fixture_local.hpp"
+#include "lab_test_server.hpp"
 #include "trial/store/lab_admin.hpp"
 #include "trial/store/pg_conn.hpp"
 #include "trial/store/store_backend.hpp"
@@ -16,8 +16,6 @@ namespace rrf {
 namespace {
 
 using labtest::bits;
-using labtest::RawConn;
-using labtest::RawResult;
 using store_detail::BatchRecord;
 using store_detail::openPgBackend;
 using store_detail::StoreBackend;
@@ -36,21 +34,27 @@ TrialStoreError errorOf(F&& f) {
   return TrialStoreError(Kind::Sql, "none");
 }
 
-class PgBackendTest : public labtest::LabDbTest {
+class PgBackendTest : public test::LabTestServer {
  protected:
   void SetUp() override {
-    LabDbTest::SetUp();
+    LabTestServer::SetUp();
     if (IsSkipped() || HasFatalFailure()) return;
-    initLabStore(location());
+    initLabStore(conninfo());
+  }
+  // The test's database as the superuser, or as another role (Unix socket, trust authentication).
+  std::string location(const std::string& user = {}) const {
+    return user.empty() ? conninfo() : test::conninfoWith(conninfo(), {{"user", user}});
   }
   std::unique_ptr<StoreBackend> open(const std::string& user = {}) { return openPgBackend(location(user), {}); }
+  // The first column of the only row, as the superuser ("<null>" for NULL).
+  std::string value(const std::string& sql) { return queryValue(sql).value_or("<null>"); }
+  std::string superuserName() { return value("SELECT current_user"); }
 };
 
 TrialEnd completed() { return TrialEnd{TrialOutcome::Completed, TripCause::None, {}}; }
 
 TEST_F(PgBackendTest, OpeningADatabaseWithoutALabStoreIsRefusedSayingHowToCreateOne) {
-  RawConn su(location());
-  ASSERT_TRUE(su.run("DROP TABLE rrf_store_info").ok);
+  ASSERT_NO_THROW(exec("DROP TABLE rrf_store_info"));
   const TrialStoreError e = errorOf([&] { open(); });
   EXPECT_EQ(e.kind(), Kind::ForeignDatabase) << e.what();
   EXPECT_NE(std::string(e.what()).find("holds no RRF lab store"), std::string::npos) << e.what();
@@ -59,11 +63,10 @@ TEST_F(PgBackendTest, OpeningADatabaseWithoutALabStoreIsRefusedSayingHowToCreate
 }
 
 TEST_F(PgBackendTest, ANewerSchemaIsRefusedByOpenAndByInit) {
-  RawConn su(location());
-  ASSERT_TRUE(su.run("UPDATE rrf_store_info SET value = '5' WHERE key = 'schema_version'").ok);
+  ASSERT_NO_THROW(exec("UPDATE rrf_store_info SET value = '5' WHERE key = 'schema_version'"));
   EXPECT_EQ(errorOf([&] { open(); }).kind(), Kind::NewerSchema);
   EXPECT_EQ(errorOf([&] { initLabStore(location()); }).kind(), Kind::NewerSchema);
-  EXPECT_EQ(su.value("SELECT value FROM rrf_store_info WHERE key = 'schema_version'"), "5");
+  EXPECT_EQ(value("SELECT value FROM rrf_store_info WHERE key = 'schema_version'"), "5");
 }
 
 TEST_F(PgBackendTest, InitIsIdempotentAndKeepsTheStoreAndItsTrials) {
@@ -77,43 +80,42 @@ TEST_F(PgBackendTest, InitIsIdempotentAndKeepsTheStoreAndItsTrials) {
   b = open();
   EXPECT_EQ(b->storeUid(), uid);
   EXPECT_EQ(b->meta(id).trial_uid, labtest::sampleMeta(1).trial_uid);
-  RawConn su(location());
-  EXPECT_EQ(su.value("SELECT count(*) FROM rrf_store_info"), "3");
-  EXPECT_EQ(su.value("SELECT value FROM rrf_store_info WHERE key = 'application'"), "rrf-lab-store");
-  EXPECT_EQ(su.value("SELECT value FROM rrf_store_info WHERE key = 'schema_version'"),
+  EXPECT_EQ(value("SELECT count(*) FROM rrf_store_info"), "3");
+  EXPECT_EQ(value("SELECT value FROM rrf_store_info WHERE key = 'application'"), "rrf-lab-store");
+  EXPECT_EQ(value("SELECT value FROM rrf_store_info WHERE key = 'schema_version'"),
             std::to_string(TrialStore::kSchemaVersion));
-  EXPECT_EQ(su.value("SELECT count(*) FROM pg_policies WHERE tablename = 'trial_tags'"), "6");
-  EXPECT_EQ(su.value("SELECT bool_and(relrowsecurity AND relforcerowsecurity)::text FROM pg_class WHERE relname IN "
-                     "('trials', 'trial_tags', 'sample_batches', 'events') AND relkind = 'r'"),
+  EXPECT_EQ(value("SELECT count(*) FROM pg_policies WHERE tablename = 'trial_tags'"), "6");
+  EXPECT_EQ(value("SELECT bool_and(relrowsecurity AND relforcerowsecurity)::text FROM pg_class WHERE relname IN "
+                  "('trials', 'trial_tags', 'sample_batches', 'events') AND relkind = 'r'"),
             "true");
 }
 
 TEST_F(PgBackendTest, InitRefusesADatabaseHoldingOtherTables) {
-  RawConn su(location());
-  ASSERT_TRUE(su.run("CREATE DATABASE " + db_ + "_other").ok);
-  const std::string other = labtest::withKeys(superuser_, {{"dbname", db_ + "_other"}});
+  const std::string other_db = databaseName() + "_other";
+  ASSERT_NO_THROW(execOnCluster("CREATE DATABASE " + test::quoteIdentifier(other_db)));
+  const std::string other = test::conninfoWith(conninfo(), {{"dbname", other_db}});
   {
-    RawConn o(other);
-    ASSERT_TRUE(o.run("CREATE TABLE customers (id int); INSERT INTO customers VALUES (1)").ok);
+    test::PgConnection o(other);
+    ASSERT_NO_THROW(o.exec("CREATE TABLE customers (id int); INSERT INTO customers VALUES (1)"));
   }
   const TrialStoreError e = errorOf([&] { initLabStore(other); });
   EXPECT_EQ(e.kind(), Kind::ForeignDatabase) << e.what();
   EXPECT_NE(std::string(e.what()).find("customers"), std::string::npos) << e.what();
   {
-    RawConn o(other);
-    EXPECT_EQ(o.value("SELECT to_regclass('rrf_store_info') IS NULL"), "t");
-    EXPECT_EQ(o.value("SELECT count(*) FROM customers"), "1");
+    test::PgConnection o(other);
+    EXPECT_EQ(o.queryValue("SELECT to_regclass('rrf_store_info') IS NULL"), "t");
+    EXPECT_EQ(o.queryValue("SELECT count(*) FROM customers"), "1");
   }
   EXPECT_EQ(errorOf([&] { openPgBackend(other, {}); }).kind(), Kind::ForeignDatabase);
   // A lab store with a table of someone else's beside it is refused too (and left as it is).
-  ASSERT_TRUE(su.run("CREATE TABLE extra (x int)").ok);
+  ASSERT_NO_THROW(exec("CREATE TABLE extra (x int)"));
   EXPECT_EQ(errorOf([&] { initLabStore(location()); }).kind(), Kind::ForeignDatabase);
-  su.run("DROP DATABASE " + db_ + "_other WITH (FORCE)");
+  execOnCluster("DROP DATABASE " + test::quoteIdentifier(other_db) + " WITH (FORCE)");
 }
 
 TEST_F(PgBackendTest, ALocationWithAPasswordIsRefusedWithoutRepeatingIt) {
   const std::vector<std::string> locations{
-      "postgresql://rrf:s3cr3tpw@db.example/rrf",       "postgres://rrf:s3cr3tpw@/rrf?host=/tmp",
+      "postgresql://rrf:s3cr3tpw@db.example/rrf",       "postgres://rrf:s3cr3tpw@/rrf?host=db.invalid",
       "postgresql://db.example/rrf?password=s3cr3tpw",  "host=db.example dbname=rrf password=s3cr3tpw",
       "host=db.example password='s3cr3tpw' dbname=rrf", location() + " password=s3cr3tpw",
   };
@@ -131,16 +133,25 @@ TEST_F(PgBackendTest, ALocationWithAPasswordIsRefusedWithoutRepeatingIt) {
     }
   }
   // A URI without a password is fine (here: it only fails to connect, as Unavailable).
-  const TrialStoreError e =
-      errorOf([&] { openPgBackend("postgresql://nobody@/rrf?host=/nonexistent-dir&port=1", {}); });
+  const TrialStoreError e = errorOf([&] { openPgBackend("postgresql://nobody@127.0.0.1:1/rrf", {}); });
   EXPECT_EQ(e.kind(), Kind::Unavailable) << e.what();
+}
+
+TEST_F(PgBackendTest, ALoginTheServerRefusesCannotOpen) {
+  const TrialStoreError e = errorOf([&] { open("no_such_role_" + databaseName()); });
+  EXPECT_EQ(e.kind(), Kind::CannotOpen) << e.what();
+  EXPECT_NE(std::string(e.what()).find("no_such_role_" + databaseName()), std::string::npos) << e.what();
+  const TrialStoreError d = errorOf([&] {
+    openPgBackend(test::conninfoWith(conninfo(), {{"dbname", databaseName() + "_missing"}}), {});
+  });
+  EXPECT_EQ(d.kind(), Kind::CannotOpen) << d.what();
 }
 
 TEST_F(PgBackendTest, DescribeNamesUserHostPortAndDatabase) {
   auto b = open();
   const std::string d = b->describe();
   EXPECT_EQ(d.rfind("lab store " + superuserName() + "@", 0), 0u) << d;
-  EXPECT_NE(d.find("/" + db_), std::string::npos) << d;
+  EXPECT_NE(d.find("/" + databaseName()), std::string::npos) << d;
   const TrialStoreError e = errorOf([&] { b->meta(TrialId{424242}); });
   EXPECT_EQ(e.kind(), Kind::NotFound);
   EXPECT_EQ(std::string(e.what()), d + ": trial 424242 does not exist");
@@ -282,11 +293,10 @@ TEST_F(PgBackendTest, ImportingATrialTwiceStoresItOnce) {
   const TrialId id = b->importTrial(c, hash);
   EXPECT_EQ(open()->importTrial(c, std::string(64, 'b')), id);  // another process pushing it again
   EXPECT_EQ(b->importTrial(c, hash), id);
-  RawConn su(location());
-  EXPECT_EQ(su.value("SELECT count(*) FROM trials"), "1");
-  EXPECT_EQ(su.value("SELECT count(*) FROM sample_batches"), "3");
-  EXPECT_EQ(su.value("SELECT count(*) FROM events"), std::to_string(c.events.size()));
-  EXPECT_EQ(su.value("SELECT imported_utc ~ '^\\d{4}-\\d\\d-\\d\\dT\\d\\d:\\d\\d:\\d\\d\\.\\d{3}Z$' FROM trials"), "t");
+  EXPECT_EQ(value("SELECT count(*) FROM trials"), "1");
+  EXPECT_EQ(value("SELECT count(*) FROM sample_batches"), "3");
+  EXPECT_EQ(value("SELECT count(*) FROM events"), std::to_string(c.events.size()));
+  EXPECT_EQ(value("SELECT imported_utc ~ '^\\d{4}-\\d\\d-\\d\\dT\\d\\d:\\d\\d:\\d\\d\\.\\d{3}Z$' FROM trials"), "t");
   EXPECT_EQ(b->importedContentHash(id), hash);
   EXPECT_EQ(b->findTrial(c.meta.trial_uid), id);
   EXPECT_EQ(b->findTrial("tr-none"), std::nullopt);
@@ -319,10 +329,9 @@ TEST_F(PgBackendTest, AFailedImportWritesNothing) {
   c.batches.push_back(c.batches[0]);  // a duplicate seq fails after the trial row was inserted
   c.batch_data.push_back(c.batch_data[0]);
   EXPECT_EQ(errorOf([&] { b->importTrial(c, "h"); }).kind(), Kind::InvalidArgument);
-  RawConn su(location());
-  EXPECT_EQ(su.value("SELECT count(*) FROM trials"), "0");
-  EXPECT_EQ(su.value("SELECT count(*) FROM sample_batches"), "0");
-  EXPECT_EQ(su.value("SELECT count(*) FROM trial_tags"), "0");
+  EXPECT_EQ(value("SELECT count(*) FROM trials"), "0");
+  EXPECT_EQ(value("SELECT count(*) FROM sample_batches"), "0");
+  EXPECT_EQ(value("SELECT count(*) FROM trial_tags"), "0");
   // The connection is usable afterwards.
   c.batches.pop_back();
   c.batch_data.pop_back();
@@ -338,11 +347,10 @@ TEST_F(PgBackendTest, DeleteRemovesEverythingButRefusesARecordingTrial) {
   EXPECT_EQ(e.kind(), Kind::InvalidArgument) << e.what();
   b->deleteTrial(done);
   EXPECT_EQ(errorOf([&] { b->deleteTrial(done); }).kind(), Kind::NotFound);
-  RawConn su(location());
-  EXPECT_EQ(su.value("SELECT count(*) FROM trials"), "1");
-  EXPECT_EQ(su.value("SELECT count(*) FROM sample_batches"), "0");
-  EXPECT_EQ(su.value("SELECT count(*) FROM events"), "0");
-  EXPECT_EQ(su.value("SELECT count(*) FROM trial_tags WHERE trial_id = " + std::to_string(done.value)), "0");
+  EXPECT_EQ(value("SELECT count(*) FROM trials"), "1");
+  EXPECT_EQ(value("SELECT count(*) FROM sample_batches"), "0");
+  EXPECT_EQ(value("SELECT count(*) FROM events"), "0");
+  EXPECT_EQ(value("SELECT count(*) FROM trial_tags WHERE trial_id = " + std::to_string(done.value)), "0");
 }
 
 TEST_F(PgBackendTest, SetTagsChangesOnlyTheRowsThatDiffer) {
@@ -350,9 +358,8 @@ TEST_F(PgBackendTest, SetTagsChangesOnlyTheRowsThatDiffer) {
   TrialMeta m = labtest::sampleMeta(1);
   m.tags = {"a", "b", "c"};
   const TrialId id = b->insertTrial(m);
-  RawConn su(location());
   const auto xmins = [&] {
-    return su.value("SELECT string_agg(tag || ':' || xmin::text, ',' ORDER BY tag) FROM trial_tags");
+    return value("SELECT string_agg(tag || ':' || xmin::text, ',' ORDER BY tag) FROM trial_tags");
   };
   const std::string before = xmins();
   b->setTags(id, {"a", "b", "c"});
@@ -391,10 +398,9 @@ TEST_F(PgBackendTest, HostileTextIsStoredVerbatimInEveryField) {
     b->setNotes(ids.back(), s + " (edited)");
     b->setTags(ids.back(), {s, s + " 3"});
   }
-  RawConn su(location());
-  EXPECT_EQ(su.value("SELECT count(*) FROM pg_tables WHERE schemaname = 'public'"), "5");
-  EXPECT_EQ(su.value("SELECT count(*) FROM trials"), std::to_string(nasty.size()));
-  EXPECT_EQ(su.value("SELECT count(*) FROM trial_tags"), std::to_string(2 * nasty.size()));
+  EXPECT_EQ(value("SELECT count(*) FROM pg_tables WHERE schemaname = 'public'"), "5");
+  EXPECT_EQ(value("SELECT count(*) FROM trials"), std::to_string(nasty.size()));
+  EXPECT_EQ(value("SELECT count(*) FROM trial_tags"), std::to_string(2 * nasty.size()));
   for (std::size_t i = 0; i < nasty.size(); ++i) {
     const std::string& s = nasty[i];
     SCOPED_TRACE(s);
@@ -409,7 +415,9 @@ TEST_F(PgBackendTest, HostileTextIsStoredVerbatimInEveryField) {
     std::vector<std::string> tags{s, s + " 3"};
     std::sort(tags.begin(), tags.end());
     EXPECT_EQ(m.tags, tags);
-    EXPECT_EQ(su.value("SELECT count(*) FROM trials WHERE \"operator\" = $1 AND footwear_id = $1", {s}), "1");
+    EXPECT_EQ(value("SELECT count(*) FROM trials WHERE \"operator\" = " + test::quoteLiteral(s) +
+                    " AND footwear_id = " + test::quoteLiteral(s)),
+              "1");
     EXPECT_EQ(b->findTrial(s), std::nullopt);  // a uid that is a hostile string finds nothing, harmlessly
   }
 }
@@ -421,12 +429,11 @@ TEST_F(PgBackendTest, AFullDiskIsReportedAsDiskFull) {
   b->insertBatch(id, first.rec);
   // The trigger stands for the server's own disk-full error: PostgreSQL reports a full disk with
   // SQLSTATE 53100 (disk_full) when it cannot extend a file, which a test cannot provoke safely.
-  RawConn su(location());
-  ASSERT_TRUE(su.run("CREATE FUNCTION rrf_test_full() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN RAISE EXCEPTION "
-                     "'could not extend file \"base/1/2\": No space left on device' USING ERRCODE = '53100'; END $$; "
-                     "CREATE TRIGGER rrf_test_full BEFORE INSERT ON sample_batches FOR EACH ROW EXECUTE FUNCTION "
-                     "rrf_test_full()")
-                  .ok);
+  ASSERT_NO_THROW(
+      exec("CREATE FUNCTION rrf_test_full() RETURNS trigger LANGUAGE plpgsql AS $$ BEGIN RAISE EXCEPTION "
+           "'could not extend file \"base/1/2\": No space left on device' USING ERRCODE = '53100'; END $$; "
+           "CREATE TRIGGER rrf_test_full BEFORE INSERT ON sample_batches FOR EACH ROW EXECUTE FUNCTION "
+           "rrf_test_full()"));
   const auto second = labtest::sampleBatch(1, 100);
   const TrialStoreError e = errorOf([&] { b->insertBatch(id, second.rec); });
   EXPECT_EQ(e.kind(), Kind::DiskFull) << e.what();
@@ -437,7 +444,7 @@ TEST_F(PgBackendTest, AFullDiskIsReportedAsDiskFull) {
   EXPECT_NE(msg.find("(SQLSTATE 53100)"), std::string::npos) << msg;
   // What was committed stays, and the connection still works.
   EXPECT_EQ(b->sampleCount(id), 1000u);
-  ASSERT_TRUE(su.run("DROP TRIGGER rrf_test_full ON sample_batches").ok);
+  ASSERT_NO_THROW(exec("DROP TRIGGER rrf_test_full ON sample_batches"));
   b->insertBatch(id, second.rec);
   EXPECT_EQ(b->sampleCount(id), 2000u);
 }
@@ -445,12 +452,12 @@ TEST_F(PgBackendTest, AFullDiskIsReportedAsDiskFull) {
 TEST_F(PgBackendTest, AServerThatGoesAwayIsReportedAsUnavailable) {
   auto b = open();
   const TrialId id = b->insertTrial(labtest::sampleMeta(1));
-  RawConn su(location());
-  const RawResult r = su.run(
-      "SELECT pg_terminate_backend(pid) FROM pg_stat_activity WHERE datname = current_database() AND pid <> "
-      "pg_backend_pid()");
-  ASSERT_TRUE(r.ok) << r.message;
-  ASSERT_EQ(r.rows.size(), 1u);
+  // Every connection to the database but the fixture's own (which runs this).
+  std::vector<test::SqlRow> r;
+  ASSERT_NO_THROW(
+      r = query("SELECT pg_terminate_backend(pid) FROM pg_stat_activity WHERE datname = current_database() AND pid <> "
+                "pg_backend_pid()"));
+  ASSERT_EQ(r.size(), 1u);
   const TrialStoreError e = errorOf([&] { b->meta(id); });
   EXPECT_EQ(e.kind(), Kind::Unavailable) << e.what();
   EXPECT_EQ(std::string(e.what()).rfind(b->describe() + ": reading trial ", 0), 0u) << e.what();
@@ -458,7 +465,8 @@ TEST_F(PgBackendTest, AServerThatGoesAwayIsReportedAsUnavailable) {
   EXPECT_EQ(errorOf([&] { b->listTrials(); }).kind(), Kind::Unavailable);
 }
 
-TEST_F(PgBackendTest, SqlstatesMapToKinds) {
+// Needs no server.
+TEST(PgConnTest, SqlstatesMapToKinds) {
   using store_detail::kindOfSqlstate;
   EXPECT_EQ(kindOfSqlstate("08006"), Kind::Unavailable);
   EXPECT_EQ(kindOfSqlstate("57P01"), Kind::Unavailable);
