@@ -73,8 +73,9 @@ std::string LabSyncReport::summary() const {
   char secs[32];
   std::snprintf(secs, sizeof secs, "%.1f s", seconds);
   std::string s = std::to_string(total) + (total == 1 ? " finished trial: " : " finished trials: ") +
-                  std::to_string(pushed) + " pushed, " + std::to_string(already) + " already in " + store_name + ", " +
-                  std::to_string(failed) + " failed";
+                  std::to_string(pushed) + " pushed, " + std::to_string(already) + " already in " +
+                  (store_name.empty() ? std::string("the lab store") : store_name) + ", " + std::to_string(failed) +
+                  " failed";
   if (still_recording > 0) s += ", " + std::to_string(still_recording) + " still recording (not pushed)";
   if (reconnects > 0) s += ", " + std::to_string(reconnects) + (reconnects == 1 ? " reconnection" : " reconnections");
   s += " (" + std::string(secs) + ")";
