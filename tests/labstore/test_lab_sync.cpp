@@ -6,6 +6,12 @@
 #include "trial/store/lab_sync.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 
 #include <map>
 #include <set>
@@ -142,6 +148,60 @@ CREATE TRIGGER rrf_test_disk_full BEFORE INSERT ON sample_batches FOR EACH ROW E
   EXPECT_TRUE(rest.ok()) << rest.summary();
   EXPECT_EQ(rest.pushed, 3u);
   EXPECT_EQ(queryValue("SELECT count(DISTINCT trial_uid) FROM trials"), "5");
+}
+
+// The same on a disk that really fills: the lab store's sample batches on a 4 MB tmpfs tablespace. Mounting
+// needs root (CI runs as root); elsewhere this one skips and the trigger test above stands for it.
+TEST_F(LabSyncTest, ARealFullTablespaceStopsTheSyncAndLosesNothing) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting the small tmpfs needs root";
+  std::string dir = (std::filesystem::temp_directory_path() / "rrf-full-disk-XXXXXX").string();
+  ASSERT_NE(::mkdtemp(dir.data()), nullptr);
+  if (std::system(("mount -t tmpfs -o size=4m rrf-full-disk " + dir + " 2>/dev/null").c_str()) != 0) {
+    std::filesystem::remove(dir);
+    GTEST_SKIP() << "cannot mount a tmpfs here (no CAP_SYS_ADMIN)";
+  }
+  struct Unmount {
+    std::string dir;
+    ~Unmount() {
+      (void)std::system(("umount " + dir).c_str());
+      std::error_code ec;
+      std::filesystem::remove(dir, ec);
+    }
+  } unmount{dir};
+  // The server's user owns its data directory; it must own the tablespace's too.
+  struct stat data {};
+  ASSERT_EQ(::stat((cluster().dir + "/data").c_str(), &data), 0) << cluster().dir;
+  ASSERT_EQ(::chown(dir.c_str(), data.st_uid, data.st_gid), 0);
+  const std::string space = "rrf_full_" + std::to_string(::getpid());
+  exec("CREATE TABLESPACE " + space + " LOCATION " + test::quoteLiteral(dir));
+  exec("ALTER TABLE sample_batches SET TABLESPACE " + space);
+
+  TrialStore ws = makeRigWorkspace("rig-a.rrfw", "Rig A", 30, 3000);
+  std::vector<std::string> hashes;
+  for (const TrialSummary& t : ws.listTrials()) hashes.push_back(ws.contentHash(t.id));
+  const LabSyncReport r = syncToLabStore(ws, operatorLocation(), fastRetry());
+  std::string all;
+  for (const std::string& p : r.problems) all += p + "\n";
+  std::printf("[ figures  ] a 4 MB tablespace took %zu of 30 trials; then: %s", r.pushed, all.c_str());
+  EXPECT_FALSE(r.ok()) << r.summary();
+  EXPECT_TRUE(r.stopped);
+  EXPECT_EQ(r.failed, 1u) << all;
+  EXPECT_GT(r.pushed, 0u);
+  EXPECT_LT(r.pushed, 30u) << "the tablespace did not fill: make it smaller";
+  EXPECT_NE(all.find("out of disk space"), std::string::npos) << all;
+  EXPECT_NE(all.find("No space left on device"), std::string::npos) << all;
+  // Whole trials only in the lab store; the workspace as it was, marked where the copy was verified.
+  EXPECT_EQ(queryValue("SELECT count(*) FROM trials"), std::to_string(r.pushed));
+  EXPECT_EQ(queryValue("SELECT count(*) FROM sample_batches"), std::to_string(3 * r.pushed));
+  const auto trials = ws.listTrials();
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    EXPECT_EQ(ws.contentHash(trials[i].id), hashes[i]);
+    EXPECT_EQ(ws.syncMarks(trials[i].id).size(), i < r.pushed ? 1u : 0u) << "trial " << trials[i].id.value;
+  }
+  EXPECT_TRUE(ws.verify().intact());
+  exec("ALTER TABLE sample_batches SET TABLESPACE pg_default");
+  database().drop();  // the tablespace must be empty to go
+  execOnCluster("DROP TABLESPACE " + space);
 }
 
 TEST_F(LabSyncTest, AnAnalystCannotPushAndTheSyncSaysSo) {
