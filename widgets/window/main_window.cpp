@@ -511,6 +511,16 @@ std::optional<QString> MainWindow::openWorkspace(const QString& path) {
     showWorkspaceMessage(m, false);
     return m;
   }
+  // The workbench records into a file on this PC; the control loop's recorder never waits on a
+  // network. The lab store is browsed in its own window and filled by a sync.
+  if (TrialStore::isLabStoreLocation(path.toStdString())) {
+    const QString m =
+        tr("Trials are recorded into a workspace file on this PC, not into the lab store: open a file "
+           "here, and use File > Connect to lab store... to browse it and File > Sync to lab store... to "
+           "push the finished trials.");
+    showWorkspaceMessage(m, true);
+    return m;
+  }
   if (auto err = workspace_.open(path)) {
     // The store refused the file before writing to it: it is left as it was; the old workspace stays.
     const QString m = tr("The workspace was not opened (the file is left unchanged): %1").arg(*err);

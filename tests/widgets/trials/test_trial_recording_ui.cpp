@@ -166,6 +166,19 @@ TEST(TrialRecordingUi, ACorruptWorkspaceIsRefusedWithTheStoresMessageAndLeftUnch
   EXPECT_EQ(b.store()->listTrials().size(), 1u);
 }
 
+TEST(TrialRecordingUi, ALabStoreIsRefusedAsTheWorkspaceTrialsAreRecordedInto) {
+  TrialsBench b;
+  const QString before = b.window.workspace().path();
+  for (const QString& lab : {QStringLiteral("service=rrf-lab"), QStringLiteral("postgresql://db.lab/rrf")}) {
+    const auto err = b.window.openWorkspace(lab);
+    ASSERT_TRUE(err.has_value()) << lab.toStdString();
+    EXPECT_TRUE(err->contains(QStringLiteral("Connect to lab store"))) << err->toStdString();
+    EXPECT_EQ(b.window.workspace().path(), before);
+  }
+  b.runTrial(1.0);
+  EXPECT_EQ(b.store()->listTrials().size(), 1u);  // still recorded into the file
+}
+
 TEST(TrialRecordingUi, ACorruptWorkspaceAtStartIsLeftUnchangedAndTrialsRunUnrecorded) {
   QTemporaryDir dir;
   const QString bad = dir.filePath(QStringLiteral("bad.rrfw"));
