@@ -27,9 +27,33 @@ TrialListModel::TrialListModel(QObject* parent) : QAbstractTableModel(parent) {}
 
 void TrialListModel::setTrials(std::vector<TrialSummary> trials, std::optional<TrialId> golden) {
   beginResetModel();
-  trials_ = std::move(trials);
+  all_ = std::move(trials);
   golden_ = golden;
+  applyFilter();
   endResetModel();
+}
+
+void TrialListModel::setFilter(const TrialFilter& filter) {
+  beginResetModel();
+  filter_ = filter;
+  applyFilter();
+  endResetModel();
+}
+
+void TrialListModel::applyFilter() {
+  trials_.clear();
+  if (filter_.empty()) {
+    trials_ = all_;
+    return;
+  }
+  for (const TrialSummary& t : all_)
+    if (matches(t, filter_)) trials_.push_back(t);
+}
+
+const TrialSummary* TrialListModel::findTrial(TrialId id) const {
+  for (const TrialSummary& t : all_)
+    if (t.id == id) return &t;
+  return nullptr;
 }
 
 void TrialListModel::setGolden(std::optional<TrialId> golden) {

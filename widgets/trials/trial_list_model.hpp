@@ -5,11 +5,15 @@
 // profile, operator, footwear, rig (the rig PC that recorded it, "-" when unknown), tags, duration,
 // golden mark, synced (a check mark when the workspace pushed the trial to a lab store; the tooltip
 // names the stores). Reads TrialStore::listTrials() - no samples are loaded.
+//
+// A TrialFilter (trial_filter.hpp, the rule `rrf-trial list` applies) narrows the rows: the model holds
+// every trial of the list (allTrials) and shows those that match (trials, rowCount, trialAt, rowOf).
 #include <QAbstractTableModel>
 #include <optional>
 #include <vector>
 
 #include "trial/store/trial_store.hpp"
+#include "trial/trial_filter.hpp"
 
 namespace rrf::gui {
 
@@ -38,15 +42,23 @@ class TrialListModel : public QAbstractTableModel {
 
   explicit TrialListModel(QObject* parent = nullptr);
 
-  // Replaces the rows (from listTrials) and the golden mark.
+  // Replaces the trials (from listTrials) and the golden mark; the filter stays.
   void setTrials(std::vector<TrialSummary> trials, std::optional<TrialId> golden);
   void setGolden(std::optional<TrialId> golden);
   std::optional<TrialId> golden() const noexcept { return golden_; }
+  // Shows only the trials that match (rrf::matches); an empty filter shows all.
+  void setFilter(const TrialFilter& filter);
+  const TrialFilter& filter() const noexcept { return filter_; }
 
+  // The rows shown (those the filter lets through), in the list's order.
   const std::vector<TrialSummary>& trials() const noexcept { return trials_; }
+  // Every trial of the list, shown or not.
+  const std::vector<TrialSummary>& allTrials() const noexcept { return all_; }
   const TrialSummary* trialAt(int row) const;
-  // The row of a trial; -1 when it is not listed.
+  // The row of a trial; -1 when it is not shown (not listed, or filtered out).
   int rowOf(TrialId id) const;
+  // A trial of the list, shown or not; null when it is not listed.
+  const TrialSummary* findTrial(TrialId id) const;
 
   int rowCount(const QModelIndex& parent = {}) const override;
   int columnCount(const QModelIndex& parent = {}) const override;
@@ -65,7 +77,11 @@ class TrialListModel : public QAbstractTableModel {
   static QString syncedToolTip(const TrialSummary& t);
 
  private:
+  void applyFilter();  // trials_ from all_ and filter_
+
+  std::vector<TrialSummary> all_;
   std::vector<TrialSummary> trials_;
+  TrialFilter filter_;
   std::optional<TrialId> golden_;
 };
 

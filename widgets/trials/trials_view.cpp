@@ -32,6 +32,7 @@
 #include "trials/identify_dialog.hpp"
 #include "trials/report_pdf.hpp"
 #include "trials/rmse_bar_chart.hpp"
+#include "trials/trial_filter_bar.hpp"
 #include "trials/trial_info_panel.hpp"
 #include "trials/trial_list_model.hpp"
 #include "trials/trial_overlay_plot.hpp"
@@ -100,6 +101,14 @@ void TrialsView::buildUi() {
   connect(group_box_, QOverload<int>::of(&QComboBox::activated), this,
           [this](int i) { setGroupBy(static_cast<GroupBy>(group_box_->itemData(i).toInt())); });
   bar->addWidget(group_box_);
+  filter_toggle_ = new QToolButton(this);
+  filter_toggle_->setObjectName(QStringLiteral("trials-filter-toggle"));
+  filter_toggle_->setText(tr("Filter"));
+  filter_toggle_->setCheckable(true);
+  filter_toggle_->setToolTip(
+      tr("Show or hide the filter row: list only the trials of a rig, footwear, operator, "
+         "tag, controller, profile or dates"));
+  bar->addWidget(filter_toggle_);
   golden_button_ = new QPushButton(tr("Mark golden"), this);
   golden_button_->setObjectName(QStringLiteral("trials-mark-golden"));
   golden_button_->setToolTip(tr("Make the current trial the golden baseline every other trial is compared with"));
@@ -167,6 +176,13 @@ void TrialsView::buildUi() {
   message_->setWordWrap(true);
   bar->addWidget(message_, 1);
   layout->addLayout(bar);
+
+  // --- the filter row (hidden until asked for; a hidden row keeps filtering, the toggle says so)
+  filter_bar_ = new TrialFilterBar(this);
+  filter_bar_->hide();
+  connect(filter_toggle_, &QToolButton::toggled, filter_bar_, &QWidget::setVisible);
+  connect(filter_bar_, &TrialFilterBar::filterChanged, this, &TrialsView::applyFilter);
+  layout->addWidget(filter_bar_);
 
   // --- the delete confirmation: inline, never modal (the E-stop must stay reachable while it asks)
   confirm_bar_ = new QFrame(this);
@@ -335,6 +351,7 @@ void TrialsView::showStoreKind() {
   // A lab store is browsed, never synced from; a workspace file is what the rig pushes.
   const bool lab = workspace_.isLabStore();
   sync_button_->setVisible(!lab && sync_offered_);
+  if (lab) filter_toggle_->setChecked(true);             // hundreds of trials of several rigs
   table_->setColumnHidden(TrialListModel::Synced, lab);  // a workspace's record of its pushes
   if (list_title_)
     list_title_->setText(
@@ -368,8 +385,28 @@ bool TrialsView::eventFilter(QObject* watched, QEvent* event) {
   return QWidget::eventFilter(watched, event);
 }
 
+void TrialsView::applyFilter() {
+  const TrialFilter f = filter_bar_->filter();
+  if (!TrialFilterBar::sameFilter(f, model_->filter())) {
+    const std::vector<TrialId> keep = selectedTrials();
+    hideDeleteConfirmation();  // it asked about trials the filter may hide now
+    {
+      const QSignalBlocker block(table_->selectionModel());
+      model_->setFilter(f);
+    }
+    selectTrials(keep);  // those still shown
+  }
+  updateFilterCounts();
+}
+
+void TrialsView::updateFilterCounts() {
+  const int shown = model_->rowCount(), total = static_cast<int>(model_->allTrials().size());
+  filter_bar_->setCounts(shown, total);
+  filter_toggle_->setText(model_->filter().empty() ? tr("Filter") : tr("Filter: %1 of %2").arg(shown).arg(total));
+}
+
 std::optional<QString> TrialsView::whyNotDeletable(TrialId id) const {
-  const TrialSummary* t = model_->trialAt(model_->rowOf(id));
+  const TrialSummary* t = model_->findTrial(id);
   if (!t) return tr("trial #%1 is not in the workspace").arg(id.value);
   if (model_->golden() && *model_->golden() == id)
     return tr("trial #%1 is the golden baseline: clear its golden mark first").arg(id.value);
@@ -393,7 +430,7 @@ void TrialsView::requestDeleteSelected() {
   std::uint64_t samples = 0;
   for (TrialId id : ids) {
     names << tr("#%1").arg(id.value);
-    if (const TrialSummary* t = model_->trialAt(model_->rowOf(id))) samples += t->sample_count;
+    if (const TrialSummary* t = model_->findTrial(id)) samples += t->sample_count;
   }
   confirm_text_->setText(tr("Delete trial(s) %1 and their %2 samples from the workspace? This cannot be undone.")
                              .arg(names.join(QStringLiteral(", ")))
@@ -444,9 +481,16 @@ void TrialsView::reload() {
   for (const TrialSummary& t : trials)
     if (t.status == TrialStatus::Recording) cache_.forget(t.id);
   {
+    // The combos follow the list (a choice no trial has any more goes back to "any").
+    const QSignalBlocker block_bar(filter_bar_);
+    filter_bar_->setTrials(trials);
+  }
+  {
     const QSignalBlocker block(table_->selectionModel());
+    model_->setFilter(filter_bar_->filter());
     model_->setTrials(std::move(trials), golden);
   }
+  updateFilterCounts();
   selectTrials(keep);
 }
 
@@ -497,7 +541,7 @@ std::optional<QString> TrialsView::setGolden(std::optional<TrialId> id) {
   } catch (const std::exception& e) {
     return QString::fromStdString(e.what());
   }
-  for (const TrialSummary& t : model_->trials()) cache_.forget(t.id);  // the tags are part of the summaries
+  for (const TrialSummary& t : model_->allTrials()) cache_.forget(t.id);  // the tags are part of the summaries
   workspace_.notifyTrialsChanged();
   return std::nullopt;
 }
@@ -661,7 +705,7 @@ IdentifyDialog* TrialsView::openIdentifyDialog() {
   if (!identify_dialog_->fitRunning()) {
     std::vector<TrialSummary> trials;
     for (TrialId id : ids)
-      if (const TrialSummary* t = model_->trialAt(model_->rowOf(id))) trials.push_back(*t);
+      if (const TrialSummary* t = model_->findTrial(id)) trials.push_back(*t);
     identify_dialog_->setTrials(trials);
   }
   identify_dialog_->show();

@@ -25,6 +25,12 @@
 // the sync dialog (syncRequested; lab_sync_dialog.hpp). On a lab store the table is titled so, and
 // every refusal of the store's roles (another operator's trial, an analyst's login) is its message.
 //
+// Filter (a toggle in the bar; shown at once on a lab store) shows the filter row (trial_filter_bar.hpp)
+// under the bar: the table lists only the trials that match (rrf::matches, as `rrf-trial list`), and
+// everything that picks trials from the table - selection, comparison, exports, Delete, Identify,
+// "select all" - sees those. Trials the filter hides leave the selection; the golden baseline stays the
+// baseline of the comparison even when hidden. The combos follow the trial list (trialsChanged).
+//
 // Every export returns the error (naming the file and why) or nothing; the menu actions show it.
 // GUI thread only.
 #include <QString>
@@ -56,6 +62,7 @@ class HysteresisView;
 class IdentificationResults;
 class IdentifyDialog;
 class RmseBarChart;
+class TrialFilterBar;
 class TrialListModel;
 class TrialOverlayPlot;
 
@@ -120,6 +127,8 @@ class TrialsView : public QWidget {
   std::optional<QString> exportPdfReport(const QString& pdf_path) const;
 
   TrialListModel* listModel() const { return model_; }
+  TrialFilterBar* filterBar() const { return filter_bar_; }
+  QToolButton* filterToggle() const { return filter_toggle_; }
   QTableView* trialTable() const { return table_; }
   ComparisonTable* comparisonTable() const { return comparison_table_; }
   TrialOverlayPlot* overlayPlot() const { return overlay_; }
@@ -147,6 +156,9 @@ class TrialsView : public QWidget {
   void updateGaitCycleView();
   void showMessage(const QString& text, bool error);
   void showStoreKind();
+  // The bar's filter to the table (keeping the selected trials that still show), and the counts.
+  void applyFilter();
+  void updateFilterCounts();
   void hideDeleteConfirmation();
   bool eventFilter(QObject* watched, QEvent* event) override;
   // Renders the three plots to PNG bytes for a report.
@@ -165,6 +177,8 @@ class TrialsView : public QWidget {
   Timings timings_;
 
   TrialListModel* model_ = nullptr;
+  TrialFilterBar* filter_bar_ = nullptr;
+  QToolButton* filter_toggle_ = nullptr;
   QTableView* table_ = nullptr;
   QLineEdit* notes_edit_ = nullptr;
   QLineEdit* tags_edit_ = nullptr;
