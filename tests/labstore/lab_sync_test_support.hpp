@@ -3,7 +3,6 @@
 // analyst login, and rig workspaces full of synthetic trials (SYNTHETIC samples: store_test_support's
 // syntheticSamples, not recorded on any rig).
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
 #include <chrono>
 #include <cstdio>
@@ -84,19 +83,7 @@ class LabSyncTest : public LabTestServer {
 
   // Flips one byte of a batch's BLOB in a workspace file, below the store.
   void damageLocalBatch(const std::string& name, TrialId id, int seq) {
-    RawDb raw(workspacePath(name));
-    sqlite3_stmt* st = nullptr;
-    ASSERT_EQ(sqlite3_prepare_v2(raw.get(),
-                                 "UPDATE sample_batches SET data = CAST(substr(data, 1, 200) || x'ff' || "
-                                 "substr(data, 202) AS BLOB) WHERE trial_id = ?1 AND seq = ?2 AND "
-                                 "substr(data, 201, 1) <> x'ff'",
-                                 -1, &st, nullptr),
-              SQLITE_OK);
-    sqlite3_bind_int64(st, 1, id.value);
-    sqlite3_bind_int64(st, 2, seq);
-    ASSERT_EQ(sqlite3_step(st), SQLITE_DONE);
-    ASSERT_EQ(sqlite3_changes(raw.get()), 1);
-    sqlite3_finalize(st);
+    damageWorkspaceBatch(workspacePath(name), id, seq);
   }
 
   TempDir dir_;

@@ -1,5 +1,5 @@
 #pragma once
-// Trials, events and batches for the lab store's tests (tests/labstore).
+// Trials, events and batches for the lab store's tests (tests/labstore), and catching the store's errors.
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -13,6 +13,18 @@
 #include "trial/store/store_backend.hpp"
 
 namespace rrf::labtest {
+
+// Runs f and returns the TrialStoreError it throws (a failure when it throws none).
+template <class F>
+TrialStoreError errorOf(F&& f) {
+  try {
+    f();
+  } catch (const TrialStoreError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no TrialStoreError thrown";
+  return TrialStoreError(TrialStoreError::Kind::Sql, "none");
+}
 
 inline std::uint64_t bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 

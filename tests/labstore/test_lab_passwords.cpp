@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "../core/trial/store/store_test_support.hpp"
+#include "lab_test_data.hpp"
 #include "lab_test_server.hpp"
 #include "trial/store/lab_admin.hpp"
 #include "trial/store/trial_store.hpp"
@@ -21,19 +22,8 @@
 namespace rrf {
 namespace {
 
+using labtest::errorOf;
 using Kind = TrialStoreError::Kind;
-
-// Runs f and returns the TrialStoreError it throws (a failure when it throws none).
-template <class F>
-TrialStoreError errorOf(F&& f) {
-  try {
-    f();
-  } catch (const TrialStoreError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no TrialStoreError thrown";
-  return TrialStoreError(Kind::Sql, "none");
-}
 
 // The operator's password: distinctive, so that a message repeating it is easy to tell.
 constexpr const char* kPassword = "Op-pw_7qZ!s3cr3t";
@@ -78,16 +68,8 @@ class LabPasswordsTest : public test::LabTestServer {
   // A rig's workspace with one finished trial of synthetic samples.
   TrialStore makeWorkspace(TrialId& id) {
     TrialStore ws = TrialStore::open(dir_ / "rig.rrfw");
-    TrialMeta m;
-    m.controller = "pid";
-    m.mode = "position";
-    m.rate_hz = 1000.0;
-    m.profile_name = "synthetic";
-    m.operator_name = "operator";
-    m.footwear_id = "shoe-1";
+    TrialMeta m = test::sampleMeta();
     m.notes = "pushed with a password";
-    m.config_json = "{}";
-    m.tags = {"password-test"};
     id = ws.beginTrial(m);
     const auto samples = test::syntheticSamples(0, 1500);
     ws.appendSamples(id, samples.data(), samples.size());

@@ -17,21 +17,11 @@
 namespace rrf {
 namespace {
 
+using labtest::errorOf;
 using store_detail::openPgBackend;
 using store_detail::StoreBackend;
 using store_detail::TrialCopy;
 using Kind = TrialStoreError::Kind;
-
-template <class F>
-TrialStoreError errorOf(F&& f) {
-  try {
-    f();
-  } catch (const TrialStoreError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no TrialStoreError thrown";
-  return TrialStoreError(Kind::Sql, "none");
-}
 
 // What a statement run as one of the lab store's roles did: the server's refusal (SQLSTATE) or the
 // rows it touched.

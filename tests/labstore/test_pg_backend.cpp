@@ -16,23 +16,12 @@ namespace rrf {
 namespace {
 
 using labtest::bits;
+using labtest::errorOf;
 using store_detail::BatchRecord;
 using store_detail::openPgBackend;
 using store_detail::StoreBackend;
 using store_detail::TrialCopy;
 using Kind = TrialStoreError::Kind;
-
-// Runs f and returns the TrialStoreError it throws (a failure when it throws none).
-template <class F>
-TrialStoreError errorOf(F&& f) {
-  try {
-    f();
-  } catch (const TrialStoreError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no TrialStoreError thrown";
-  return TrialStoreError(Kind::Sql, "none");
-}
 
 class PgBackendTest : public test::LabTestServer {
  protected:

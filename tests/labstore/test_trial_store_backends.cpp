@@ -3,9 +3,7 @@
 // SQLite file's header, WAL, migration and crash tests (tests/core/trial/store), the lab store's roles
 // (test_lab_roles.cpp) - is tested where it lives.
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
-#include <limits>
 #include <optional>
 #include <string>
 
@@ -19,6 +17,7 @@ namespace rrf {
 namespace {
 
 using Kind = TrialStoreError::Kind;
+using test::someEvents;
 using test::syntheticSamples;
 
 enum class Backend { Sqlite, Postgres };
@@ -27,44 +26,12 @@ std::string backendName(const ::testing::TestParamInfo<Backend>& p) {
   return p.param == Backend::Sqlite ? "Sqlite" : "Postgres";
 }
 
-TrialMeta sampleMeta(const std::string& footwear = "shoe-A") {
-  TrialMeta m;
-  m.controller = "adaptive";
-  m.mode = "hybrid";
-  m.rate_hz = 1000.0;
-  m.profile_name = "fukuchi2017_RBDS001_mean_cycle_ankle";
-  m.profile_hash = "sha256:0123abcd";
-  m.twin_params_json = R"({"ankle":{"n":6.0}})";
-  m.operator_name = "M. Nguyen";
-  m.footwear_id = footwear;
-  m.notes = "first run; \"quotes\" and 'apostrophes' are data, not SQL";
-  m.config_json = R"({"gains":"paper"})";
-  m.tags = {"warmup", "paper", "warmup"};
+// test_trial_store.cpp's trial, recorded on a rig.
+TrialMeta rigMeta(const std::string& footwear = "shoe-A") {
+  TrialMeta m = test::sampleMeta(footwear);
   m.rig_id = "rig-0123456789abcdef0123456789abcdef";
   m.rig_name = "Rig A (Lab 2)";
   return m;
-}
-
-std::vector<EngineEvent> someEvents() {
-  std::vector<EngineEvent> ev(4);
-  ev[0].kind = EventKind::StateChanged;
-  ev[0].a = static_cast<std::uint32_t>(EngineState::Running);
-  ev[1].kind = EventKind::ParamsApplied;
-  ev[1].cycle = 1200;
-  ev[1].t_s = 1.2;
-  ev[1].joint = Joint::Mtp;
-  ev[1].a = 3;
-  ev[1].value = -0.0;
-  ev[2].kind = EventKind::Trip;
-  ev[2].cycle = 2345;
-  ev[2].t_s = 2.345;
-  ev[2].trip = TripRecord{TripCause::TorqueLimit, 2345, 2.345, Joint::Ankle, test::nanWithPayload(0xbeef, true), 20.0};
-  ev[3].kind = EventKind::OverrunsDropped;
-  ev[3].cycle = std::numeric_limits<std::uint64_t>::max();
-  ev[3].t_s = std::numeric_limits<double>::infinity();
-  ev[3].a = 0xffffffffu;
-  ev[3].value = 5e-324;
-  return ev;
 }
 
 class TrialStoreOnBothBackends : public test::LabTestServer, public ::testing::WithParamInterface<Backend> {
@@ -93,7 +60,7 @@ class TrialStoreOnBothBackends : public test::LabTestServer, public ::testing::W
     return *other_;
   }
 
-  TrialId recordTrial(TrialStore& s, const std::vector<EngineSample>& samples, const TrialMeta& m = sampleMeta()) {
+  TrialId recordTrial(TrialStore& s, const std::vector<EngineSample>& samples, const TrialMeta& m = rigMeta()) {
     const TrialId id = s.beginTrial(m);
     s.appendSamples(id, samples.data(), samples.size());
     const auto ev = someEvents();
@@ -105,19 +72,7 @@ class TrialStoreOnBothBackends : public test::LabTestServer, public ::testing::W
   // Flips one byte in the middle of a batch's BLOB, below the store (the checksum must catch it).
   void damageBatch(TrialId id, int seq) {
     if (GetParam() == Backend::Sqlite) {
-      test::RawDb raw(dir_ / "ws.rrfw");
-      sqlite3_stmt* st = nullptr;
-      ASSERT_EQ(sqlite3_prepare_v2(raw.get(),
-                                   "UPDATE sample_batches SET data = CAST(substr(data, 1, 200) || "
-                                   "x'ff' || substr(data, 202) AS BLOB) WHERE trial_id = ?1 AND seq = ?2 "
-                                   "AND substr(data, 201, 1) <> x'ff'",
-                                   -1, &st, nullptr),
-                SQLITE_OK);
-      sqlite3_bind_int64(st, 1, id.value);
-      sqlite3_bind_int64(st, 2, seq);
-      ASSERT_EQ(sqlite3_step(st), SQLITE_DONE);
-      ASSERT_EQ(sqlite3_changes(raw.get()), 1) << "the byte was 0xff already: flip another";
-      sqlite3_finalize(st);
+      test::damageWorkspaceBatch(dir_ / "ws.rrfw", id, seq);
       return;
     }
     exec("UPDATE sample_batches SET data = set_byte(data, 200, (get_byte(data, 200) + 1) % 256) WHERE trial_id = " +
@@ -147,7 +102,7 @@ TEST_P(TrialStoreOnBothBackends, ATrialReadsBackBitForBit) {
   EXPECT_EQ(t.trial_uid.substr(0, 3), "tr-");
 
   const TrialMeta m = store().meta(id);
-  const TrialMeta want = sampleMeta();
+  const TrialMeta want = rigMeta();
   EXPECT_EQ(m.controller, want.controller);
   EXPECT_EQ(m.profile_name, want.profile_name);
   EXPECT_EQ(m.profile_hash, want.profile_hash);
@@ -197,8 +152,8 @@ TEST_P(TrialStoreOnBothBackends, NotesAndTagsAreEditedAndUnknownTrialsAreNamed) 
 TEST_P(TrialStoreOnBothBackends, DeletingATrialLeavesTheOthersAndRefusesOneRecording) {
   const auto samples = syntheticSamples(0, 1500);
   const TrialId a = recordTrial(store(), samples);
-  const TrialId b = recordTrial(store(), samples, sampleMeta("shoe-B"));
-  const TrialId recording = store().beginTrial(sampleMeta());
+  const TrialId b = recordTrial(store(), samples, rigMeta("shoe-B"));
+  const TrialId recording = store().beginTrial(rigMeta());
   store().deleteTrial(a);
   const auto list = store().listTrials();
   ASSERT_EQ(list.size(), 2u);
@@ -219,7 +174,7 @@ TEST_P(TrialStoreOnBothBackends, DeletingATrialLeavesTheOthersAndRefusesOneRecor
 TEST_P(TrialStoreOnBothBackends, ADamagedBatchIsNamedAndTheRestStaysReadable) {
   const auto samples = syntheticSamples(0, 3000);
   const TrialId id = recordTrial(store(), samples);
-  const TrialId other = recordTrial(store(), samples, sampleMeta("shoe-B"));
+  const TrialId other = recordTrial(store(), samples, rigMeta("shoe-B"));
   damageBatch(id, 1);
   try {
     store().loadSamples(id);
@@ -274,14 +229,14 @@ TEST_P(TrialStoreOnBothBackends, ACopyFromAWorkspaceIsStoredOnceAndHashesAlike) 
   store().setTags(copied, {"lab"});
   EXPECT_EQ(store().contentHash(copied), hash);
   // A recording trial is not copied.
-  const TrialId live = src.beginTrial(sampleMeta());
+  const TrialId live = src.beginTrial(rigMeta());
   EXPECT_THROW(store().copyTrialFrom(src, live), TrialStoreError);
   EXPECT_EQ(store().listTrials().size(), 1u);
 }
 
 TEST_P(TrialStoreOnBothBackends, TheContentHashChangesWithAnySampleAndNotWithTheStore) {
   auto samples = syntheticSamples(0, 1200);
-  TrialMeta m = sampleMeta();
+  TrialMeta m = rigMeta();
   m.trial_uid = "tr-00000000000000000000000000000001";
   m.started_utc = "2026-01-01T00:00:00.000Z";
   const TrialId a = recordTrial(store(), samples, m);

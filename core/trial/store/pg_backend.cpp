@@ -13,21 +13,12 @@
 #include "trial/store/lab_schema.hpp"
 #include "trial/store/pg_conn.hpp"
 #include "trial/store/store_backend.hpp"
+#include "trial/store/store_rows.hpp"
 
 namespace rrf::store_detail {
 namespace {
 
 using Kind = TrialStoreError::Kind;
-
-std::string trialName(TrialId id) { return "trial " + std::to_string(id.value); }
-
-std::int64_t asInt(std::uint64_t v) noexcept { return static_cast<std::int64_t>(v); }  // bit pattern kept
-std::uint64_t asUint(std::int64_t v) noexcept { return static_cast<std::uint64_t>(v); }
-
-// A trip cause this build can name (as the workspace reads them).
-bool knownTripCause(std::int64_t v) noexcept {
-  return v >= 0 && v <= 0xff && std::string_view(tripName(static_cast<TripCause>(v))) != "?";
-}
 
 // The trials columns every insert writes, in this order ($1 .. $21).
 constexpr const char* kTrialColumns =
@@ -260,7 +251,7 @@ class PgBackend final : public StoreBackend {
       s.id = TrialId{r.int8(i, 0)};
       s.started_utc = r.text(i, 1);
       s.ended_utc = r.text(i, 2);
-      s.status = parseStatus(r.text(i, 3));
+      s.status = parseStatus(*this, r.text(i, 3));
       s.controller = r.text(i, 4);
       s.mode = r.text(i, 5);
       s.rate_hz = r.float8(i, 6);
@@ -292,7 +283,7 @@ class PgBackend final : public StoreBackend {
     TrialMeta m;
     m.started_utc = r.text(0, 0);
     m.ended_utc = r.text(0, 1);
-    m.status = parseStatus(r.text(0, 2));
+    m.status = parseStatus(*this, r.text(0, 2));
     m.controller = r.text(0, 3);
     m.mode = r.text(0, 4);
     m.rate_hz = r.float8(0, 5);
@@ -361,29 +352,9 @@ class PgBackend final : public StoreBackend {
     std::vector<EngineEvent> out;
     out.reserve(static_cast<std::size_t>(r.rows()));
     for (int i = 0; i < r.rows(); ++i) {
-      const auto code = [&](int col, std::int64_t max) {
-        const std::int64_t v = r.int8(i, col);
-        if (v < 0 || v > max) fail(Kind::Corrupt, what + ": code " + std::to_string(v) + " out of range");
-        return v;
-      };
-      EngineEvent e;
-      e.cycle = asUint(r.int8(i, 0));
-      e.t_s = r.float8(i, 1);
-      e.kind = static_cast<EventKind>(code(2, static_cast<std::int64_t>(EventKind::OverrunsDropped)));
-      e.joint = static_cast<Joint>(code(3, static_cast<std::int64_t>(kJointCount) - 1));
-      e.a = static_cast<std::uint32_t>(code(4, 0xffffffffLL));
-      e.value = r.float8(i, 5);
-      if (!knownTripCause(r.int8(i, 6)))
-        fail(Kind::Corrupt, what + ": trip cause " + std::to_string(r.int8(i, 6)) + " is not one this build knows");
-      e.trip.cause = static_cast<TripCause>(r.int8(i, 6));
-      e.trip.cycle = asUint(r.int8(i, 7));
-      e.trip.t_s = r.float8(i, 8);
-      e.trip.joint = static_cast<Joint>(code(9, static_cast<std::int64_t>(kJointCount) - 1));
-      e.trip.value = r.float8(i, 10);
-      e.trip.limit = r.float8(i, 11);
-      // A trip's I/O fault code travels in `a` (engine_types.hpp), as in the workspace.
-      if (e.kind == EventKind::Trip) e.trip.detail = e.a;
-      out.push_back(e);
+      const auto int8 = [&](int col) { return r.int8(i, col); };
+      const auto float8 = [&](int col) { return r.float8(i, col); };
+      out.push_back(eventFromRow(*this, int8, float8, what));
     }
     return out;
   }
@@ -468,22 +439,9 @@ class PgBackend final : public StoreBackend {
   std::vector<SyncMark> syncMarks(TrialId) const override { return {}; }
 
  private:
-  TrialStatus parseStatus(const std::string& s) const {
-    if (s == "recording") return TrialStatus::Recording;
-    if (s == "complete") return TrialStatus::Complete;
-    if (s == "incomplete") return TrialStatus::Incomplete;
-    fail(Kind::Corrupt, "unknown trial status '" + s + "'");
-  }
-
+  // The outcome, outcome_trip_cause and outcome_reason columns from col on.
   TrialEnd readEnd(const PgResult& r, int row, int col) const {
-    TrialEnd e;
-    const std::string code = r.text(row, col);
-    const auto o = parseTrialOutcome(code);
-    if (!o) fail(Kind::Corrupt, "unknown trial outcome '" + code + "'");
-    e.outcome = *o;
-    e.trip_cause = static_cast<TripCause>(r.int8(row, col + 1) & 0xff);
-    e.reason = r.text(row, col + 2);
-    return e;
+    return trialEnd(*this, r.text(row, col), r.int8(row, col + 1), r.text(row, col + 2));
   }
 
   void requireTrial(TrialId id, const std::string& what) const {

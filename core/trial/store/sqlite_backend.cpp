@@ -7,6 +7,7 @@
 
 #include "trial/store/sqlite_db.hpp"
 #include "trial/store/store_backend.hpp"
+#include "trial/store/store_rows.hpp"
 #include "trial/store/workspace_schema.hpp"
 
 namespace rrf::store_detail {
@@ -14,33 +15,9 @@ namespace {
 
 using Kind = TrialStoreError::Kind;
 
-std::string trialName(TrialId id) { return "trial " + std::to_string(id.value); }
-
-std::int64_t asInt(std::uint64_t v) noexcept { return static_cast<std::int64_t>(v); }  // bit pattern kept
-std::uint64_t asUint(std::int64_t v) noexcept { return static_cast<std::uint64_t>(v); }
-
-TrialStatus parseStatus(const Db& db, const std::string& s) {
-  if (s == "recording") return TrialStatus::Recording;
-  if (s == "complete") return TrialStatus::Complete;
-  if (s == "incomplete") return TrialStatus::Incomplete;
-  db.fail(Kind::Corrupt, "unknown trial status '" + s + "'");
-}
-
-TrialEnd readEnd(const Db& db, const Stmt& st, int col) {
-  TrialEnd e;
-  const std::string code = st.text(col);
-  const auto o = parseTrialOutcome(code);
-  if (!o) db.fail(Kind::Corrupt, "unknown trial outcome '" + code + "'");
-  e.outcome = *o;
-  e.trip_cause = static_cast<TripCause>(st.int64(col + 1) & 0xff);
-  e.reason = st.text(col + 2);
-  return e;
-}
-
-// A trip cause this build can name (tripName knows it): new causes are accepted as soon as the engine
-// names them, a code no build wrote is corruption.
-bool knownTripCause(std::int64_t v) noexcept {
-  return v >= 0 && v <= 0xff && std::string_view(tripName(static_cast<TripCause>(v))) != "?";
+// The outcome, outcome_trip_cause and outcome_reason columns from col on.
+TrialEnd readEnd(const StoreBackend& store, const Stmt& st, int col) {
+  return trialEnd(store, st.text(col), st.int64(col + 1), st.text(col + 2));
 }
 
 constexpr const char* kDiedReason = "no end was recorded: the process ended during the trial";
@@ -176,7 +153,7 @@ class SqliteBackend final : public StoreBackend {
       s.id = TrialId{st.int64(0)};
       s.started_utc = st.text(1);
       s.ended_utc = st.text(2);
-      s.status = parseStatus(db, st.text(3));
+      s.status = parseStatus(*this, st.text(3));
       s.controller = st.text(4);
       s.mode = st.text(5);
       s.rate_hz = st.real(6);
@@ -186,7 +163,7 @@ class SqliteBackend final : public StoreBackend {
       s.sample_count = asUint(st.int64(10));
       s.last_t_s = st.real(11);
       s.event_count = asUint(st.int64(12));
-      s.end = readEnd(db, st, 13);
+      s.end = readEnd(*this, st, 13);
       s.trial_uid = st.text(16);
       s.rig_id = st.text(17);
       s.rig_name = st.text(18);
@@ -208,7 +185,7 @@ class SqliteBackend final : public StoreBackend {
     TrialMeta m;
     m.started_utc = st.text(0);
     m.ended_utc = st.text(1);
-    m.status = parseStatus(db, st.text(2));
+    m.status = parseStatus(*this, st.text(2));
     m.controller = st.text(3);
     m.mode = st.text(4);
     m.rate_hz = st.real(5);
@@ -221,7 +198,7 @@ class SqliteBackend final : public StoreBackend {
     m.footwear_id = st.text(12);
     m.notes = st.text(13);
     m.config_json = st.text(14);
-    m.end = readEnd(db, st, 15);
+    m.end = readEnd(*this, st, 15);
     m.trial_uid = st.text(18);
     m.rig_id = st.text(19);
     m.rig_name = st.text(20);
@@ -259,31 +236,9 @@ class SqliteBackend final : public StoreBackend {
             "trip_value_si, trip_limit_si FROM events WHERE trial_id = ?1 ORDER BY id");
     st.bind(1, id.value);
     std::vector<EngineEvent> out;
-    const auto code = [&](int col, std::int64_t max) {
-      const std::int64_t v = st.int64(col);
-      if (v < 0 || v > max) db.fail(Kind::Corrupt, what + ": code " + std::to_string(v) + " out of range");
-      return v;
-    };
-    while (st.step(what)) {
-      EngineEvent e;
-      e.cycle = asUint(st.int64(0));
-      e.t_s = st.exact(1);
-      e.kind = static_cast<EventKind>(code(2, static_cast<std::int64_t>(EventKind::OverrunsDropped)));
-      e.joint = static_cast<Joint>(code(3, static_cast<std::int64_t>(kJointCount) - 1));
-      e.a = static_cast<std::uint32_t>(code(4, 0xffffffffLL));
-      e.value = st.exact(5);
-      if (!knownTripCause(st.int64(6)))
-        db.fail(Kind::Corrupt, what + ": trip cause " + std::to_string(st.int64(6)) + " is not one this build knows");
-      e.trip.cause = static_cast<TripCause>(st.int64(6));
-      e.trip.cycle = asUint(st.int64(7));
-      e.trip.t_s = st.exact(8);
-      e.trip.joint = static_cast<Joint>(code(9, static_cast<std::int64_t>(kJointCount) - 1));
-      e.trip.value = st.exact(10);
-      e.trip.limit = st.exact(11);
-      // A trip's I/O fault code travels in `a` (engine_types.hpp), which schema 1 stores.
-      if (e.kind == EventKind::Trip) e.trip.detail = e.a;
-      out.push_back(e);
-    }
+    const auto int64 = [&](int col) { return st.int64(col); };
+    const auto real = [&](int col) { return st.exact(col); };
+    while (st.step(what)) out.push_back(eventFromRow(*this, int64, real, what));
     return out;
   }
 

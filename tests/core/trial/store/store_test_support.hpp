@@ -1,7 +1,8 @@
 #pragma once
 // Helpers for the trial store tests: a temporary folder, deterministic samples and events that use
-// every channel (with NaN payloads, -0.0 and infinities), bitwise comparison, and raw SQLite access
-// for building and inspecting workspaces the way another program (or an older build) would.
+// every channel (with NaN payloads, -0.0 and infinities), a trial's metadata, bitwise comparison, and
+// raw SQLite access for building, inspecting and damaging workspaces the way another program (or an
+// older build) would.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <stdlib.h>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "engine/engine_types.hpp"
+#include "trial/store/trial_store.hpp"
 
 namespace rrf::test {
 
@@ -91,6 +93,49 @@ inline std::vector<EngineSample> syntheticSamples(std::uint64_t first, std::size
   v.reserve(n);
   for (std::size_t i = 0; i < n; ++i) v.push_back(syntheticSample(first + i, rate_hz));
   return v;
+}
+
+// A trial's metadata with every text field a recording sets, quotes in the notes and a repeated tag.
+inline TrialMeta sampleMeta(const std::string& footwear = "shoe-A") {
+  TrialMeta m;
+  m.controller = "adaptive";
+  m.mode = "hybrid";
+  m.rate_hz = 1000.0;
+  m.profile_name = "fukuchi2017_RBDS001_mean_cycle_ankle";
+  m.profile_hash = "sha256:0123abcd";
+  m.twin_params_json = R"({"ankle":{"n":6.0}})";
+  m.operator_name = "M. Nguyen";
+  m.footwear_id = footwear;
+  m.notes = "first run; \"quotes\" and 'apostrophes' are data, not SQL";
+  m.config_json = R"({"gains":"paper"})";
+  m.tags = {"warmup", "paper", "warmup"};
+  return m;
+}
+
+// Four events, one of each kind a trial records, with -0.0, a NaN payload, infinity, a denormal and
+// the largest cycle.
+inline std::vector<EngineEvent> someEvents() {
+  std::vector<EngineEvent> ev(4);
+  ev[0].kind = EventKind::StateChanged;
+  ev[0].cycle = 0;
+  ev[0].a = static_cast<std::uint32_t>(EngineState::Running);
+  ev[1].kind = EventKind::ParamsApplied;
+  ev[1].cycle = 1200;
+  ev[1].t_s = 1.2;
+  ev[1].joint = Joint::Mtp;
+  ev[1].a = 3;
+  ev[1].value = -0.0;  // a REAL column would read this back as +0.0
+  ev[2].kind = EventKind::Trip;
+  ev[2].cycle = 2345;
+  ev[2].t_s = 2.345;
+  ev[2].joint = Joint::Ankle;
+  ev[2].trip = TripRecord{TripCause::TorqueLimit, 2345, 2.345, Joint::Ankle, nanWithPayload(0xbeef, true), 20.0};
+  ev[3].kind = EventKind::OverrunsDropped;
+  ev[3].cycle = std::numeric_limits<std::uint64_t>::max();
+  ev[3].t_s = std::numeric_limits<double>::infinity();
+  ev[3].a = 0xffffffffu;
+  ev[3].value = 5e-324;
+  return ev;
 }
 
 inline ::testing::AssertionResult sameBits(const EngineSample& a, const EngineSample& b) {
@@ -198,5 +243,24 @@ class RawDb {
  private:
   sqlite3* db_ = nullptr;
 };
+
+// Flips one byte in the middle of a sample batch's BLOB in a workspace file, below the store (its
+// checksum must catch it).
+inline void damageWorkspaceBatch(const std::filesystem::path& workspace, TrialId id, int seq) {
+  RawDb raw(workspace);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(raw.get(),
+                               "UPDATE sample_batches SET data = CAST(substr(data, 1, 200) || x'ff' || "
+                               "substr(data, 202) AS BLOB) WHERE trial_id = ?1 AND seq = ?2 AND "
+                               "substr(data, 201, 1) <> x'ff'",
+                               -1, &st, nullptr),
+            SQLITE_OK);
+  sqlite3_bind_int64(st, 1, id.value);
+  sqlite3_bind_int64(st, 2, seq);
+  const int rc = sqlite3_step(st);
+  sqlite3_finalize(st);
+  ASSERT_EQ(rc, SQLITE_DONE);
+  ASSERT_EQ(sqlite3_changes(raw.get()), 1) << "the byte was 0xff already: flip another";
+}
 
 }  // namespace rrf::test

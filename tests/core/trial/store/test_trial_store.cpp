@@ -11,48 +11,10 @@ namespace rrf {
 namespace {
 
 using test::RawDb;
+using test::sampleMeta;
+using test::someEvents;
 using test::syntheticSamples;
 using test::TempDir;
-
-TrialMeta sampleMeta(const std::string& footwear = "shoe-A") {
-  TrialMeta m;
-  m.controller = "adaptive";
-  m.mode = "hybrid";
-  m.rate_hz = 1000.0;
-  m.profile_name = "fukuchi2017_RBDS001_mean_cycle_ankle";
-  m.profile_hash = "sha256:0123abcd";
-  m.twin_params_json = R"({"ankle":{"n":6.0}})";
-  m.operator_name = "M. Nguyen";
-  m.footwear_id = footwear;
-  m.notes = "first run; \"quotes\" and 'apostrophes' are data, not SQL";
-  m.config_json = R"({"gains":"paper"})";
-  m.tags = {"warmup", "paper", "warmup"};
-  return m;
-}
-
-std::vector<EngineEvent> someEvents() {
-  std::vector<EngineEvent> ev(4);
-  ev[0].kind = EventKind::StateChanged;
-  ev[0].cycle = 0;
-  ev[0].a = static_cast<std::uint32_t>(EngineState::Running);
-  ev[1].kind = EventKind::ParamsApplied;
-  ev[1].cycle = 1200;
-  ev[1].t_s = 1.2;
-  ev[1].joint = Joint::Mtp;
-  ev[1].a = 3;
-  ev[1].value = -0.0;  // a REAL column would read this back as +0.0
-  ev[2].kind = EventKind::Trip;
-  ev[2].cycle = 2345;
-  ev[2].t_s = 2.345;
-  ev[2].joint = Joint::Ankle;
-  ev[2].trip = TripRecord{TripCause::TorqueLimit, 2345, 2.345, Joint::Ankle, test::nanWithPayload(0xbeef, true), 20.0};
-  ev[3].kind = EventKind::OverrunsDropped;
-  ev[3].cycle = std::numeric_limits<std::uint64_t>::max();
-  ev[3].t_s = std::numeric_limits<double>::infinity();
-  ev[3].a = 0xffffffffu;
-  ev[3].value = 5e-324;
-  return ev;
-}
 
 TEST(TrialStore, NewWorkspaceHasTheRrfHeaderWalAndSchemaVersion) {
   TempDir dir;
