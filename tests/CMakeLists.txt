@@ -41,6 +41,9 @@ endif()
 # parallel; a test whose name contains ServerStop stops the server, so those are discovered apart
 # (label labstore-fault, which -L labstore matches too) and run alone (RUN_SERIAL).
 file(GLOB_RECURSE RRF_LABSTORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/labstore/*.cpp)
+# The store contract (tests/core/trial/store/contract/) runs here on the lab store too (pg_contract.cpp).
+file(GLOB RRF_STORE_CONTRACT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/trial/store/contract/*.cpp)
+list(APPEND RRF_LABSTORE_TEST_SOURCES ${RRF_STORE_CONTRACT_TEST_SOURCES})
 if(RRF_LABSTORE_TEST_SOURCES)
   find_package(PkgConfig REQUIRED)
   if(NOT TARGET PkgConfig::LIBPQ)
@@ -56,7 +59,8 @@ if(RRF_LABSTORE_TEST_SOURCES)
     add_dependencies(rrf_labstore_tests rrf-trial)
   endif()
   target_include_directories(rrf_labstore_tests PRIVATE
-    ${CMAKE_CURRENT_SOURCE_DIR}/labstore ${CMAKE_CURRENT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/core)
+    ${CMAKE_CURRENT_SOURCE_DIR}/labstore ${CMAKE_CURRENT_SOURCE_DIR}/core ${CMAKE_CURRENT_SOURCE_DIR}/core/trial/store
+    ${PROJECT_SOURCE_DIR}/core)
   target_compile_definitions(rrf_labstore_tests PRIVATE RRF_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
   rrf_set_warnings(rrf_labstore_tests)
   gtest_discover_tests(rrf_labstore_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-*ServerStop*"
