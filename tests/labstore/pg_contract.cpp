@@ -12,6 +12,11 @@ class PgContractStore final : public ContractStore {
   explicit PgContractStore(const LabTestCluster& cluster) : db_(cluster) { initLabStore(db_.conninfo()); }
   std::string location() override { return db_.conninfo(); }
   std::string value(const std::string& sql) override { return db_.queryValue(sql).value_or(""); }
+  std::vector<std::string> column(const std::string& sql) override {
+    std::vector<std::string> out;
+    for (const SqlRow& row : db_.query(sql)) out.push_back(row.empty() ? "" : row[0].value_or(""));
+    return out;
+  }
 
  private:
   LabTestDatabase db_;

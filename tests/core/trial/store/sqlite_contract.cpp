@@ -14,6 +14,10 @@ class SqliteContractStore final : public ContractStore {
     RawDb raw(dir_ / "contract.rrfw", SQLITE_OPEN_READONLY);
     return raw.value(sql);
   }
+  std::vector<std::string> column(const std::string& sql) override {
+    RawDb raw(dir_ / "contract.rrfw", SQLITE_OPEN_READONLY);
+    return raw.column(sql);
+  }
 
  private:
   TempDir dir_;

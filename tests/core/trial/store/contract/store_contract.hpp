@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace rrf::test {
 
@@ -19,6 +20,8 @@ class ContractStore {
   virtual std::string location() = 0;
   // The single value of a query as the store's owner ("SELECT count(*) FROM events WHERE ...").
   virtual std::string value(const std::string& sql) = 0;
+  // The first column of every row of a query, in its order.
+  virtual std::vector<std::string> column(const std::string& sql) = 0;
 };
 
 struct ContractBackend {
@@ -43,6 +46,7 @@ class StoreContract : public ::testing::TestWithParam<ContractBackend> {
 
   std::string location() { return store_->location(); }
   std::string value(const std::string& sql) { return store_->value(sql); }
+  std::vector<std::string> column(const std::string& sql) { return store_->column(sql); }
 
  private:
   std::unique_ptr<ContractStore> store_;
