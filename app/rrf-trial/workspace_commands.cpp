@@ -130,7 +130,10 @@ void listTrials(const TrialStore& store, TableFormat format, std::ostream& out, 
           << csvCell(t.synced_to.empty() ? "" : tagsText(t.synced_to)) << "\n";
     return;
   }
-  out << "Workspace " << store.file().string() << ": " << trials.size() << " trial(s)\n";
+  // A lab store by how it was reached (its user, host and database; a location never holds a password).
+  out << (store.isLabStore() ? "Lab store " + store.describe().substr(std::string("lab store ").size())
+                             : "Workspace " + store.file().string())
+      << ": " << trials.size() << " trial(s)\n";
   out << pad("id", 6) << pad("started (UTC)", 26) << pad("status", 12) << pad("outcome", 12) << pad("controller", 12)
       << pad("rate", 8) << pad("length", 10) << pad("samples", 10) << pad("events", 8) << pad("footwear", 12)
       << pad("operator", 12) << pad("rig", 14) << pad("synced", 8) << "tags\n";

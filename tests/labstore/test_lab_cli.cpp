@@ -62,6 +62,7 @@ TEST_F(LabCliTest, ListFiltersTheLabStoreByRigAndFootwear) {
   EXPECT_NE(shoe.out.find("\"recorded_by\": \"" + operatorName() + "\""), std::string::npos) << shoe.out;
   const CliOutput none = rrfTrial({"list", "--workspace", analystLocation(), "--since", "2999-01-01"});
   ASSERT_EQ(none.code, 0) << none.out;
+  EXPECT_NE(none.out.find("Lab store " + analystName() + "@"), std::string::npos) << none.out;
   EXPECT_NE(none.out.find(": 0 trial(s)"), std::string::npos) << none.out;
   const CliOutput bad = rrfTrial({"list", "--workspace", analystLocation(), "--since", "31/01/2026"});
   EXPECT_EQ(bad.code, 2) << bad.out;
