@@ -482,12 +482,9 @@ void defineLabCommands(CLI::App& app, LabOptions& o) {
   addNumber(*sync, "--retry-for", o.retry_for_s, 0.0, 86400.0, "SECONDS",
             "keep reconnecting to a lost lab store this long (default 120)");
   sync->add_flag("--recheck", o.recheck, "hash the trials already synced on both sides again");
-  sync->add_option_function<std::string>(
-          "--format", [&o](const std::string& v) { o.json = v == "json"; }, "output format (default text)")
-      ->type_name("text|json")
-      ->check(check([](const std::string& v) {
-        return v == "text" || v == "json" ? std::string() : "expected text or json, got '" + v + "'";
-      }));
+  addWord<TableFormat>(
+      *sync, "--format", formats(false), [&o](TableFormat f) { o.json = f == TableFormat::Json; }, "text or json",
+      "output format (default text)");
 
   CLI::App* init = app.add_subcommand("lab-init",
                                       "create the lab store's tables, roles (rrf_operator, rrf_analyst, rrf_admin),\n"

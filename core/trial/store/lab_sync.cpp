@@ -28,18 +28,19 @@ class LabConnection {
       : location_(std::move(location)), options_(options), progress_(progress), report_(report) {}
 
   TrialStore& store() { return *store_; }
-  bool open() { return connect(std::nullopt); }
+  bool open() { return connect(LabSyncProgress{}); }
 
-  // After a lost connection: reconnects until retry_for has passed since the loss. Returns false when
-  // the caller stopped the sync meanwhile; throws the last error when the time is up.
-  bool reconnect(const TrialStoreError& lost, const LabSyncProgress& where) {
+  // After a lost connection: reconnects until retry_for has passed since the loss, reporting progress
+  // as at `where`. Returns false when the caller stopped the sync meanwhile; throws the last error when
+  // the time is up.
+  bool reconnect(const LabSyncProgress& where) {
     store_.reset();
     ++report_.reconnects;
-    return connect(std::make_optional(std::make_pair(lost, where)));
+    return connect(where);
   }
 
  private:
-  bool connect(std::optional<std::pair<TrialStoreError, LabSyncProgress>> lost) {
+  bool connect(LabSyncProgress where) {
     const Clock::time_point t0 = Clock::now();
     for (;;) {
       try {
@@ -48,12 +49,11 @@ class LabConnection {
       } catch (const TrialStoreError& e) {
         if (e.kind() != Kind::Unavailable || Clock::now() - t0 >= options_.retry_for) throw;
         if (progress_) {
-          LabSyncProgress p = lost ? lost->second : LabSyncProgress{};
           char buf[96];
           std::snprintf(buf, sizeof buf, "the lab store cannot be reached: retrying (%.0f s of %.0f s)",
                         secondsSince(t0), std::chrono::duration<double>(options_.retry_for).count());
-          p.text = buf;
-          if (!progress_(p)) return false;
+          where.text = buf;
+          if (!progress_(where)) return false;
         }
         std::this_thread::sleep_for(options_.retry_every);
       }
@@ -148,7 +148,7 @@ LabSyncReport syncToLabStore(TrialStore& local, const std::string& lab_location,
         break;
       } catch (const TrialStoreError& e) {
         if (e.kind() == Kind::Unavailable) {
-          if (!lab.reconnect(e, where)) {
+          if (!lab.reconnect(where)) {
             report.stopped = true;
             break;
           }

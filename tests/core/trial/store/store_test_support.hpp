@@ -43,6 +43,15 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+// How a trial ended, in one expression.
+inline TrialEnd endOf(TrialOutcome o, TripCause cause = TripCause::None, std::string reason = {}) {
+  TrialEnd e;
+  e.outcome = o;
+  e.trip_cause = cause;
+  e.reason = std::move(reason);
+  return e;
+}
+
 inline double nanWithPayload(std::uint64_t payload, bool negative = false) {
   return std::bit_cast<double>((negative ? 0xfff0000000000000ull : 0x7ff0000000000000ull) |
                                (payload & 0x000fffffffffffffull) | 1ull);  // | 1: never infinity

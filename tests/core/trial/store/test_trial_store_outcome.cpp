@@ -10,18 +10,11 @@
 namespace rrf {
 namespace {
 
+using test::endOf;
 using test::RawDb;
 using test::syntheticSamples;
 using test::TempDir;
 using Kind = TrialStoreError::Kind;
-
-TrialEnd endOf(TrialOutcome o, TripCause cause = TripCause::None, std::string reason = {}) {
-  TrialEnd e;
-  e.outcome = o;
-  e.trip_cause = cause;
-  e.reason = std::move(reason);
-  return e;
-}
 
 TEST(TrialStoreOutcome, ATrialLeftOpenByADeadProcessReadsIncompleteOnTheNextOpen) {
   TempDir dir;

@@ -14,14 +14,6 @@ namespace {
 
 using Kind = TrialStoreError::Kind;
 
-TrialEnd endOf(TrialOutcome o, TripCause cause = TripCause::None, std::string reason = {}) {
-  TrialEnd e;
-  e.outcome = o;
-  e.trip_cause = cause;
-  e.reason = std::move(reason);
-  return e;
-}
-
 TEST_P(StoreContract, EveryOutcomeIsStoredAndReadBack) {
   const std::string file = location();
   const std::vector<TrialEnd> ends = {
