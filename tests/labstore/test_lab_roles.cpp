@@ -4,9 +4,11 @@
 
 #include <libpq-fe.h>
 
+#include <atomic>
 #include <cstdlib>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "lab_test_data.hpp"
@@ -333,6 +335,39 @@ TEST_F(LabRolesTest, AddLabUserValidatesNamesAndIsIdempotent) {
   // A database that is no lab store is refused.
   ASSERT_NO_THROW(exec("DROP TABLE rrf_store_info"));
   EXPECT_EQ(errorOf([&] { addLabUser(location(), userName("eve"), LabRole::Operator); }).kind(), Kind::ForeignDatabase);
+}
+
+// Roles are cluster-wide, so two admins (or two lab stores' lab-user on one server) may add the same
+// user at the same moment. Both must succeed and leave one role with one membership. Each round
+// starts its threads together on a spin barrier so that their look-then-create steps overlap.
+TEST_F(LabRolesTest, AdminsAddingTheSameUserAtOnceAllSucceed) {
+  constexpr int kRounds = 8;
+  constexpr int kThreads = 6;
+  const std::vector<LabRole> kRoles = {LabRole::Operator, LabRole::Analyst, LabRole::Admin};
+  for (int round = 0; round < kRounds; ++round) {
+    const std::string user = userName("same" + std::to_string(round));
+    std::atomic<int> ready{0};
+    std::vector<std::string> failures(kThreads);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kThreads; ++t)
+      threads.emplace_back([&, t] {
+        ready.fetch_add(1);
+        while (ready.load() < kThreads) std::this_thread::yield();
+        try {
+          addLabUser(location(), user, kRoles[static_cast<std::size_t>(t) % kRoles.size()]);
+        } catch (const TrialStoreError& e) {
+          failures[static_cast<std::size_t>(t)] = e.what();
+        }
+      });
+    for (std::thread& th : threads) th.join();
+    for (int t = 0; t < kThreads; ++t) EXPECT_EQ(failures[static_cast<std::size_t>(t)], "") << "round " << round;
+    EXPECT_EQ(value("SELECT count(*) FROM pg_roles WHERE rolname = " + test::quoteLiteral(user)), "1");
+    EXPECT_EQ(value("SELECT string_agg(g.rolname, ',' ORDER BY g.rolname) FROM pg_auth_members m JOIN pg_roles g ON "
+                    "g.oid = m.roleid JOIN pg_roles u ON u.oid = m.member WHERE u.rolname = " +
+                    test::quoteLiteral(user)),
+              "rrf_admin,rrf_analyst,rrf_operator");
+    EXPECT_EQ(value("SELECT rolcreaterole::text FROM pg_roles WHERE rolname = " + test::quoteLiteral(user)), "true");
+  }
 }
 
 }  // namespace

@@ -347,15 +347,35 @@ void addLabUser(const std::string& location, std::string_view user, LabRole role
   PgConn conn(location);
   store_detail::requireLabStore(conn);
   const std::string what = "adding the user " + name + " as " + labRoleName(role);
-  PgTransaction tx(conn, what);
-  const PgResult r = conn.query("SELECT 1 FROM pg_roles WHERE rolname = $1", PgParams{}.text(name), what);
   // DDL cannot bind parameters: the role name goes into the statement as an identifier quoted by
   // PQescapeIdentifier (and was checked against [a-z_][a-z0-9_]{0,62} above).
   const std::string quoted = conn.quoteIdentifier(name);
-  if (r.rows() == 0) conn.exec("CREATE ROLE " + quoted + " LOGIN", what);
-  if (role == LabRole::Admin) conn.exec("ALTER ROLE " + quoted + " CREATEROLE", what);
-  conn.exec("GRANT " + labRoleName(role) + " TO " + quoted, what);
-  tx.commit();
+  // Roles and memberships are cluster-wide and "look, then create" is not atomic: another admin (or
+  // another lab store's lab-user on the same server) may create the same role or grant the same
+  // membership between our look and our CREATE/GRANT. The loser's statement fails with a unique
+  // violation (23505) or duplicate_object (42710) once the winner commits, and two ALTER ROLEs of the
+  // same role fail with "tuple concurrently updated" (XX000, internal_error: the only way the server
+  // reports it, hence the match on its text). The transaction is then rolled back whole and run
+  // again, and the next look sees what the winner made. Each lost race means a winner committed one
+  // of the three things made here, so a few attempts suffice.
+  constexpr int kAttempts = 5;
+  for (int attempt = 1;; ++attempt) {
+    try {
+      PgTransaction tx(conn, what);
+      const PgResult r = conn.query("SELECT 1 FROM pg_roles WHERE rolname = $1", PgParams{}.text(name), what);
+      if (r.rows() == 0) conn.exec("CREATE ROLE " + quoted + " LOGIN", what);
+      if (role == LabRole::Admin) conn.exec("ALTER ROLE " + quoted + " CREATEROLE", what);
+      conn.exec("GRANT " + labRoleName(role) + " TO " + quoted, what);
+      tx.commit();
+      return;
+    } catch (const TrialStoreError& e) {
+      const bool made_concurrently =
+          e.sqlstate() == "23505" || e.sqlstate() == "42710" ||
+          (e.sqlstate() == "XX000" &&
+           std::string_view(e.what()).find("tuple concurrently updated") != std::string_view::npos);
+      if (!made_concurrently || attempt == kAttempts) throw;
+    }
+  }
 }
 
 }  // namespace rrf
