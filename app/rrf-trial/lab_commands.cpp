@@ -47,6 +47,8 @@ int syncCommand(const LabOptions& o, std::ostream& out, std::ostream& err) {
                 {"failed", r.failed},
                 {"reconnects", r.reconnects},
                 {"samples_pushed", r.samples_pushed},
+                {"annotations_pushed", r.annotations_pushed},
+                {"annotations_not_pushed", r.annotations_not_pushed},
                 {"seconds", r.seconds},
                 {"stopped", r.stopped},
                 {"problems", r.problems},

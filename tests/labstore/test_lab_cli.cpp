@@ -1,6 +1,6 @@
-// rrf-trial's reading commands on a lab store, as an analyst runs them: list filtered by rig and
-// footwear, compare grouped by rig, and verify, which finds a damaged batch and a copy changed after its
-// push (its content hash no longer the one its rig computed).
+// rrf-trial's commands on a lab store: as an analyst runs them, list filtered by rig and footwear,
+// compare grouped by rig, and verify, which finds a damaged batch and a copy changed after its push (its
+// content hash no longer the one its rig computed); as a rig runs it, sync of notes edited afterwards.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -75,6 +75,30 @@ TEST_F(LabCliTest, CompareGroupsTheLabStoresTrialsByRig) {
   ASSERT_EQ(c.code, 0) << c.out;
   EXPECT_NE(c.out.find("\"Rig A\""), std::string::npos) << c.out;
   EXPECT_NE(c.out.find("\"Rig B\""), std::string::npos) << c.out;
+}
+
+TEST_F(LabCliTest, SyncPushesNotesEditedAtTheRigAndExitsOneOnAConflict) {
+  const std::string ws = workspacePath("rig-a.rrfw").string();
+  TrialId first;
+  {
+    TrialStore a = TrialStore::open(ws);
+    first = a.listTrials()[0].id;
+    a.setNotes(first, "edited at the rig");
+  }
+  const CliOutput pushed = rrfTrial({"sync", "--workspace", ws, "--to", operatorLocation(), "--format", "json"});
+  ASSERT_EQ(pushed.code, 0) << pushed.out;
+  EXPECT_NE(pushed.out.find("\"annotations_pushed\": 1"), std::string::npos) << pushed.out;
+  EXPECT_NE(pushed.out.find("\"annotations_not_pushed\": 0"), std::string::npos) << pushed.out;
+  // Edited on both sides: the text form names the trial and exits 1.
+  const TrialId remote = TrialStore::open(conninfo()).findTrial(TrialStore::open(ws).meta(first).trial_uid).value();
+  TrialStore::open(operatorLocation()).setNotes(remote, "edited in the lab store");
+  TrialStore::open(ws).setNotes(first, "edited at the rig again");
+  const CliOutput clash = rrfTrial({"sync", "--workspace", ws, "--to", operatorLocation()});
+  EXPECT_EQ(clash.code, 1) << clash.out;
+  EXPECT_NE(clash.out.find("trial " + std::to_string(first.value) + " ("), std::string::npos) << clash.out;
+  EXPECT_NE(clash.out.find("its notes were edited both in the workspace and in the lab store"), std::string::npos)
+      << clash.out;
+  EXPECT_NE(clash.out.find("1 with notes or tags not updated"), std::string::npos) << clash.out;
 }
 
 TEST_F(LabCliTest, VerifyFindsADamagedBatchAndACopyChangedAfterItsPush) {

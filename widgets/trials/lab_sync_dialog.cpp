@@ -262,10 +262,12 @@ void LabSyncDialog::onFinished(const LabSyncReport& report) {
   }
   report_text_->setPlainText(lines.join(QLatin1Char('\n')));
   current_->setStyleSheet(report.ok() ? QStringLiteral("color: #2e7d32;") : QStringLiteral("color: #b71c1c;"));
-  current_->setText(report.ok() ? tr("Done: every finished trial is in the lab store.")
-                    : report.stopped && report.failed == 0
-                        ? tr("Stopped before the end: run the sync again to push the rest.")
-                        : tr("Done, with problems (below): the trials not synced stay in the workspace."));
+  current_->setText(
+      report.ok()                            ? tr("Done: every finished trial is in the lab store.")
+      : report.stopped && report.failed == 0 ? tr("Stopped before the end: run the sync again to push the rest.")
+      : report.failed == 0 ? tr("Done: every finished trial is in the lab store, but some notes or tags were not "
+                                "updated (below).")
+                           : tr("Done, with problems (below): the trials not synced stay in the workspace."));
   workspace_.notifyTrialsChanged();  // the Synced column
   Q_EMIT syncEnded();
   if (close_when_done_) reject();

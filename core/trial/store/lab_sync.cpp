@@ -4,6 +4,7 @@
 #include <optional>
 #include <thread>
 
+#include "trial/store/annotation_merge.hpp"
 #include "trial/store/sqlite_db.hpp"
 
 namespace rrf {
@@ -67,6 +68,125 @@ class LabConnection {
   std::optional<TrialStore> store_;
 };
 
+// A trial's copy in the lab store, verified (equal content hashes) and marked in the workspace.
+struct Verified {
+  SyncMark mark;
+  bool copied = false;  // by this call (false: the lab store held it already)
+};
+
+// Pushes the trial unless the lab store holds it already, hashes both copies and, when they are
+// equal, marks it synced in the workspace. nullopt, with the problem reported, when they differ.
+std::optional<Verified> pushAndVerify(TrialStore& local, TrialStore& lab, const TrialSummary& t,
+                                      const std::string& store_uid, LabSyncReport& report,
+                                      const std::optional<SyncMark>& previous) {
+  // The notes and tags the copy starts from, read before copying: an edit made while it is copied is
+  // then found by the merge that follows rather than taken as agreed.
+  const TrialMeta before = local.meta(t.id);
+  const std::string local_hash = local.contentHash(t.id);
+  std::optional<TrialId> remote = lab.findTrial(t.trial_uid);
+  const bool existed = remote.has_value();
+  if (!remote) remote = lab.copyTrialFrom(local, t.id);
+  const std::string lab_hash = lab.contentHash(*remote);
+  if (lab_hash != local_hash) {
+    report.problems.push_back(trialName(t) + ": the lab store's copy (trial " + std::to_string(remote->value) +
+                              ") hashes to " + lab_hash + ", the workspace's to " + local_hash +
+                              ": not marked synced; compare the two copies");
+    return std::nullopt;
+  }
+  SyncMark m{store_uid, report.store_name, remote->value, local_hash, store_detail::utcNow(), {}, {}};
+  if (previous && previous->remote_id == remote->value) {
+    m.notes_sha256 = previous->notes_sha256;
+    m.tags_sha256 = previous->tags_sha256;
+  } else if (existed) {
+    // In the lab store but not marked here (a sync stopped between its push and its mark): what the
+    // lab store holds is what was pushed.
+    const TrialMeta there = lab.meta(*remote);
+    m.notes_sha256 = notesDigest(there.notes);
+    m.tags_sha256 = tagsDigest(there.tags);
+  } else {
+    m.notes_sha256 = notesDigest(before.notes);
+    m.tags_sha256 = tagsDigest(before.tags);
+  }
+  local.recordSync(t.id, m);
+  return Verified{m, !existed};
+}
+
+std::string joined(const std::vector<std::string>& tags) {
+  std::string s;
+  for (const std::string& t : tags)
+    if (t != "golden") s += (s.empty() ? "" : ", ") + t;  // not merged (annotation_merge.hpp)
+  return s.empty() ? std::string("none") : s;
+}
+
+// Merges the notes and the tags of a synced trial three ways (annotation_merge.hpp) and remembers
+// what both sides now agree on. A refused update or a conflict is reported and stops nothing else; a
+// lost connection is thrown (the caller reconnects and runs this again, which finds what was done).
+void keepAnnotationsInStep(TrialStore& local, TrialStore& lab, const TrialSummary& t, SyncMark& mark,
+                           LabSyncReport& report) {
+  const TrialId remote{mark.remote_id};
+  TrialMeta there;
+  try {
+    there = lab.meta(remote);
+  } catch (const TrialStoreError& e) {
+    if (e.kind() != Kind::NotFound) throw;
+  }
+  if (there.trial_uid != t.trial_uid) {
+    report.problems.push_back(trialName(t) + ": the lab store no longer holds its copy (trial " +
+                              std::to_string(remote.value) +
+                              " there; an admin may have deleted it): `rrf-trial sync --recheck` pushes it again");
+    return;
+  }
+  const TrialMeta here = local.meta(t.id);
+  const std::string here_notes = notesDigest(here.notes);
+  const std::string here_tags = tagsDigest(here.tags);
+  const std::string there_tags_digest = tagsDigest(there.tags);
+  const AnnotationMerge notes = mergeAnnotation(mark.notes_sha256, here_notes, notesDigest(there.notes));
+  const AnnotationMerge tags = mergeAnnotation(mark.tags_sha256, here_tags, there_tags_digest);
+  SyncMark next = mark;
+  const auto remember = [&] {
+    if (next.notes_sha256 == mark.notes_sha256 && next.tags_sha256 == mark.tags_sha256) return;
+    local.recordSync(t.id, next);
+    mark = next;
+  };
+  bool pushed = false;
+  try {
+    if (notes == AnnotationMerge::PushWorkspace) {
+      lab.setNotes(remote, here.notes);
+      pushed = true;
+    }
+    if (notes == AnnotationMerge::PushWorkspace || notes == AnnotationMerge::RecordAgreement)
+      next.notes_sha256 = here_notes;
+    if (tags == AnnotationMerge::PushWorkspace) {
+      lab.setTags(remote, tagsForLabStore(here.tags, there.tags));
+      pushed = true;
+    }
+    if (tags == AnnotationMerge::PushWorkspace || tags == AnnotationMerge::RecordAgreement)
+      next.tags_sha256 = here_tags;
+  } catch (const TrialStoreError& e) {
+    if (e.kind() != Kind::PermissionDenied) throw;
+    remember();  // what was pushed before the refusal
+    ++report.annotations_not_pushed;
+    report.problems.push_back(trialName(t) +
+                              ": its notes or tags were edited in the workspace since the last sync, but the lab "
+                              "store refused the update: " +
+                              e.what());
+    return;
+  }
+  remember();
+  if (pushed) ++report.annotations_pushed;
+  if (notes == AnnotationMerge::Conflict || tags == AnnotationMerge::Conflict) {
+    ++report.annotations_not_pushed;
+    std::string what;
+    if (notes == AnnotationMerge::Conflict) what = "notes";
+    if (tags == AnnotationMerge::Conflict)
+      what += (what.empty() ? "" : " and ") + std::string("tags (workspace: ") + joined(here.tags) +
+              "; lab store: " + joined(there.tags) + ")";
+    report.problems.push_back(trialName(t) + ": its " + what +
+                              " were edited both in the workspace and in the lab store since the last sync; neither "
+                              "side was overwritten: make them the same on both sides and sync again");
+  }
+}
+
 }  // namespace
 
 std::string LabSyncReport::summary() const {
@@ -76,6 +196,10 @@ std::string LabSyncReport::summary() const {
                   std::to_string(pushed) + " pushed, " + std::to_string(already) + " already in " +
                   (store_name.empty() ? std::string("the lab store") : store_name) + ", " + std::to_string(failed) +
                   " failed";
+  if (annotations_pushed > 0)
+    s += ", " + std::to_string(annotations_pushed) + " with notes or tags updated in the lab store";
+  if (annotations_not_pushed > 0)
+    s += ", " + std::to_string(annotations_not_pushed) + " with notes or tags not updated";
   if (still_recording > 0) s += ", " + std::to_string(still_recording) + " still recording (not pushed)";
   if (reconnects > 0) s += ", " + std::to_string(reconnects) + (reconnects == 1 ? " reconnection" : " reconnections");
   s += " (" + std::string(secs) + ")";
@@ -117,34 +241,23 @@ LabSyncReport syncToLabStore(TrialStore& local, const std::string& lab_location,
       report.stopped = true;
       break;
     }
-    bool marked = false;
-    for (const SyncMark& m : local.syncMarks(t.id)) marked = marked || m.store_uid == store_uid;
-    if (marked && !options.recheck) {
-      ++report.already;
-      continue;
-    }
+    std::optional<SyncMark> mark;
+    for (const SyncMark& m : local.syncMarks(t.id))
+      if (m.store_uid == store_uid) mark = m;
+    // What this trial adds to the report, counted once it is dealt with (a lost connection redoes it).
+    enum class Content { None, Already, Pushed, Failed } content = mark ? Content::Already : Content::None;
     for (;;) {
       try {
-        const std::string local_hash = local.contentHash(t.id);
-        std::optional<TrialId> remote = lab.store().findTrial(t.trial_uid);
-        const bool existed = remote.has_value();
-        if (!remote) remote = lab.store().copyTrialFrom(local, t.id);
-        const std::string lab_hash = lab.store().contentHash(*remote);
-        if (lab_hash != local_hash) {
-          ++report.failed;
-          report.problems.push_back(trialName(t) + ": the lab store's copy (trial " + std::to_string(remote->value) +
-                                    ") hashes to " + lab_hash + ", the workspace's to " + local_hash +
-                                    ": not marked synced; compare the two copies");
-          break;
+        if (!mark || options.recheck) {
+          const std::optional<Verified> v = pushAndVerify(local, lab.store(), t, store_uid, report, mark);
+          if (!v) {
+            content = Content::Failed;
+            break;
+          }
+          if (content != Content::Pushed) content = v->copied ? Content::Pushed : Content::Already;
+          mark = v->mark;
         }
-        local.recordSync(t.id,
-                         SyncMark{store_uid, report.store_name, remote->value, local_hash, store_detail::utcNow()});
-        if (existed) {
-          ++report.already;
-        } else {
-          ++report.pushed;
-          report.samples_pushed += t.sample_count;
-        }
+        keepAnnotationsInStep(local, lab.store(), t, *mark, report);
         break;
       } catch (const TrialStoreError& e) {
         if (e.kind() == Kind::Unavailable) {
@@ -158,7 +271,7 @@ LabSyncReport syncToLabStore(TrialStore& local, const std::string& lab_location,
                                   "syncing to " + report.store_name + ": after reconnecting it is another lab store");
           continue;  // the trial's transaction rolled back: push it again
         }
-        ++report.failed;
+        if (content != Content::Pushed) content = Content::Failed;
         report.problems.push_back(trialName(t) + ": " + e.what());
         if (stopsTheSync(e.kind())) {
           report.problems.push_back(e.kind() == Kind::DiskFull
@@ -170,6 +283,20 @@ LabSyncReport syncToLabStore(TrialStore& local, const std::string& lab_location,
         }
         break;
       }
+    }
+    switch (content) {
+      case Content::None:
+        break;
+      case Content::Already:
+        ++report.already;
+        break;
+      case Content::Pushed:
+        ++report.pushed;
+        report.samples_pushed += t.sample_count;
+        break;
+      case Content::Failed:
+        ++report.failed;
+        break;
     }
   }
   report.seconds = secondsSince(t0);

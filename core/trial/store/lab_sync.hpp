@@ -8,6 +8,10 @@
 // both sides hash the trial (TrialStore::contentHash: the lab store's from its own rows) and only
 // equal hashes mark it synced in the workspace (TrialStore::recordSync), which the next sync skips.
 //
+// Notes and tags of trials already synced are kept in step afterwards (annotation_merge.hpp): an edit
+// made in the workspace since the last sync is pushed, one made in the lab store is left there, and an
+// edit on both sides is reported as a conflict with neither overwritten.
+//
 // A lost connection is retried: the sync reconnects every retry_every until retry_for has passed,
 // then goes on with the trial it was pushing. A full lab disk, a refused permission or a damaged local
 // batch stop that trial (disk and permission: the whole sync) with a message naming it; the workspace
@@ -47,11 +51,18 @@ struct LabSyncReport {
   std::size_t failed = 0;           // not synced (problems says why)
   std::size_t reconnects = 0;
   std::uint64_t samples_pushed = 0;  // engine samples of the trials pushed
+  // Trials synced before whose notes or tags were edited in the workspace since: updated in the lab
+  // store by this sync.
+  std::size_t annotations_pushed = 0;
+  // ... not updated: edited on both sides since the last sync, or the lab store refused the update
+  // (problems says which and why).
+  std::size_t annotations_not_pushed = 0;
   double seconds = 0.0;
   bool stopped = false;  // cancelled by the caller, or a failure that stops every trial
   std::vector<std::string> problems;
-  bool ok() const noexcept { return failed == 0 && !stopped; }
-  // "12 trials: 10 pushed, 2 already in lab store u@h:5432/rrf; 0 failed (3.2 s)".
+  bool ok() const noexcept { return failed == 0 && annotations_not_pushed == 0 && !stopped; }
+  // "12 finished trials: 10 pushed, 2 already in lab store u@h:5432/rrf, 0 failed, 1 with notes or
+  // tags updated (3.2 s)".
   std::string summary() const;
 };
 

@@ -301,28 +301,31 @@ class SqliteBackend final : public StoreBackend {
   std::string importedContentHash(TrialId) const override { return {}; }
 
   void recordSync(TrialId id, const SyncMark& m) override {
-    Stmt st(
-        *db_,
-        "INSERT INTO trial_sync (trial_id, store_uid, store_name, remote_id, content_sha256, synced_utc) VALUES "
-        "(?1, ?2, ?3, ?4, ?5, ?6) ON CONFLICT (trial_id, store_uid) DO UPDATE SET store_name = excluded.store_name, "
-        "remote_id = excluded.remote_id, content_sha256 = excluded.content_sha256, synced_utc = excluded.synced_utc");
+    Stmt st(*db_,
+            "INSERT INTO trial_sync (trial_id, store_uid, store_name, remote_id, content_sha256, synced_utc, "
+            "notes_sha256, tags_sha256) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8) ON CONFLICT (trial_id, store_uid) DO "
+            "UPDATE SET store_name = excluded.store_name, remote_id = excluded.remote_id, content_sha256 = "
+            "excluded.content_sha256, synced_utc = excluded.synced_utc, notes_sha256 = excluded.notes_sha256, "
+            "tags_sha256 = excluded.tags_sha256");
     st.bind(1, id.value)
         .bind(2, m.store_uid)
         .bind(3, m.store_name)
         .bind(4, m.remote_id)
         .bind(5, m.content_sha256)
         .bind(6, m.synced_utc)
+        .bind(7, m.notes_sha256)
+        .bind(8, m.tags_sha256)
         .run("recording where " + trialName(id) + " was synced");
   }
 
   std::vector<SyncMark> syncMarks(TrialId id) const override {
     Stmt st(*db_,
-            "SELECT store_uid, store_name, remote_id, content_sha256, synced_utc FROM trial_sync WHERE trial_id = ?1 "
-            "ORDER BY synced_utc");
+            "SELECT store_uid, store_name, remote_id, content_sha256, synced_utc, notes_sha256, tags_sha256 FROM "
+            "trial_sync WHERE trial_id = ?1 ORDER BY synced_utc");
     st.bind(1, id.value);
     std::vector<SyncMark> out;
     while (st.step("reading where " + trialName(id) + " was synced"))
-      out.push_back(SyncMark{st.text(0), st.text(1), st.int64(2), st.text(3), st.text(4)});
+      out.push_back(SyncMark{st.text(0), st.text(1), st.int64(2), st.text(3), st.text(4), st.text(5), st.text(6)});
     return out;
   }
 

@@ -141,6 +141,10 @@ struct SyncMark {
   std::int64_t remote_id = 0;
   std::string content_sha256;  // the trial's TrialStore::contentHash, equal on both sides when synced
   std::string synced_utc;
+  // The notes and tags as both sides last agreed on them (annotation_merge.hpp's notesDigest and
+  // tagsDigest): what a later sync merges edits made on either side against.
+  std::string notes_sha256;
+  std::string tags_sha256;
 };
 
 // A sample batch that does not read back as it was written: its checksum does not match its bytes, the

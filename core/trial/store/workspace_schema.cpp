@@ -185,6 +185,8 @@ CREATE TABLE trial_sync (
   remote_id INTEGER NOT NULL,
   content_sha256 TEXT NOT NULL,
   synced_utc TEXT NOT NULL,
+  notes_sha256 TEXT NOT NULL,
+  tags_sha256 TEXT NOT NULL,
   PRIMARY KEY (trial_id, store_uid)
 ) STRICT, WITHOUT ROWID;
 )sql";

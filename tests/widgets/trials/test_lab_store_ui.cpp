@@ -92,7 +92,7 @@ TEST(LabStoreUi, RigAndSyncedColumns) {
   {
     TrialStore store = TrialStore::open(ws.path.toStdString());
     store.recordSync(ws.ids[1], SyncMark{"ls-0123", "lab store db.lab:5432/rrf", 7, std::string(64, 'a'),
-                                         "2025-01-31T14:05:09.123Z"});
+                                         "2025-01-31T14:05:09.123Z", std::string(64, 'b'), std::string(64, 'c')});
   }
   Workspace workspace;
   ASSERT_FALSE(workspace.open(ws.path).has_value());
