@@ -30,6 +30,13 @@ class LabSyncAnnotationsTest : public LabSyncTest {
     return TrialStore::open(conninfo()).findTrial(ws.meta(local).trial_uid).value();
   }
   LabSyncReport sync(TrialStore& ws, const std::string& as) { return syncToLabStore(ws, as, fastRetry()); }
+  // A sync as `as` pushes the workspace's notes of `local` (the one trial whose notes changed).
+  void expectNotesPushed(TrialStore& ws, TrialId local, const std::string& as) {
+    const LabSyncReport r = sync(ws, as);
+    EXPECT_TRUE(r.ok()) << problems(r);
+    EXPECT_EQ(r.annotations_pushed, 1u);
+    EXPECT_EQ(labCopy(ws, local).notes, ws.meta(local).notes);
+  }
   std::string problems(const LabSyncReport& r) {
     std::string s = r.summary();
     for (const std::string& p : r.problems) s += "\n" + p;
@@ -127,10 +134,7 @@ TEST_F(LabSyncAnnotationsTest, AnEditInTheLabStoreStaysThereAndAnEditOnBothSides
   EXPECT_TRUE(agreed.ok()) << problems(agreed);
   EXPECT_EQ(ws.syncMarks(a)[0].notes_sha256, notesDigest("shoe B, not shoe A"));
   ws.setNotes(a, "shoe B; heel worn");
-  const LabSyncReport later = sync(ws, operatorLocation());
-  EXPECT_TRUE(later.ok()) << problems(later);
-  EXPECT_EQ(later.annotations_pushed, 1u);
-  EXPECT_EQ(labCopy(ws, a).notes, "shoe B; heel worn");
+  expectNotesPushed(ws, a, operatorLocation());
 }
 
 TEST_F(LabSyncAnnotationsTest, AnUpdateTheLabStoreRefusesIsReportedAndTheSyncGoesOn) {
@@ -154,10 +158,7 @@ TEST_F(LabSyncAnnotationsTest, AnUpdateTheLabStoreRefusesIsReportedAndTheSyncGoe
   EXPECT_NE(labCopy(ws, a).notes, "edited at the rig");
   EXPECT_EQ(labCopy(ws, c).notes, ws.meta(c).notes);
   // The login that pushed it updates it.
-  const LabSyncReport own = sync(ws, operatorLocation());
-  EXPECT_TRUE(own.ok()) << problems(own);
-  EXPECT_EQ(own.annotations_pushed, 1u);
-  EXPECT_EQ(labCopy(ws, a).notes, "edited at the rig");
+  expectNotesPushed(ws, a, operatorLocation());
 }
 
 TEST_F(LabSyncAnnotationsTest, ACopyAnAdminDeletedIsNamedAndPushedAgainOnlyWhenAsked) {
