@@ -271,7 +271,12 @@ LabSyncReport syncToLabStore(TrialStore& local, const std::string& lab_location,
                                   "syncing to " + report.store_name + ": after reconnecting it is another lab store");
           continue;  // the trial's transaction rolled back: push it again
         }
-        if (content != Content::Pushed) content = Content::Failed;
+        // A trial pushed and verified stays counted as pushed; what failed after that was keeping its
+        // notes and tags in step.
+        if (content == Content::Pushed)
+          ++report.annotations_not_pushed;
+        else
+          content = Content::Failed;
         report.problems.push_back(trialName(t) + ": " + e.what());
         if (stopsTheSync(e.kind())) {
           report.problems.push_back(e.kind() == Kind::DiskFull
