@@ -98,6 +98,10 @@ TEST_F(LabCliTest, SyncPushesNotesEditedAtTheRigAndExitsOneOnAConflict) {
   EXPECT_NE(clash.out.find("trial " + std::to_string(first.value) + " ("), std::string::npos) << clash.out;
   EXPECT_NE(clash.out.find("its notes were edited both in the workspace and in the lab store"), std::string::npos)
       << clash.out;
+  EXPECT_NE(clash.out.find("(in the workspace: notes \"edited at the rig again\"; in the lab store: notes \"edited in "
+                           "the lab store\")"),
+            std::string::npos)
+      << clash.out;
   EXPECT_NE(clash.out.find("1 with notes or tags not updated"), std::string::npos) << clash.out;
 }
 

@@ -119,8 +119,11 @@ TEST_F(LabSyncAnnotationsTest, AnEditInTheLabStoreStaysThereAndAnEditOnBothSides
   ASSERT_EQ(clash.problems.size(), 1u) << problems(clash);
   const std::string& p = clash.problems[0];
   EXPECT_NE(p.find("trial " + std::to_string(a.value)), std::string::npos) << p;
-  EXPECT_NE(p.find("notes and tags (workspace: sync-test, wet; lab store: dry, sync-test)"), std::string::npos) << p;
-  EXPECT_NE(p.find("neither side was overwritten"), std::string::npos) << p;
+  EXPECT_NE(p.find("its notes and tags were edited both"), std::string::npos) << p;
+  EXPECT_NE(p.find("neither side was overwritten (in the workspace: notes \"shoe A, second pair\", tags [sync-test, "
+                   "wet]; in the lab store: notes \"shoe B, not shoe A\", tags [dry, sync-test])"),
+            std::string::npos)
+      << p;
   EXPECT_EQ(labCopy(ws, a).notes, "shoe B, not shoe A");
   EXPECT_EQ(labCopy(ws, a).tags, (std::vector<std::string>{"dry", "sync-test"}));
   EXPECT_EQ(ws.meta(a).notes, "shoe A, second pair");

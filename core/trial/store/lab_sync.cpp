@@ -1,5 +1,6 @@
 #include "trial/store/lab_sync.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <optional>
 #include <thread>
@@ -111,11 +112,19 @@ std::optional<Verified> pushAndVerify(TrialStore& local, TrialStore& lab, const 
   return Verified{m, !existed};
 }
 
-std::string joined(const std::vector<std::string>& tags) {
+// How a conflict shows each side's value: tags as a list without 'golden' (which is not merged), notes
+// quoted on one line and cut after 60 characters.
+std::string tagList(const std::vector<std::string>& tags) {
   std::string s;
   for (const std::string& t : tags)
-    if (t != "golden") s += (s.empty() ? "" : ", ") + t;  // not merged (annotation_merge.hpp)
-  return s.empty() ? std::string("none") : s;
+    if (t != "golden") s += (s.empty() ? "" : ", ") + t;
+  return "[" + s + "]";
+}
+std::string quotedNotes(std::string notes) {
+  constexpr std::size_t kShown = 60;
+  std::replace(notes.begin(), notes.end(), '\n', ' ');
+  if (notes.size() > kShown) notes = notes.substr(0, kShown) + "...";
+  return "\"" + notes + "\"";
 }
 
 // Merges the notes and the tags of a synced trial three ways (annotation_merge.hpp) and remembers
@@ -176,14 +185,20 @@ void keepAnnotationsInStep(TrialStore& local, TrialStore& lab, const TrialSummar
   if (pushed) ++report.annotations_pushed;
   if (notes == AnnotationMerge::Conflict || tags == AnnotationMerge::Conflict) {
     ++report.annotations_not_pushed;
-    std::string what;
-    if (notes == AnnotationMerge::Conflict) what = "notes";
-    if (tags == AnnotationMerge::Conflict)
-      what += (what.empty() ? "" : " and ") + std::string("tags (workspace: ") + joined(here.tags) +
-              "; lab store: " + joined(there.tags) + ")";
-    report.problems.push_back(trialName(t) + ": its " + what +
+    const bool n = notes == AnnotationMerge::Conflict;
+    const bool g = tags == AnnotationMerge::Conflict;
+    const auto side = [&](const char* where, const TrialMeta& m) {
+      return std::string(where) + ": " + (n ? "notes " + quotedNotes(m.notes) : "") + (n && g ? ", " : "") +
+             (g ? "tags " + tagList(m.tags) : "");
+    };
+    report.problems.push_back(trialName(t) + ": its " +
+                              (n && g ? "notes and tags"
+                               : n    ? "notes"
+                                      : "tags") +
                               " were edited both in the workspace and in the lab store since the last sync; neither "
-                              "side was overwritten: make them the same on both sides and sync again");
+                              "side was overwritten (" +
+                              side("in the workspace", here) + "; " + side("in the lab store", there) +
+                              "): make them the same on both sides and sync again");
   }
 }
 
