@@ -158,11 +158,11 @@ TEST_F(LabRolesTest, AnOperatorCannotChangeAnotherOperatorsTrialThroughTheBacken
                                        " (or an admin) may edit its notes"),
             std::string::npos)
       << e.what();
-  e = errorOf([&] { b->setTags(trial_, {"bob", "walk"}); });
+  e = errorOf([&] { b->setTags(trial_, {"bob", "walk"}, {}); });
   EXPECT_EQ(e.kind(), Kind::PermissionDenied) << e.what();
   EXPECT_NE(std::string(e.what()).find("'bob'"), std::string::npos) << e.what();
   EXPECT_NE(std::string(e.what()).find("trial " + trialSql()), std::string::npos) << e.what();
-  e = errorOf([&] { b->setTags(trial_, {}); });
+  e = errorOf([&] { b->setTags(trial_, {}, {}); });
   EXPECT_EQ(e.kind(), Kind::PermissionDenied) << e.what();
   EXPECT_NE(std::string(e.what()).find("'walk'"), std::string::npos) << e.what();
   EXPECT_EQ(errorOf([&] { b->deleteTrial(trial_); }).kind(), Kind::PermissionDenied);
@@ -225,11 +225,11 @@ TEST_F(LabRolesTest, AnOperatorCannotChangeAnotherOperatorsTrialThroughRawSql) {
 TEST_F(LabRolesTest, AnOperatorChangesOnlyTheNotesAndNonGoldenTagsOfItsOwnTrials) {
   auto a = as(alice_);
   a->setNotes(trial_, "alice's notes");
-  a->setTags(trial_, {"walk", "wet"});
-  a->setTags(trial_, {"wet"});
+  a->setTags(trial_, {"walk", "wet"}, {});
+  a->setTags(trial_, {"wet"}, {});
   EXPECT_EQ(a->meta(trial_).notes, "alice's notes");
   EXPECT_EQ(a->meta(trial_).tags, std::vector<std::string>{"wet"});
-  TrialStoreError e = errorOf([&] { a->setTags(trial_, {"golden", "wet"}); });
+  TrialStoreError e = errorOf([&] { a->setTags(trial_, {"golden", "wet"}, {}); });
   EXPECT_EQ(e.kind(), Kind::PermissionDenied) << e.what();
   EXPECT_NE(std::string(e.what()).find("'golden'"), std::string::npos) << e.what();
   EXPECT_EQ(errorOf([&] { a->deleteTrial(trial_); }).kind(), Kind::PermissionDenied);
@@ -254,19 +254,19 @@ TEST_F(LabRolesTest, AnOperatorChangesOnlyTheNotesAndNonGoldenTagsOfItsOwnTrials
   // 'golden' stays an analyst's: alice can neither add it nor remove it from her own trial.
   ASSERT_NO_THROW(exec("INSERT INTO trial_tags VALUES (" + t + ", 'golden')"));
   EXPECT_EQ(run(raw, "DELETE FROM trial_tags WHERE tag = 'golden'").affected, 0);
-  e = errorOf([&] { a->setTags(trial_, {"wet"}); });
+  e = errorOf([&] { a->setTags(trial_, {"wet"}, {}); });
   EXPECT_EQ(e.kind(), Kind::PermissionDenied) << e.what();
   EXPECT_EQ(a->meta(trial_).tags, (std::vector<std::string>{"golden", "wet"}));
 }
 
 TEST_F(LabRolesTest, AnAnalystSetsAndClearsGoldenOnAnyTrialAndNothingElse) {
   auto n = as(ann_);
-  n->setTags(trial_, {"golden", "walk"});
+  n->setTags(trial_, {"golden", "walk"}, {});
   EXPECT_EQ(n->meta(trial_).tags, (std::vector<std::string>{"golden", "walk"}));
-  n->setTags(trial_, {"walk"});
+  n->setTags(trial_, {"walk"}, {});
   EXPECT_EQ(n->meta(trial_).tags, std::vector<std::string>{"walk"});
-  EXPECT_EQ(errorOf([&] { n->setTags(trial_, {"walk", "other"}); }).kind(), Kind::PermissionDenied);
-  EXPECT_EQ(errorOf([&] { n->setTags(trial_, {}); }).kind(), Kind::PermissionDenied);
+  EXPECT_EQ(errorOf([&] { n->setTags(trial_, {"walk", "other"}, {}); }).kind(), Kind::PermissionDenied);
+  EXPECT_EQ(errorOf([&] { n->setTags(trial_, {}, {}); }).kind(), Kind::PermissionDenied);
   EXPECT_EQ(errorOf([&] { n->insertTrial(labtest::sampleMeta(5)); }).kind(), Kind::PermissionDenied);
   TrialCopy c;
   c.meta = labtest::sampleMeta(6);
@@ -293,7 +293,7 @@ TEST_F(LabRolesTest, AnAnalystSetsAndClearsGoldenOnAnyTrialAndNothingElse) {
 TEST_F(LabRolesTest, AnAdminEditsAndDeletesAnyTrialAndAddsUsers) {
   auto r = as(root_);
   r->setNotes(trial_, "admin's notes");
-  r->setTags(trial_, {"golden", "x"});
+  r->setTags(trial_, {"golden", "x"}, {});
   EXPECT_EQ(r->meta(trial_).notes, "admin's notes");
   r->deleteTrial(trial_);
   EXPECT_EQ(value("SELECT count(*) FROM trials"), "0");

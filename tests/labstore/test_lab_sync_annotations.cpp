@@ -171,6 +171,9 @@ TEST_F(LabSyncAnnotationsTest, ACopyAnAdminDeletedIsNamedAndPushedAgainOnlyWhenA
   const TrialId gone = remoteId(ws, a);
   TrialStore::open(conninfo()).deleteTrial(gone);
   const LabSyncReport r = sync(ws, operatorLocation());
+  EXPECT_FALSE(r.ok());  // not every finished trial is in the lab store
+  EXPECT_EQ(r.failed, 1u);
+  EXPECT_EQ(r.already, 1u);
   ASSERT_EQ(r.problems.size(), 1u) << problems(r);
   EXPECT_NE(r.problems[0].find("no longer holds its copy (trial " + std::to_string(gone.value)), std::string::npos)
       << r.problems[0];

@@ -159,7 +159,7 @@ TEST_F(PgBackendTest, MetaTagsAndNotesRoundTrip) {
   b->setEnd(id, TrialStatus::Complete, "2025-01-31T14:06:00.000Z",
             TrialEnd{TrialOutcome::Trip, TripCause::TorqueLimit, "trip: torque"}, false);
   b->setNotes(id, "new notes");
-  b->setTags(id, {"a", "golden", "z"});
+  b->setTags(id, {"a", "golden", "z"}, {});
   got = b->meta(id);
   EXPECT_EQ(got.started_utc, m.started_utc);
   EXPECT_EQ(got.ended_utc, "2025-01-31T14:06:00.000Z");
@@ -201,7 +201,7 @@ TEST_F(PgBackendTest, MetaTagsAndNotesRoundTrip) {
   EXPECT_EQ(errorOf([&] { b->setEnd(TrialId{999}, TrialStatus::Complete, "x", completed(), false); }).kind(),
             Kind::NotFound);
   EXPECT_EQ(errorOf([&] { b->setNotes(TrialId{999}, "x"); }).kind(), Kind::NotFound);
-  EXPECT_EQ(errorOf([&] { b->setTags(TrialId{999}, {"x"}); }).kind(), Kind::NotFound);
+  EXPECT_EQ(errorOf([&] { b->setTags(TrialId{999}, {"x"}, {}); }).kind(), Kind::NotFound);
 }
 
 TEST_F(PgBackendTest, EventsRoundTripBitForBit) {
@@ -351,12 +351,12 @@ TEST_F(PgBackendTest, SetTagsChangesOnlyTheRowsThatDiffer) {
     return value("SELECT string_agg(tag || ':' || xmin::text, ',' ORDER BY tag) FROM trial_tags");
   };
   const std::string before = xmins();
-  b->setTags(id, {"a", "b", "c"});
+  b->setTags(id, {"a", "b", "c"}, {});
   EXPECT_EQ(xmins(), before);  // nothing written
-  b->setTags(id, {"a", "b", "c", "golden"});
+  b->setTags(id, {"a", "b", "c", "golden"}, {});
   const std::string after = xmins();
   EXPECT_EQ(after.substr(0, before.size()), before) << after;  // a, b and c untouched
-  b->setTags(id, {"b", "c", "golden"});
+  b->setTags(id, {"b", "c", "golden"}, {});
   EXPECT_EQ(b->meta(id).tags, (std::vector<std::string>{"b", "c", "golden"}));
   EXPECT_EQ(xmins(), after.substr(after.find(',') + 1));  // only 'a' went
 }
@@ -385,7 +385,7 @@ TEST_F(PgBackendTest, HostileTextIsStoredVerbatimInEveryField) {
     m.tags = {s, s + " 2"};
     ids.push_back(b->insertTrial(m));
     b->setNotes(ids.back(), s + " (edited)");
-    b->setTags(ids.back(), {s, s + " 3"});
+    b->setTags(ids.back(), {s, s + " 3"}, {});
   }
   EXPECT_EQ(value("SELECT count(*) FROM pg_tables WHERE schemaname = 'public'"), "5");
   EXPECT_EQ(value("SELECT count(*) FROM trials"), std::to_string(nasty.size()));

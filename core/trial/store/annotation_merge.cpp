@@ -1,6 +1,5 @@
 #include "trial/store/annotation_merge.hpp"
 
-#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <set>
@@ -41,16 +40,6 @@ AnnotationMerge mergeAnnotation(std::string_view agreed, std::string_view worksp
   if (lab_store == agreed) return AnnotationMerge::PushWorkspace;
   if (workspace == agreed) return AnnotationMerge::KeepLabStore;
   return AnnotationMerge::Conflict;
-}
-
-std::vector<std::string> tagsForLabStore(const std::vector<std::string>& workspace_tags,
-                                         const std::vector<std::string>& lab_store_tags) {
-  std::set<std::string> out;
-  for (const std::string& t : workspace_tags)
-    if (t != kGolden) out.insert(t);
-  if (std::find(lab_store_tags.begin(), lab_store_tags.end(), kGolden) != lab_store_tags.end())
-    out.insert(std::string(kGolden));
-  return {out.begin(), out.end()};
 }
 
 }  // namespace rrf

@@ -41,9 +41,4 @@ enum class AnnotationMerge {
 AnnotationMerge mergeAnnotation(std::string_view agreed, std::string_view workspace,
                                 std::string_view lab_store) noexcept;
 
-// The tags to give the lab store's copy when the workspace's are pushed: the workspace's own, without
-// 'golden', plus 'golden' when the lab store's copy has it (an analyst's baseline stays).
-std::vector<std::string> tagsForLabStore(const std::vector<std::string>& workspace_tags,
-                                         const std::vector<std::string>& lab_store_tags);
-
 }  // namespace rrf

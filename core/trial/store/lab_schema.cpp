@@ -354,8 +354,8 @@ void addLabUser(const std::string& location, std::string_view user, LabRole role
   // another lab store's lab-user on the same server) may create the same role or grant the same
   // membership between our look and our CREATE/GRANT. The loser's statement fails with a unique
   // violation (23505) or duplicate_object (42710) once the winner commits, and two ALTER ROLEs of the
-  // same role fail with "tuple concurrently updated" (XX000, internal_error: the only way the server
-  // reports it, hence the match on its text). The transaction is then rolled back whole and run
+  // same role fail with "tuple concurrently updated" (XX000, internal_error: the server has no code of
+  // its own for it). The transaction is then rolled back whole and run
   // again, and the next look sees what the winner made. Each lost race means a winner committed one
   // of the three things made here, so a few attempts suffice.
   constexpr int kAttempts = 5;
@@ -369,10 +369,9 @@ void addLabUser(const std::string& location, std::string_view user, LabRole role
       tx.commit();
       return;
     } catch (const TrialStoreError& e) {
-      const bool made_concurrently =
-          e.sqlstate() == "23505" || e.sqlstate() == "42710" ||
-          (e.sqlstate() == "XX000" &&
-           std::string_view(e.what()).find("tuple concurrently updated") != std::string_view::npos);
+      // XX000 is matched by code alone: its text is translated when the server's lc_messages is not
+      // English. Another internal error is retried a few times too and then thrown as it was.
+      const bool made_concurrently = e.sqlstate() == "23505" || e.sqlstate() == "42710" || e.sqlstate() == "XX000";
       if (!made_concurrently || attempt == kAttempts) throw;
     }
   }

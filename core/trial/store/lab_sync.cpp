@@ -128,10 +128,13 @@ std::string quotedNotes(std::string notes) {
 }
 
 // Merges the notes and the tags of a synced trial three ways (annotation_merge.hpp) and remembers
-// what both sides now agree on. A refused update or a conflict is reported and stops nothing else; a
-// lost connection is thrown (the caller reconnects and runs this again, which finds what was done).
-void keepAnnotationsInStep(TrialStore& local, TrialStore& lab, const TrialSummary& t, SyncMark& mark,
-                           LabSyncReport& report) {
+// what both sides agree on after each field, so that an update cut off midway is found done by the
+// next run. A refused update or a conflict is reported and stops nothing else; a lost connection is
+// thrown (the caller reconnects and runs this again). `pushed` is set when a field was updated in the
+// lab store (and stays set across the caller's retries). Returns false, with the problem reported, when
+// the lab store no longer holds the copy the mark names.
+bool keepAnnotationsInStep(TrialStore& local, TrialStore& lab, const TrialSummary& t, SyncMark& mark,
+                           LabSyncReport& report, bool& pushed) {
   const TrialId remote{mark.remote_id};
   TrialMeta there;
   try {
@@ -143,46 +146,42 @@ void keepAnnotationsInStep(TrialStore& local, TrialStore& lab, const TrialSummar
     report.problems.push_back(trialName(t) + ": the lab store no longer holds its copy (trial " +
                               std::to_string(remote.value) +
                               " there; an admin may have deleted it): `rrf-trial sync --recheck` pushes it again");
-    return;
+    return false;
   }
   const TrialMeta here = local.meta(t.id);
   const std::string here_notes = notesDigest(here.notes);
   const std::string here_tags = tagsDigest(here.tags);
-  const std::string there_tags_digest = tagsDigest(there.tags);
   const AnnotationMerge notes = mergeAnnotation(mark.notes_sha256, here_notes, notesDigest(there.notes));
-  const AnnotationMerge tags = mergeAnnotation(mark.tags_sha256, here_tags, there_tags_digest);
-  SyncMark next = mark;
-  const auto remember = [&] {
-    if (next.notes_sha256 == mark.notes_sha256 && next.tags_sha256 == mark.tags_sha256) return;
+  const AnnotationMerge tags = mergeAnnotation(mark.tags_sha256, here_tags, tagsDigest(there.tags));
+  const auto remember = [&](std::string SyncMark::*field, const std::string& digest) {
+    if (mark.*field == digest) return;
+    SyncMark next = mark;
+    next.*field = digest;
     local.recordSync(t.id, next);
     mark = next;
   };
-  bool pushed = false;
   try {
     if (notes == AnnotationMerge::PushWorkspace) {
       lab.setNotes(remote, here.notes);
       pushed = true;
     }
     if (notes == AnnotationMerge::PushWorkspace || notes == AnnotationMerge::RecordAgreement)
-      next.notes_sha256 = here_notes;
+      remember(&SyncMark::notes_sha256, here_notes);
     if (tags == AnnotationMerge::PushWorkspace) {
-      lab.setTags(remote, tagsForLabStore(here.tags, there.tags));
+      lab.setTagsExcept(remote, here.tags, "golden");  // the analysts' baseline stays as it is
       pushed = true;
     }
     if (tags == AnnotationMerge::PushWorkspace || tags == AnnotationMerge::RecordAgreement)
-      next.tags_sha256 = here_tags;
+      remember(&SyncMark::tags_sha256, here_tags);
   } catch (const TrialStoreError& e) {
     if (e.kind() != Kind::PermissionDenied) throw;
-    remember();  // what was pushed before the refusal
     ++report.annotations_not_pushed;
     report.problems.push_back(trialName(t) +
                               ": its notes or tags were edited in the workspace since the last sync, but the lab "
                               "store refused the update: " +
                               e.what());
-    return;
+    return true;
   }
-  remember();
-  if (pushed) ++report.annotations_pushed;
   if (notes == AnnotationMerge::Conflict || tags == AnnotationMerge::Conflict) {
     ++report.annotations_not_pushed;
     const bool n = notes == AnnotationMerge::Conflict;
@@ -200,6 +199,7 @@ void keepAnnotationsInStep(TrialStore& local, TrialStore& lab, const TrialSummar
                               side("in the workspace", here) + "; " + side("in the lab store", there) +
                               "): make them the same on both sides and sync again");
   }
+  return true;
 }
 
 }  // namespace
@@ -261,9 +261,13 @@ LabSyncReport syncToLabStore(TrialStore& local, const std::string& lab_location,
       if (m.store_uid == store_uid) mark = m;
     // What this trial adds to the report, counted once it is dealt with (a lost connection redoes it).
     enum class Content { None, Already, Pushed, Failed } content = mark ? Content::Already : Content::None;
+    // Once the copy is known to be complete (marked before, or pushed and hashed now), what fails
+    // afterwards is keeping its notes and tags in step, not the trial's sync.
+    bool verified = mark.has_value() && !options.recheck;
+    bool annotations_pushed = false;
     for (;;) {
       try {
-        if (!mark || options.recheck) {
+        if (!verified) {
           const std::optional<Verified> v = pushAndVerify(local, lab.store(), t, store_uid, report, mark);
           if (!v) {
             content = Content::Failed;
@@ -271,8 +275,10 @@ LabSyncReport syncToLabStore(TrialStore& local, const std::string& lab_location,
           }
           if (content != Content::Pushed) content = v->copied ? Content::Pushed : Content::Already;
           mark = v->mark;
+          verified = true;
         }
-        keepAnnotationsInStep(local, lab.store(), t, *mark, report);
+        if (!keepAnnotationsInStep(local, lab.store(), t, *mark, report, annotations_pushed))
+          content = Content::Failed;  // the lab store lost the copy the mark names
         break;
       } catch (const TrialStoreError& e) {
         if (e.kind() == Kind::Unavailable) {
@@ -286,9 +292,7 @@ LabSyncReport syncToLabStore(TrialStore& local, const std::string& lab_location,
                                   "syncing to " + report.store_name + ": after reconnecting it is another lab store");
           continue;  // the trial's transaction rolled back: push it again
         }
-        // A trial pushed and verified stays counted as pushed; what failed after that was keeping its
-        // notes and tags in step.
-        if (content == Content::Pushed)
+        if (verified)
           ++report.annotations_not_pushed;
         else
           content = Content::Failed;
@@ -304,6 +308,7 @@ LabSyncReport syncToLabStore(TrialStore& local, const std::string& lab_location,
         break;
       }
     }
+    if (annotations_pushed) ++report.annotations_pushed;
     switch (content) {
       case Content::None:
         break;

@@ -6,16 +6,19 @@
 // trial_uid, so that pushing twice stores it once and a push cut off midway (a dropped connection, a
 // killed process, a server crash) leaves nothing behind and is redone by the next sync. After a push
 // both sides hash the trial (TrialStore::contentHash: the lab store's from its own rows) and only
-// equal hashes mark it synced in the workspace (TrialStore::recordSync), which the next sync skips.
+// equal hashes mark it synced in the workspace (TrialStore::recordSync); the next sync does not push
+// or hash it again (unless asked to recheck).
 //
-// Notes and tags of trials already synced are kept in step afterwards (annotation_merge.hpp): an edit
-// made in the workspace since the last sync is pushed, one made in the lab store is left there, and an
-// edit on both sides is reported as a conflict with neither overwritten.
+// Notes and tags of trials already synced are kept in step afterwards (annotation_merge.hpp): every
+// sync reads each synced trial's row in the lab store; an edit made in the workspace since the last
+// sync is pushed, one made in the lab store is left there, and an edit on both sides is reported as a
+// conflict with neither overwritten. A synced copy the lab store no longer holds is reported as failed.
 //
 // A lost connection is retried: the sync reconnects every retry_every until retry_for has passed,
-// then goes on with the trial it was pushing. A full lab disk, a refused permission or a damaged local
-// batch stop that trial (disk and permission: the whole sync) with a message naming it; the workspace
-// is only read, apart from the sync marks of trials whose copies were verified.
+// then goes on with the trial it was pushing. A full lab disk, a refused push or a damaged local batch
+// stop that trial (disk and refused push: the whole sync) with a message naming it; a refused update of
+// notes or tags stops only that update. The workspace is only read, apart from the sync marks of
+// trials whose copies were verified.
 #include <chrono>
 #include <cstddef>
 #include <cstdint>

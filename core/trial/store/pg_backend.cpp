@@ -183,8 +183,9 @@ class PgBackend final : public StoreBackend {
   }
 
   // A diff: only the removed tags are deleted and only the added ones inserted, so that an analyst
-  // toggling 'golden' touches that row alone (and the roles' rules apply to exactly what changes).
-  void setTags(TrialId id, const std::vector<std::string>& tags) override {
+  // toggling 'golden' touches that row alone (and the roles' rules apply to exactly what changes). The
+  // diff is taken inside the transaction, so `untouched` keeps what it has at that moment.
+  void setTags(TrialId id, const std::vector<std::string>& tags, std::string_view untouched) override {
     const std::string what = "setting the tags of " + trialName(id);
     PgTransaction tx(*conn_, what);
     requireTrial(id, what);
@@ -196,7 +197,7 @@ class PgBackend final : public StoreBackend {
     }
     const std::set<std::string> want(tags.begin(), tags.end());
     for (const std::string& t : have) {
-      if (want.count(t) != 0) continue;
+      if (want.count(t) != 0 || (!untouched.empty() && t == untouched)) continue;
       const std::string step = "removing the tag '" + t + "' from " + trialName(id);
       std::int64_t n = 0;
       denied(step, [&] {
@@ -215,7 +216,7 @@ class PgBackend final : public StoreBackend {
       }
     }
     for (const std::string& t : want) {
-      if (have.count(t) != 0) continue;
+      if (have.count(t) != 0 || (!untouched.empty() && t == untouched)) continue;
       const std::string step = "adding the tag '" + t + "' to " + trialName(id);
       try {
         conn_->query(kInsertTagSql, PgParams{}.int8(id.value).text(t), step);

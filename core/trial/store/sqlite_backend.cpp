@@ -118,15 +118,19 @@ class SqliteBackend final : public StoreBackend {
     if (sqlite3_changes(db_->get()) == 0) db_->fail(Kind::NotFound, trialName(id) + " does not exist");
   }
 
-  void setTags(TrialId id, const std::vector<std::string>& tags) override {
+  void setTags(TrialId id, const std::vector<std::string>& tags, std::string_view untouched) override {
     const Db& db = *db_;
     const std::string what = "setting the tags of " + trialName(id);
     Transaction tx(db, what);
     requireTrial(id);
-    Stmt del(db, "DELETE FROM trial_tags WHERE trial_id = ?1");
-    del.bind(1, id.value).run(what);
+    Stmt del(db, untouched.empty() ? "DELETE FROM trial_tags WHERE trial_id = ?1"
+                                   : "DELETE FROM trial_tags WHERE trial_id = ?1 AND tag <> ?2");
+    del.bind(1, id.value);
+    if (!untouched.empty()) del.bind(2, untouched);
+    del.run(what);
     Stmt ins(db, "INSERT INTO trial_tags (trial_id, tag) VALUES (?1, ?2)");
-    for (const std::string& t : tags) ins.bind(1, id.value).bind(2, t).run(what);
+    for (const std::string& t : tags)
+      if (untouched.empty() || t != untouched) ins.bind(1, id.value).bind(2, t).run(what);
     tx.commit();
   }
 

@@ -64,7 +64,8 @@ class StoreBackend {
   // (InvalidArgument) a trial marked 'recording'; NotFound for an unknown id.
   virtual void deleteTrial(TrialId id) = 0;
   virtual void setNotes(TrialId id, std::string_view notes) = 0;  // NotFound for an unknown id
-  virtual void setTags(TrialId id, const std::vector<std::string>& sorted_unique_tags) = 0;
+  // Every tag but `untouched` (empty: none) becomes sorted_unique_tags; `untouched` stays as it is.
+  virtual void setTags(TrialId id, const std::vector<std::string>& sorted_unique_tags, std::string_view untouched) = 0;
 
   // --- reading ---
   virtual std::vector<TrialSummary> listTrials() const = 0;  // by id

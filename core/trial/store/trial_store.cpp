@@ -504,7 +504,13 @@ void TrialStore::setNotes(TrialId id, std::string_view notes) {
 
 void TrialStore::setTags(TrialId id, const std::vector<std::string>& tags) {
   std::lock_guard lock(impl_->mutex);
-  impl_->backend->setTags(id, normalisedTags(tags));
+  impl_->backend->setTags(id, normalisedTags(tags), {});
+}
+
+void TrialStore::setTagsExcept(TrialId id, const std::vector<std::string>& tags, std::string_view untouched) {
+  if (untouched.empty()) throw TrialStoreError(TrialStoreError::Kind::InvalidArgument, "setTagsExcept: no tag named");
+  std::lock_guard lock(impl_->mutex);
+  impl_->backend->setTags(id, normalisedTags(tags), untouched);
 }
 
 std::string TrialStore::storeUid() const {

@@ -259,6 +259,10 @@ class TrialStore {
   std::vector<EngineEvent> loadEvents(TrialId id) const;
   void setNotes(TrialId id, std::string_view notes);
   void setTags(TrialId id, const std::vector<std::string>& tags);
+  // Sets every tag but `untouched`, which the trial keeps or lacks as it did, in one transaction (the
+  // value of `untouched` in `tags` is ignored): a sync updates a lab store copy's tags without touching
+  // the 'golden' an analyst may be setting or clearing at the same moment.
+  void setTagsExcept(TrialId id, const std::vector<std::string>& tags, std::string_view untouched);
 
   // --- sync (lab_sync.hpp builds on these) ---
   // The store's identity, made when it was created: the same however the store is reached.

@@ -34,12 +34,5 @@ TEST(AnnotationMerge, TagDigestsIgnoreOrderRepeatsAndGoldenButNotTheSplitOfTheTe
   EXPECT_NE(notesDigest("a"), notesDigest("a "));
 }
 
-TEST(AnnotationMerge, TagsPushedToTheLabStoreKeepItsGoldenAndNeverAddTheWorkspaces) {
-  EXPECT_EQ(tagsForLabStore({"wet", "golden"}, {"dry"}), (std::vector<std::string>{"wet"}));
-  EXPECT_EQ(tagsForLabStore({"wet"}, {"dry", "golden"}), (std::vector<std::string>{"golden", "wet"}));
-  EXPECT_EQ(tagsForLabStore({}, {"golden"}), (std::vector<std::string>{"golden"}));
-  EXPECT_EQ(tagsForLabStore({"b", "a", "b"}, {}), (std::vector<std::string>{"a", "b"}));
-}
-
 }  // namespace
 }  // namespace rrf

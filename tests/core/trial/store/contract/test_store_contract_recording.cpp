@@ -187,6 +187,31 @@ TEST_P(StoreContract, MetaNotesAndTags) {
   EXPECT_EQ(kindOf([&] { store.beginTrial(bad); }), TrialStoreError::Kind::InvalidArgument);
 }
 
+// What a sync uses to update a lab store copy's tags without touching its 'golden'.
+TEST_P(StoreContract, SetTagsExceptLeavesTheNamedTagAsItWas) {
+  auto store = TrialStore::open(location());
+  const TrialId id = store.beginTrial(sampleMeta());
+  store.setTagsExcept(id, {"wet", "golden"}, "golden");  // absent: stays absent, whatever `tags` says
+  EXPECT_EQ(store.meta(id).tags, (std::vector<std::string>{"wet"}));
+  store.setTags(id, {"golden", "wet"});
+  store.setTagsExcept(id, {"dry", "dry"}, "golden");  // present: stays
+  EXPECT_EQ(store.meta(id).tags, (std::vector<std::string>{"dry", "golden"}));
+  store.setTagsExcept(id, {}, "golden");
+  EXPECT_EQ(store.meta(id).tags, (std::vector<std::string>{"golden"}));
+  const auto kindOf = [](auto&& f) {
+    try {
+      f();
+    } catch (const TrialStoreError& e) {
+      return e.kind();
+    }
+    return TrialStoreError::Kind::Sql;
+  };
+  EXPECT_EQ(kindOf([&] { store.setTagsExcept(id, {"x"}, ""); }), TrialStoreError::Kind::InvalidArgument);
+  EXPECT_EQ(kindOf([&] { store.setTagsExcept(TrialId{id.value + 100}, {"x"}, "golden"); }),
+            TrialStoreError::Kind::NotFound);
+  EXPECT_EQ(store.meta(id).tags, (std::vector<std::string>{"golden"}));
+}
+
 TEST_P(StoreContract, OnlyRecordingTrialsTakeSamplesAndEvents) {
   auto store = TrialStore::open(location());
   const TrialId id = store.beginTrial(sampleMeta());
