@@ -9,22 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "store_test_support.hpp"
 #include "trial/store/crc32c.hpp"
 #include "trial/store/store_backend.hpp"
 
 namespace rrf::labtest {
 
-// Runs f and returns the TrialStoreError it throws (a failure when it throws none).
-template <class F>
-TrialStoreError errorOf(F&& f) {
-  try {
-    f();
-  } catch (const TrialStoreError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no TrialStoreError thrown";
-  return TrialStoreError(TrialStoreError::Kind::Sql, "none");
-}
+using test::errorOf;
 
 inline std::uint64_t bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 

@@ -27,6 +27,7 @@
 
 #include "trial/store/lab_admin.hpp"
 #include "trial/store/lab_sync.hpp"
+#include "trial/store/store_test_support.hpp"
 #include "trial/store/trial_store.hpp"
 #include "trials/lab_store_dialog.hpp"
 #include "trials/lab_store_window.hpp"
@@ -40,17 +41,6 @@ namespace {
 
 // A port nothing listens on: the connection is refused at once, and connect_timeout bounds the rest.
 const QString kUnreachable = QStringLiteral("host=127.0.0.1 port=1 connect_timeout=1 dbname=x");
-
-// SYNTHETIC samples (a ramp), not recorded on any rig.
-std::vector<EngineSample> rampSamples(std::size_t n) {
-  std::vector<EngineSample> s(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    s[i].cycle = i;
-    s[i].t_s = static_cast<double>(i) * 1e-3;
-    s[i].state = EngineState::Running;
-  }
-  return s;
-}
 
 TrialMeta rigMeta(const std::string& rig_name, const std::string& footwear) {
   TrialMeta m;
@@ -70,7 +60,7 @@ TrialMeta rigMeta(const std::string& rig_name, const std::string& footwear) {
 struct WorkspaceFile {
   explicit WorkspaceFile(int n) : path(dir.filePath(QStringLiteral("rig.rrfw"))) {
     TrialStore store = TrialStore::open(path.toStdString());
-    const auto samples = rampSamples(1500);
+    const auto samples = rrf::test::rampSamples(1500);
     for (int i = 0; i < n; ++i) {
       const TrialId id = store.beginTrial(rigMeta(i + 1 < n ? "bench-2" : "", "shoe-" + std::to_string(i)));
       store.appendSamples(id, samples.data(), samples.size());

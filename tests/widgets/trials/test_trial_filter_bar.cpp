@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "trial/store/store_test_support.hpp"
 #include "trial/store/trial_store.hpp"
 #include "trials/trial_filter_bar.hpp"
 #include "trials/trial_list_model.hpp"
@@ -25,17 +26,6 @@ namespace {
 
 const std::string kRigA = "rig-000000000000000000000000000000a1";
 const std::string kRigB = "rig-000000000000000000000000000000b2";
-
-// SYNTHETIC samples (a ramp), not recorded on any rig.
-std::vector<EngineSample> rampSamples(std::size_t n) {
-  std::vector<EngineSample> s(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    s[i].cycle = i;
-    s[i].t_s = static_cast<double>(i) * 1e-3;
-    s[i].state = EngineState::Running;
-  }
-  return s;
-}
 
 TrialMeta meta(const std::string& rig_id, const std::string& rig_name, const std::string& footwear,
                const std::string& op, const std::string& started) {
@@ -55,7 +45,7 @@ TrialMeta meta(const std::string& rig_id, const std::string& rig_name, const std
 
 TrialId addTrial(const QString& path, const TrialMeta& m) {
   TrialStore store = TrialStore::open(path.toStdString());
-  const auto samples = rampSamples(200);
+  const auto samples = rrf::test::rampSamples(200);
   const TrialId id = store.beginTrial(m);
   store.appendSamples(id, samples.data(), samples.size());
   store.finishTrial(id);

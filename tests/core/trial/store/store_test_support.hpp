@@ -97,6 +97,30 @@ inline EngineSample syntheticSample(std::uint64_t cycle, double rate_hz = 1000.0
   return s;
 }
 
+// SYNTHETIC samples (a ramp in trial time at 1 kHz, the engine running), not recorded on any rig: for
+// tests that need a trial's length and count, not its signals.
+inline std::vector<EngineSample> rampSamples(std::size_t n) {
+  std::vector<EngineSample> s(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    s[i].cycle = i;
+    s[i].t_s = static_cast<double>(i) * 1e-3;
+    s[i].state = EngineState::Running;
+  }
+  return s;
+}
+
+// Runs f and returns the TrialStoreError it throws (a failure when it throws none).
+template <class F>
+TrialStoreError errorOf(F&& f) {
+  try {
+    f();
+  } catch (const TrialStoreError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no TrialStoreError thrown";
+  return TrialStoreError(TrialStoreError::Kind::Sql, "none");
+}
+
 inline std::vector<EngineSample> syntheticSamples(std::uint64_t first, std::size_t n, double rate_hz = 1000.0) {
   std::vector<EngineSample> v;
   v.reserve(n);

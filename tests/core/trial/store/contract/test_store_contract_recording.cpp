@@ -168,23 +168,15 @@ TEST_P(StoreContract, MetaNotesAndTags) {
   EXPECT_TRUE(store.meta(id).tags.empty());
 
   const TrialId missing{id.value + 100};
-  const auto kindOf = [](auto&& f) {
-    try {
-      f();
-    } catch (const TrialStoreError& e) {
-      return e.kind();
-    }
-    return TrialStoreError::Kind::Sql;
-  };
-  EXPECT_EQ(kindOf([&] { store.meta(missing); }), TrialStoreError::Kind::NotFound);
-  EXPECT_EQ(kindOf([&] { store.loadSamples(missing); }), TrialStoreError::Kind::NotFound);
-  EXPECT_EQ(kindOf([&] { store.loadEvents(missing); }), TrialStoreError::Kind::NotFound);
-  EXPECT_EQ(kindOf([&] { store.setNotes(missing, "x"); }), TrialStoreError::Kind::NotFound);
-  EXPECT_EQ(kindOf([&] { store.setTags(missing, {"x"}); }), TrialStoreError::Kind::NotFound);
+  EXPECT_EQ(errorOf([&] { store.meta(missing); }).kind(), TrialStoreError::Kind::NotFound);
+  EXPECT_EQ(errorOf([&] { store.loadSamples(missing); }).kind(), TrialStoreError::Kind::NotFound);
+  EXPECT_EQ(errorOf([&] { store.loadEvents(missing); }).kind(), TrialStoreError::Kind::NotFound);
+  EXPECT_EQ(errorOf([&] { store.setNotes(missing, "x"); }).kind(), TrialStoreError::Kind::NotFound);
+  EXPECT_EQ(errorOf([&] { store.setTags(missing, {"x"}); }).kind(), TrialStoreError::Kind::NotFound);
 
   TrialMeta bad = sampleMeta();
   bad.rate_hz = 0.0;
-  EXPECT_EQ(kindOf([&] { store.beginTrial(bad); }), TrialStoreError::Kind::InvalidArgument);
+  EXPECT_EQ(errorOf([&] { store.beginTrial(bad); }).kind(), TrialStoreError::Kind::InvalidArgument);
 }
 
 // What a sync uses to update a lab store copy's tags without touching its 'golden'.
@@ -198,16 +190,8 @@ TEST_P(StoreContract, SetTagsExceptLeavesTheNamedTagAsItWas) {
   EXPECT_EQ(store.meta(id).tags, (std::vector<std::string>{"dry", "golden"}));
   store.setTagsExcept(id, {}, "golden");
   EXPECT_EQ(store.meta(id).tags, (std::vector<std::string>{"golden"}));
-  const auto kindOf = [](auto&& f) {
-    try {
-      f();
-    } catch (const TrialStoreError& e) {
-      return e.kind();
-    }
-    return TrialStoreError::Kind::Sql;
-  };
-  EXPECT_EQ(kindOf([&] { store.setTagsExcept(id, {"x"}, ""); }), TrialStoreError::Kind::InvalidArgument);
-  EXPECT_EQ(kindOf([&] { store.setTagsExcept(TrialId{id.value + 100}, {"x"}, "golden"); }),
+  EXPECT_EQ(errorOf([&] { store.setTagsExcept(id, {"x"}, ""); }).kind(), TrialStoreError::Kind::InvalidArgument);
+  EXPECT_EQ(errorOf([&] { store.setTagsExcept(TrialId{id.value + 100}, {"x"}, "golden"); }).kind(),
             TrialStoreError::Kind::NotFound);
   EXPECT_EQ(store.meta(id).tags, (std::vector<std::string>{"golden"}));
 }
