@@ -5,20 +5,16 @@
 #include <set>
 
 #include "trial/store/sha256.hpp"
+#include "trial/trial_comparison.hpp"
 
 namespace rrf {
-namespace {
-
-constexpr std::string_view kGolden = "golden";
-
-}  // namespace
 
 std::string notesDigest(std::string_view notes) { return sha256Hex(notes); }
 
 std::string tagsDigest(const std::vector<std::string>& tags) {
   std::set<std::string_view> sorted;
   for (const std::string& t : tags)
-    if (t != kGolden) sorted.insert(t);
+    if (t != kGoldenTag) sorted.insert(t);
   Sha256 h;
   for (std::string_view t : sorted) {
     std::array<std::uint8_t, 8> length{};

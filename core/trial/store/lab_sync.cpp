@@ -7,6 +7,7 @@
 
 #include "trial/store/annotation_merge.hpp"
 #include "trial/store/sqlite_db.hpp"
+#include "trial/trial_comparison.hpp"
 
 namespace rrf {
 namespace {
@@ -117,7 +118,7 @@ std::optional<Verified> pushAndVerify(TrialStore& local, TrialStore& lab, const 
 std::string tagList(const std::vector<std::string>& tags) {
   std::string s;
   for (const std::string& t : tags)
-    if (t != "golden") s += (s.empty() ? "" : ", ") + t;
+    if (t != kGoldenTag) s += (s.empty() ? "" : ", ") + t;
   return "[" + s + "]";
 }
 std::string quotedNotes(std::string notes) {
@@ -168,7 +169,7 @@ bool keepAnnotationsInStep(TrialStore& local, TrialStore& lab, const TrialSummar
     if (notes == AnnotationMerge::PushWorkspace || notes == AnnotationMerge::RecordAgreement)
       remember(&SyncMark::notes_sha256, here_notes);
     if (tags == AnnotationMerge::PushWorkspace) {
-      lab.setTagsExcept(remote, here.tags, "golden");  // the analysts' baseline stays as it is
+      lab.setTagsExcept(remote, here.tags, kGoldenTag);  // the analysts' baseline stays as it is
       pushed = true;
     }
     if (tags == AnnotationMerge::PushWorkspace || tags == AnnotationMerge::RecordAgreement)

@@ -17,6 +17,7 @@
 #include "trial/store/sqlite_db.hpp"
 #include "trial/store/store_backend.hpp"
 #include "trial/store/unique_id.hpp"
+#include "trial/trial_comparison.hpp"
 
 namespace rrf {
 
@@ -557,7 +558,7 @@ TrialId TrialStore::copyTrialFrom(const TrialStore& source, TrialId id) {
   for (std::size_t i = 0; i < copy.batches.size(); ++i) copy.batches[i].data = copy.batch_data[i];
   // A workspace's golden trial is its own baseline; in the lab store analysts choose the baseline (an
   // operator may not set 'golden' there). Tags are not part of the content hash.
-  if (impl_->lab) std::erase(copy.meta.tags, std::string("golden"));
+  if (impl_->lab) std::erase(copy.meta.tags, std::string(kGoldenTag));
   std::lock_guard lock(impl_->mutex);
   return impl_->backend->importTrial(copy, hash);
 }
